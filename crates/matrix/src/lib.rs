@@ -18,3 +18,11 @@ mod matrix;
 pub use error::{ErrorKind, MatrixError};
 pub use io::{Format, Header};
 pub use matrix::{Matrix, LUMINOUS_EFFICACY, RGB_TO_Y};
+pub mod product;
+pub mod sun;
+
+pub use product::{
+    chain_order, multiply_chain_into, Backend, BandSink, CollectSink, CpuBackend, FnSink,
+    ProductPlan,
+};
+pub use sun::{SunColumn, SunSky};
