@@ -23,11 +23,30 @@ enum Command {
 
 fn main() {
     let cli = Cli::parse();
+    quiet_mesa();
     let result = match cli.command {
         Command::Timestep(a) => commands::timestep::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");
         std::process::exit(1);
+    }
+}
+
+/// Mesa's Vulkan drivers print "XDG_RUNTIME_DIR is invalid" on every run
+/// unless it names a private (0700) folder; give them one when it is unset.
+fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some() {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = std::env::temp_dir().join(format!("daylight-runtime-{}", std::process::id()));
+        if std::fs::create_dir_all(&dir).is_ok()
+            && std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok()
+        {
+            std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        }
     }
 }

@@ -1,1 +1,10 @@
-mod x {}
+//! Integration tests of the `daylight` workspace: one binary, one module per area.
+
+// Running the built `daylight` binary in a temporary folder.
+mod harness;
+// Radiance's golden matrix files and the real dctimestep's outputs.
+mod golden;
+// `daylight timestep` end to end, including its error messages.
+mod timestep;
+// The product backends: GPU against CPU against a naive f64 product.
+mod product;

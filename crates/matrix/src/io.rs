@@ -191,7 +191,7 @@ fn dimensions(
         if known == 0 {
             return Ok(0);
         }
-        if nelem % known != 0 {
+        if !nelem.is_multiple_of(known) {
             return Err(MatrixError::new(ErrorKind::Header(format!(
                 "{nvalues} values do not fill whole rows of {name}={known} x NCOMP={ncomp}"
             ))));
@@ -303,7 +303,7 @@ fn read_binary(
                 unit: "bytes",
             }));
         }
-    } else if bytes.len() % (size * ncomp) != 0 {
+    } else if !bytes.len().is_multiple_of(size * ncomp) {
         return Err(MatrixError::new(ErrorKind::Truncated {
             expected: bytes.len().div_ceil(size * ncomp) * size * ncomp,
             found: bytes.len(),
@@ -407,8 +407,8 @@ impl<W: Write> RowWriter<W> {
     /// Appends whole rows (`k * cols * ncomp` values).
     pub fn write_rows(&mut self, values: &[f32]) -> Result<(), MatrixError> {
         let w = self.cols * self.ncomp;
-        let nrows = if w == 0 { 0 } else { values.len() / w };
-        if w != 0 && (values.len() % w != 0 || nrows > self.rows_left) {
+        let nrows = values.len().checked_div(w).unwrap_or(0);
+        if w != 0 && (!values.len().is_multiple_of(w) || nrows > self.rows_left) {
             return Err(MatrixError::dimensions(format!(
                 "writer got {} values, not whole rows of {w} within the {} rows left",
                 values.len(),
@@ -428,17 +428,20 @@ impl<W: Write> RowWriter<W> {
                 }
             }
             Format::Ascii => {
-                // dctimestep's layout: "%e %e %e\t" per element, a row per line.
+                // dctimestep's layout: "%e %e %e" per element, tabs between
+                // elements, a row per line.
                 for row in values.chunks_exact(w.max(1)) {
                     self.text.clear();
-                    for el in row.chunks_exact(self.ncomp) {
+                    for (e, el) in row.chunks_exact(self.ncomp).enumerate() {
+                        if e > 0 {
+                            self.text.push('\t');
+                        }
                         for (k, v) in el.iter().enumerate() {
                             if k > 0 {
                                 self.text.push(' ');
                             }
                             push_c_exp(&mut self.text, *v as f64);
                         }
-                        self.text.push('\t');
                     }
                     self.text.push('\n');
                     self.out.write_all(self.text.as_bytes())?;

@@ -22,7 +22,7 @@ pub mod product;
 pub mod sun;
 
 pub use product::{
-    chain_order, multiply_chain_into, Backend, BandSink, CollectSink, CpuBackend, FnSink,
-    ProductPlan,
+    chain_order, check_chain, multiply_chain_into, Backend, BandSink, CollectSink, CpuBackend,
+    FnSink, ProductPlan,
 };
 pub use sun::{SunColumn, SunSky};

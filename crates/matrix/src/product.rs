@@ -96,6 +96,9 @@ impl<W: std::io::Write> BandSink for RowWriter<W> {
     }
 }
 
+/// The callback a backend hands each band to: `(first_row, values)`.
+pub type BandFn<'a> = dyn FnMut(usize, &[f32]) -> Result<(), MatrixError> + 'a;
+
 /// Which rows, inner indices and columns of a product can contribute.
 #[derive(Clone, Debug)]
 pub struct ProductPlan {
@@ -128,8 +131,8 @@ impl ProductPlan {
         }
         let mut col_nz = vec![false; b.cols()];
         let mut inner = Vec::new();
-        for k in 0..b.rows() {
-            if !a_col_nz[k] {
+        for (k, &nz) in a_col_nz.iter().enumerate().take(b.rows()) {
+            if !nz {
                 continue;
             }
             let mut any = false;
@@ -186,7 +189,7 @@ pub trait Backend: Send + Sync {
         a: &Matrix,
         b: &Matrix,
         band_rows: usize,
-        emit: &mut dyn FnMut(usize, &[f32]) -> Result<(), MatrixError>,
+        emit: &mut BandFn<'_>,
     ) -> Result<(), MatrixError>;
 
     /// Bytes of output one band may take in host memory (bounds the memory
@@ -354,7 +357,7 @@ impl Backend for CpuBackend {
         a: &Matrix,
         b: &Matrix,
         band_rows: usize,
-        emit: &mut dyn FnMut(usize, &[f32]) -> Result<(), MatrixError>,
+        emit: &mut BandFn<'_>,
     ) -> Result<(), MatrixError> {
         let (m, k, n, nc) = (a.rows(), a.cols(), b.cols(), a.ncomp());
         // Planar f64 copies: per component, contiguous over hours, padded
@@ -407,8 +410,8 @@ fn block_product(
     let mut av = vec![[0f64; ROW_BLOCK]; k];
     for c in 0..nc {
         for (kk, slot) in av.iter_mut().enumerate() {
-            for r in 0..ROW_BLOCK {
-                slot[r] = if r < nrows {
+            for (r, v) in slot.iter_mut().enumerate() {
+                *v = if r < nrows {
                     a.element(r0 + r, kk)[c] as f64
                 } else {
                     0.0
@@ -499,6 +502,17 @@ pub fn chain_order(dims: &[(usize, usize)], active_cols: Option<usize>) -> Vec<V
     split
 }
 
+/// Checks that every neighbouring pair of a chain can be multiplied.
+pub fn check_chain(operands: &[(&str, &Matrix)]) -> Result<(), MatrixError> {
+    if operands.is_empty() {
+        return Err(MatrixError::dimensions("an empty product"));
+    }
+    for w in operands.windows(2) {
+        check_product(w[0].0, w[0].1, w[1].0, w[1].1)?;
+    }
+    Ok(())
+}
+
 /// `M0 . M1 . ... . Mn` streamed into `sink`, associated the cheap way
 /// ([`chain_order`]). Intermediate products are small (the wide operand is
 /// the last, the sky) and stay in memory; the final one streams. Operands
@@ -508,12 +522,7 @@ pub fn multiply_chain_into(
     operands: &[(&str, &Matrix)],
     sink: &mut dyn BandSink,
 ) -> Result<(), MatrixError> {
-    if operands.is_empty() {
-        return Err(MatrixError::dimensions("an empty product"));
-    }
-    for w in operands.windows(2) {
-        check_product(w[0].0, w[0].1, w[1].0, w[1].1)?;
-    }
+    check_chain(operands)?;
     let last = operands[operands.len() - 1].1;
     if operands.len() == 1 {
         sink.begin(last.rows(), last.cols(), last.ncomp())?;

@@ -1,0 +1,68 @@
+//! Choosing the product backend: the one place where GPU or CPU is picked.
+
+use daylight_gpu::{GpuBackend, GpuContext};
+use daylight_matrix::{Backend, CpuBackend};
+
+/// What the user asked for (`--backend auto|gpu|cpu`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Choice {
+    /// The GPU when an adapter exists, else the CPU (with a notice).
+    #[default]
+    Auto,
+    /// The GPU, or an error.
+    Gpu,
+    /// The CPU reference.
+    Cpu,
+}
+
+impl std::str::FromStr for Choice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Choice::Auto),
+            "gpu" => Ok(Choice::Gpu),
+            "cpu" => Ok(Choice::Cpu),
+            _ => Err(format!("unknown backend {s:?} (expected auto, gpu or cpu)")),
+        }
+    }
+}
+
+/// Why no GPU backend could be made.
+#[derive(Debug, thiserror::Error)]
+pub enum BackendError {
+    /// `--backend gpu` on a machine without an adapter.
+    #[error("no GPU adapter found (install a Vulkan driver, e.g. mesa-vulkan-drivers, or use --backend cpu)")]
+    NoAdapter,
+    /// The adapter exists but the device or pipeline failed.
+    #[error(transparent)]
+    Gpu(#[from] daylight_gpu::GpuError),
+}
+
+/// The backend for `choice`, and a one-line notice when `auto` fell back
+/// to the CPU (the caller prints it).
+pub fn select(choice: Choice) -> Result<(Box<dyn Backend>, Option<String>), BackendError> {
+    match choice {
+        Choice::Cpu => Ok((Box::new(CpuBackend::new()), None)),
+        Choice::Gpu => {
+            let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
+            Ok((Box::new(GpuBackend::new(ctx)?), None))
+        }
+        Choice::Auto => match GpuContext::request() {
+            Ok(Some(ctx)) => match GpuBackend::new(ctx) {
+                Ok(g) => Ok((Box::new(g), None)),
+                Err(e) => Ok((
+                    Box::new(CpuBackend::new()),
+                    Some(format!("GPU unusable ({e}); using the CPU")),
+                )),
+            },
+            Ok(None) => Ok((
+                Box::new(CpuBackend::new()),
+                Some("no GPU adapter found; using the CPU".into()),
+            )),
+            Err(e) => Ok((
+                Box::new(CpuBackend::new()),
+                Some(format!("GPU unavailable ({e}); using the CPU")),
+            )),
+        },
+    }
+}

@@ -1,0 +1,23 @@
+//! The WGSL sources of the project, compiled into the binary.
+//!
+//! Every shader lives in the top-level `shaders/` folder and is listed here
+//! once, by file name, so pipelines are labelled by file and a CPU-only test
+//! can validate each of them with naga.
+
+/// The batched RGB product (`shaders/matmul.wgsl`).
+pub const MATMUL: Shader = Shader {
+    file: "matmul.wgsl",
+    source: include_str!("../../../shaders/matmul.wgsl"),
+};
+
+/// A WGSL source and the file it came from.
+#[derive(Clone, Copy, Debug)]
+pub struct Shader {
+    /// File name under `shaders/`, used as the pipeline label.
+    pub file: &'static str,
+    /// WGSL text.
+    pub source: &'static str,
+}
+
+/// Every shader this crate runs.
+pub const ALL: &[Shader] = &[MATMUL];

@@ -1,0 +1,41 @@
+//! A tiny harness: fixtures by name, and the built binary run in a temp dir.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+/// A fixture under tests/fixtures.
+pub fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(rel)
+}
+
+/// Runs `daylight args...` in `dir`.
+pub fn daylight(dir: &Path, args: &[&str]) -> Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_daylight"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the daylight binary runs")
+}
+
+/// Standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The data tokens of an ascii matrix file (everything after the header).
+pub fn data_tokens(text: &str) -> Vec<String> {
+    let body = text.split_once("\n\n").map_or("", |(_, b)| b);
+    body.split_ascii_whitespace().map(str::to_string).collect()
+}
+
+/// Files in `dir` (names), sorted.
+pub fn files_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
