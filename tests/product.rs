@@ -139,9 +139,9 @@ fn gpu_streams_bands_to_the_sink_in_order() {
     });
     gpu.multiply_into(&a, &b, &mut sink).unwrap();
     assert_eq!(next_row, 50);
-    for r in 0..50 {
+    for (r, s) in sums.iter().enumerate() {
         let w: f64 = want.row(r).iter().map(|&v| v as f64).sum();
-        assert!((sums[r] - w).abs() <= 1e-5 * w);
+        assert!((s - w).abs() <= 1e-5 * w);
     }
 }
 
