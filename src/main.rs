@@ -19,6 +19,10 @@ struct Cli {
 enum Command {
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
+    /// Benchmarks: the GPU and CPU paths (and optionally Radiance) on the same inputs.
+    Bench(commands::bench::Args),
+    /// Shows the product backend `--backend auto` picks on this machine.
+    Backend(commands::backend::Args),
 }
 
 fn main() {
@@ -26,6 +30,8 @@ fn main() {
     quiet_mesa();
     let result = match cli.command {
         Command::Timestep(a) => commands::timestep::run(a),
+        Command::Bench(a) => commands::bench::run(a),
+        Command::Backend(a) => commands::backend::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

@@ -1,3 +1,5 @@
 //! One module per subcommand: an `Args` struct (clap) and a `run` function.
 
+pub mod backend;
+pub mod bench;
 pub mod timestep;

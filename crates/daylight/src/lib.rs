@@ -15,6 +15,7 @@
 //! ```
 
 pub mod backend;
+pub mod bench;
 
 /// Matrices, Radiance matrix files and the CPU products.
 pub use daylight_matrix as matrix;

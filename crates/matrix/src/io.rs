@@ -366,6 +366,7 @@ pub struct RowWriter<W: Write> {
     format: Format,
     rows_left: usize,
     text: String,
+    bytes: Vec<u8>,
 }
 
 impl<W: Write> RowWriter<W> {
@@ -401,6 +402,7 @@ impl<W: Write> RowWriter<W> {
             format,
             rows_left: rows,
             text: String::new(),
+            bytes: Vec::new(),
         })
     }
 
@@ -417,15 +419,19 @@ impl<W: Write> RowWriter<W> {
         }
         self.rows_left -= nrows;
         match self.format {
+            // Binary data goes through one byte buffer per call: a
+            // `write_all` per value costs more than the product itself.
             Format::Float => {
-                for v in values {
-                    self.out.write_all(&v.to_ne_bytes())?;
-                }
+                self.bytes.clear();
+                self.bytes
+                    .extend(values.iter().flat_map(|v| v.to_ne_bytes()));
+                self.out.write_all(&self.bytes)?;
             }
             Format::Double => {
-                for v in values {
-                    self.out.write_all(&(*v as f64).to_ne_bytes())?;
-                }
+                self.bytes.clear();
+                self.bytes
+                    .extend(values.iter().flat_map(|v| (*v as f64).to_ne_bytes()));
+                self.out.write_all(&self.bytes)?;
             }
             Format::Ascii => {
                 // dctimestep's layout: "%e %e %e" per element, tabs between

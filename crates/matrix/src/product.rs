@@ -322,11 +322,15 @@ pub struct CpuBackend {
 
 /// Rows of the left operand processed together (register block).
 const ROW_BLOCK: usize = 4;
-/// Hours per register block (accumulators stay in registers).
-const HOUR_BLOCK: usize = 8;
+/// Hours are padded to a multiple of the widest register block.
+const HOUR_PAD: usize = 8;
 /// Hours per cache tile: one component of a tile of the right operand
-/// (`k x HOUR_TILE` doubles) stays in L2 while every row block uses it.
+/// (`k x HOUR_TILE` doubles, 300 KB at k = 146) stays in L2 while every
+/// row block of a task uses it.
 const HOUR_TILE: usize = 256;
+/// Rows per parallel task: the right operand is streamed from memory once
+/// per task, so tasks are many row blocks tall.
+const TASK_ROWS: usize = 64;
 
 impl CpuBackend {
     /// The default CPU backend.
@@ -362,7 +366,7 @@ impl Backend for CpuBackend {
         let (m, k, n, nc) = (a.rows(), a.cols(), b.cols(), a.ncomp());
         // Planar f64 copies: per component, contiguous over hours, padded
         // to whole register blocks so the inner loop has no tails.
-        let np = n.div_ceil(HOUR_BLOCK) * HOUR_BLOCK;
+        let np = n.div_ceil(HOUR_PAD) * HOUR_PAD;
         let bp: Vec<Vec<f64>> = (0..nc)
             .map(|c| {
                 let mut p = vec![0f64; k * np];
@@ -380,12 +384,21 @@ impl Backend for CpuBackend {
         while r0 < m {
             let r1 = (r0 + band_rows).min(m);
             let band = &mut out[..(r1 - r0) * n * nc];
-            band.par_chunks_mut(ROW_BLOCK * n * nc)
+            band.par_chunks_mut(TASK_ROWS * n * nc)
                 .enumerate()
-                .for_each(|(blk, chunk)| {
-                    let rb0 = r0 + blk * ROW_BLOCK;
-                    let nrows = chunk.len() / (n * nc);
-                    block_product(a, &bp, rb0, nrows, k, n, np, nc, chunk);
+                .for_each(|(task, chunk)| {
+                    let rows = chunk.len() / (n * nc);
+                    let job = Task {
+                        a,
+                        bp: &bp,
+                        r0: r0 + task * TASK_ROWS,
+                        rows,
+                        k,
+                        n,
+                        np,
+                        nc,
+                    };
+                    job.run(chunk);
                 });
             emit(r0, band)?;
             r0 = r1;
@@ -394,57 +407,100 @@ impl Backend for CpuBackend {
     }
 }
 
-/// Computes `nrows <= ROW_BLOCK` rows starting at `r0` into `out`.
-#[allow(clippy::too_many_arguments)]
-fn block_product(
-    a: &Matrix,
-    bp: &[Vec<f64>],
+/// One parallel task: rows `r0 .. r0 + rows` of the product.
+struct Task<'a> {
+    a: &'a Matrix,
+    /// The right operand, planar per component, `k x np` doubles each.
+    bp: &'a [Vec<f64>],
     r0: usize,
-    nrows: usize,
+    rows: usize,
     k: usize,
     n: usize,
     np: usize,
     nc: usize,
-    out: &mut [f32],
-) {
-    let mut av = vec![[0f64; ROW_BLOCK]; k];
-    for c in 0..nc {
-        for (kk, slot) in av.iter_mut().enumerate() {
-            for (r, v) in slot.iter_mut().enumerate() {
-                *v = if r < nrows {
-                    a.element(r0 + r, kk)[c] as f64
-                } else {
-                    0.0
-                };
+}
+
+impl Task<'_> {
+    /// Runs the task with AVX2 and FMA where the CPU has them. The kernel
+    /// is one generic function compiled twice; only the register block
+    /// width and the use of fused multiply-add differ. (An AVX-512 build of
+    /// the same loop came out scalar from LLVM, so it is not offered.)
+    #[allow(unsafe_code)]
+    fn run(&self, out: &mut [f32]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+                // SAFETY: the CPU has AVX2 and FMA, checked just above.
+                return unsafe { self.run_avx2(out) };
             }
         }
-        let b = &bp[c];
-        let mut t0 = 0;
-        while t0 < np {
-            let t1 = (t0 + HOUR_TILE).min(np);
-            let mut t = t0;
-            while t < t1 {
-                let mut acc = [[0f64; HOUR_BLOCK]; ROW_BLOCK];
-                for (kk, a4) in av.iter().enumerate() {
-                    let bs: &[f64; HOUR_BLOCK] = b[kk * np + t..kk * np + t + HOUR_BLOCK]
-                        .try_into()
-                        .expect("padded");
-                    for r in 0..ROW_BLOCK {
-                        for j in 0..HOUR_BLOCK {
-                            acc[r][j] += a4[r] * bs[j];
-                        }
+        self.kernel::<4, false>(out)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn run_avx2(&self, out: &mut [f32]) {
+        self.kernel::<8, true>(out)
+    }
+
+    /// For each component and each tile of hours, every row block of the
+    /// task sweeps the tile (which stays in cache) with `ROW_BLOCK x HB`
+    /// accumulators held in registers.
+    #[inline(always)]
+    fn kernel<const HB: usize, const FMA: bool>(&self, out: &mut [f32]) {
+        let (k, n, np, nc) = (self.k, self.n, self.np, self.nc);
+        let blocks = self.rows.div_ceil(ROW_BLOCK);
+        // a, per component and row block: k x ROW_BLOCK doubles, zero-padded.
+        let mut av = vec![[0f64; ROW_BLOCK]; k * blocks];
+        for c in 0..nc {
+            for blk in 0..blocks {
+                for (kk, slot) in av[blk * k..(blk + 1) * k].iter_mut().enumerate() {
+                    for (r, v) in slot.iter_mut().enumerate() {
+                        let row = blk * ROW_BLOCK + r;
+                        *v = if row < self.rows {
+                            self.a.element(self.r0 + row, kk)[c] as f64
+                        } else {
+                            0.0
+                        };
                     }
                 }
-                for (r, accr) in acc.iter().enumerate().take(nrows) {
-                    for (j, &v) in accr.iter().enumerate() {
-                        if t + j < n {
-                            out[(r * n + t + j) * nc + c] = v as f32;
-                        }
-                    }
-                }
-                t += HOUR_BLOCK;
             }
-            t0 = t1;
+            let b = &self.bp[c];
+            let mut t0 = 0;
+            while t0 < np {
+                let t1 = (t0 + HOUR_TILE).min(np);
+                for blk in 0..blocks {
+                    let a_blk = &av[blk * k..(blk + 1) * k];
+                    let nrows = (self.rows - blk * ROW_BLOCK).min(ROW_BLOCK);
+                    let mut t = t0;
+                    while t < t1 {
+                        let mut acc = [[0f64; HB]; ROW_BLOCK];
+                        for (kk, a4) in a_blk.iter().enumerate() {
+                            let bs: &[f64; HB] =
+                                b[kk * np + t..kk * np + t + HB].try_into().expect("padded");
+                            for r in 0..ROW_BLOCK {
+                                for j in 0..HB {
+                                    acc[r][j] = if FMA {
+                                        a4[r].mul_add(bs[j], acc[r][j])
+                                    } else {
+                                        acc[r][j] + a4[r] * bs[j]
+                                    };
+                                }
+                            }
+                        }
+                        for (r, accr) in acc.iter().enumerate().take(nrows) {
+                            let row = blk * ROW_BLOCK + r;
+                            for (j, &v) in accr.iter().enumerate() {
+                                if t + j < n {
+                                    out[(row * n + t + j) * nc + c] = v as f32;
+                                }
+                            }
+                        }
+                        t += HB;
+                    }
+                }
+                t0 = t1;
+            }
         }
     }
 }

@@ -1,0 +1,290 @@
+//! The benchmark harness behind `daylight bench`: the same inputs through
+//! every backend in one run, with a correctness column beside each time.
+//!
+//! Inputs are synthetic but shaped like real work: a coefficient matrix of
+//! values spanning several decades, and a year of sky (8760 hours) whose
+//! night hours (before 6:00 and from 18:00) are zero, as in a real sky
+//! matrix, so the zero-column skipping counts as it does in practice.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Instant;
+
+use daylight_matrix::io;
+use daylight_matrix::{Backend, BandSink, Format, Header, Matrix, MatrixError, SunColumn, SunSky};
+
+/// Hours in the benchmark year.
+pub const HOURS: usize = 8760;
+
+/// A deterministic generator (xorshift), so every run multiplies the same numbers.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `rows x cols` coefficients spanning 1e-6 .. 1e-1.
+pub fn coefficients(rows: usize, cols: usize, seed: u64) -> Matrix {
+    let mut r = Rng(seed | 1);
+    Matrix::from_fn(rows, cols, |_, _| {
+        let mut v = || 10f64.powf(-6.0 + 5.0 * r.next()) as f32;
+        [v(), v(), v()]
+    })
+}
+
+/// `true` for the benchmark's daylight hours (6:00 to 18:00).
+pub fn is_day(hour: usize) -> bool {
+    (6..18).contains(&(hour % 24))
+}
+
+/// A sky of `patches` rows and 8760 hours, zero at night.
+pub fn sky(patches: usize, seed: u64) -> Matrix {
+    let mut r = Rng(seed | 1);
+    Matrix::from_fn(patches, HOURS, |_, t| {
+        if is_day(t) {
+            let v = (1.0 + 50.0 * r.next()) as f32;
+            [v, v * 1.02, v * 1.1]
+        } else {
+            [0.0; 3]
+        }
+    })
+}
+
+/// A sun-only sky over `patches` rows: one sun per daylight hour.
+pub fn sun_sky(patches: usize, seed: u64) -> SunSky {
+    let mut r = Rng(seed | 1);
+    let hours = (0..HOURS)
+        .map(|t| {
+            is_day(t).then(|| {
+                let patch = 1 + (r.next() * (patches - 1) as f64) as u32;
+                let v = (1e5 + 1e7 * r.next()) as f32;
+                SunColumn {
+                    patch: patch.min(patches as u32 - 1),
+                    value: [v, v, v],
+                }
+            })
+        })
+        .collect();
+    SunSky::new(patches, hours).expect("patches are in range")
+}
+
+/// One timed run.
+#[derive(Clone, Debug)]
+pub struct Timing {
+    /// Who ran it (backend name or external tool).
+    pub who: String,
+    /// Wall time in seconds.
+    pub seconds: f64,
+    /// Sum of every output value (f64): equal sums, equal answers.
+    pub checksum: f64,
+    /// Largest difference from the reference run, relative to the largest
+    /// value of its row (`None` for the reference itself).
+    pub max_error: Option<f64>,
+}
+
+/// A sink that keeps per-row sums of a product and its total: what the
+/// benchmark keeps instead of the product (a 256x256 image over a year is
+/// 7 GB).
+#[derive(Default)]
+pub struct RowSums {
+    width: usize,
+    /// Sum of each row.
+    pub rows: Vec<f64>,
+}
+
+impl RowSums {
+    fn checksum(&self) -> f64 {
+        self.rows.iter().sum()
+    }
+
+    /// Largest |self - reference| of a row sum, relative to the reference's.
+    fn error_against(&self, reference: &RowSums) -> f64 {
+        self.rows
+            .iter()
+            .zip(&reference.rows)
+            .map(|(a, b)| {
+                if *b == 0.0 {
+                    (a - b).abs()
+                } else {
+                    ((a - b) / b).abs()
+                }
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+impl BandSink for RowSums {
+    fn begin(&mut self, rows: usize, cols: usize, ncomp: usize) -> Result<(), MatrixError> {
+        self.width = cols * ncomp;
+        self.rows = vec![0.0; rows];
+        Ok(())
+    }
+
+    fn band(&mut self, first: usize, values: &[f32]) -> Result<(), MatrixError> {
+        for (i, row) in values.chunks(self.width.max(1)).enumerate() {
+            self.rows[first + i] = row.iter().map(|&v| v as f64).sum();
+        }
+        Ok(())
+    }
+}
+
+/// Times `a . b` on each backend (the first is the reference), reducing the
+/// product to row sums so any size fits in memory.
+pub fn time_products(
+    backends: &[&dyn Backend],
+    a: &Matrix,
+    b: &Matrix,
+) -> Result<Vec<Timing>, MatrixError> {
+    let mut out = Vec::new();
+    let mut reference: Option<RowSums> = None;
+    for be in backends {
+        let start = Instant::now();
+        let mut sums = RowSums::default();
+        be.multiply_into(a, b, &mut sums)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let max_error = reference.as_ref().map(|r| sums.error_against(r));
+        out.push(Timing {
+            who: be.name(),
+            seconds,
+            checksum: sums.checksum(),
+            max_error,
+        });
+        reference.get_or_insert(sums);
+    }
+    Ok(out)
+}
+
+/// Times the sun product as a gather, and (when `dense` is given) the same
+/// product as a dense multiply on that backend, for comparison.
+pub fn time_sun(
+    cds: &Matrix,
+    sun: &SunSky,
+    dense: Option<&dyn Backend>,
+) -> Result<Vec<Timing>, MatrixError> {
+    let start = Instant::now();
+    let mut gathered = RowSums::default();
+    sun.product_into(cds, 32 << 20, &mut gathered)?;
+    let mut out = vec![Timing {
+        who: "cpu gather (one sun per hour)".into(),
+        seconds: start.elapsed().as_secs_f64(),
+        checksum: gathered.checksum(),
+        max_error: None,
+    }];
+    if let Some(be) = dense {
+        let s = sun.to_dense();
+        let start = Instant::now();
+        let mut sums = RowSums::default();
+        be.multiply_into(cds, &s, &mut sums)?;
+        out.push(Timing {
+            who: format!("{} dense", be.name()),
+            seconds: start.elapsed().as_secs_f64(),
+            checksum: sums.checksum(),
+            max_error: Some(sums.error_against(&gathered)),
+        });
+    }
+    Ok(out)
+}
+
+/// Multiply-adds of `a . b` after skipping zero rows, columns and inner indices.
+pub fn work(a: &Matrix, b: &Matrix) -> f64 {
+    let p = daylight_matrix::ProductPlan::new(a, b);
+    (p.rows.len() * p.inner.len() * p.cols.len() * a.ncomp()) as f64
+}
+
+/// Runs the same job as a file-to-file command twice: our `daylight
+/// timestep` (the executable `ours`) and Radiance's `dctimestep`, both
+/// writing `format`, in `dir`. Compares their outputs element by element.
+pub fn time_against_dctimestep(
+    ours: &Path,
+    dir: &Path,
+    operands: &[(&str, &Matrix)],
+    format: Format,
+    backend: &str,
+) -> Result<Vec<Timing>, String> {
+    let mut names = Vec::new();
+    for (name, m) in operands {
+        let p = dir.join(format!("{name}.mtx"));
+        io::write(
+            &p,
+            m,
+            &Header::with_command("daylight bench"),
+            Format::Float,
+        )
+        .map_err(|e| e.to_string())?;
+        names.push(p);
+    }
+    let flag = match format {
+        Format::Ascii => "-oa",
+        Format::Float => "-of",
+        Format::Double => "-od",
+    };
+    let ours_out = dir.join("ours.mtx");
+    let theirs_out = dir.join("dctimestep.mtx");
+
+    let start = Instant::now();
+    let st = Command::new(ours)
+        .arg("timestep")
+        .args(&names)
+        .args([
+            "-o",
+            ours_out.to_str().unwrap(),
+            "--format",
+            format.header_name(),
+            "--backend",
+            backend,
+        ])
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", ours.display()))?;
+    let t_ours = start.elapsed().as_secs_f64();
+    if !st.success() {
+        return Err("daylight timestep failed".into());
+    }
+
+    let start = Instant::now();
+    let out = std::fs::File::create(&theirs_out).map_err(|e| e.to_string())?;
+    let st = Command::new("dctimestep")
+        .arg(flag)
+        .args(&names)
+        .stdout(out)
+        .status()
+        .map_err(|e| format!("cannot run dctimestep (is Radiance on PATH?): {e}"))?;
+    let t_theirs = start.elapsed().as_secs_f64();
+    if !st.success() {
+        return Err("dctimestep failed".into());
+    }
+
+    let (a, _) = io::read(&ours_out).map_err(|e| e.to_string())?;
+    let (b, _) = io::read(&theirs_out).map_err(|e| e.to_string())?;
+    let sum = |m: &Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
+    let mut err = 0f64;
+    for r in 0..a.rows() {
+        let scale = b.row(r).iter().fold(0f64, |m, &v| m.max(v.abs() as f64));
+        for (x, y) in a.row(r).iter().zip(b.row(r)) {
+            if scale > 0.0 {
+                err = err.max((*x as f64 - *y as f64).abs() / scale);
+            }
+        }
+    }
+    for p in names.iter().chain([&ours_out, &theirs_out]) {
+        let _ = std::fs::remove_file(p);
+    }
+    Ok(vec![
+        Timing {
+            who: format!("daylight timestep --backend {backend} (file to file)"),
+            seconds: t_ours,
+            checksum: sum(&a),
+            max_error: Some(err),
+        },
+        Timing {
+            who: "dctimestep (Radiance, file to file)".into(),
+            seconds: t_theirs,
+            checksum: sum(&b),
+            max_error: None,
+        },
+    ])
+}
