@@ -8,8 +8,10 @@
 //! reference.
 
 mod context;
+pub mod kernel;
 mod product;
 pub mod shaders;
 
 pub use context::{GpuContext, GpuError};
+pub use kernel::Kernel;
 pub use product::GpuBackend;

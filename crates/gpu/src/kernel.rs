@@ -1,0 +1,200 @@
+//! A generic runner for one compute kernel: storage buffers in, one
+//! storage buffer out. The BSDF and BVH kernels (and their "WGSL equals
+//! CPU" tests) run through it; the product has its own streaming driver.
+//!
+//! Binding convention of kernels run this way: group 0, bindings
+//! `0 .. inputs.len()` are the inputs (`var<storage, read>`, in order), the
+//! next binding is the output (`var<storage, read_write>`), and if a
+//! uniform is given it takes the binding after that (`var<uniform>`).
+
+use crate::context::{GpuContext, GpuError};
+
+/// A compiled kernel, reusable across dispatches.
+pub struct Kernel {
+    ctx: GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    label: String,
+}
+
+impl Kernel {
+    /// Compiles `entry` of the WGSL `source` (labelled `label`, the file name).
+    pub fn new(
+        ctx: &GpuContext,
+        label: &str,
+        source: &str,
+        entry: &str,
+    ) -> Result<Kernel, GpuError> {
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout: None,
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        ctx.wait(label)?;
+        Ok(Kernel {
+            ctx: ctx.clone(),
+            pipeline,
+            label: label.to_string(),
+        })
+    }
+
+    /// Runs `workgroups` of the kernel over `inputs` (and `uniform`), and
+    /// returns the `output_bytes` the kernel wrote to its output buffer.
+    pub fn run(
+        &self,
+        inputs: &[&[u8]],
+        uniform: Option<&[u8]>,
+        output_bytes: u64,
+        workgroups: [u32; 3],
+    ) -> Result<Vec<u8>, GpuError> {
+        use wgpu::BufferUsages as U;
+        let dev = &self.ctx.device;
+        let make = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: size.max(16).next_multiple_of(16),
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let mut buffers = Vec::new();
+        for (i, data) in inputs.iter().enumerate() {
+            let b = make(
+                &format!("{} input {i}", self.label),
+                data.len() as u64,
+                U::STORAGE | U::COPY_DST,
+            );
+            self.ctx.queue.write_buffer(&b, 0, &pad4(data));
+            buffers.push(b);
+        }
+        let out = make(
+            &format!("{} output", self.label),
+            output_bytes,
+            U::STORAGE | U::COPY_SRC,
+        );
+        buffers.push(out);
+        if let Some(u) = uniform {
+            let b = make(
+                &format!("{} uniform", self.label),
+                u.len() as u64,
+                U::UNIFORM | U::COPY_DST,
+            );
+            self.ctx.queue.write_buffer(&b, 0, &pad4(u));
+            buffers.push(b);
+        }
+        let entries: Vec<_> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some(&self.label),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let staging = make(
+            &format!("{} readback", self.label),
+            output_bytes,
+            U::MAP_READ | U::COPY_DST,
+        );
+        let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some(&self.label),
+        });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some(&self.label),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(workgroups[0], workgroups[1], workgroups[2]);
+        }
+        let out = &buffers[inputs.len()];
+        enc.copy_buffer_to_buffer(out, 0, &staging, 0, output_bytes.next_multiple_of(4));
+        self.ctx.queue.submit([enc.finish()]);
+        // Map, wait (poll drives the callback), copy out, unmap.
+        let slice = staging.slice(..output_bytes.next_multiple_of(4));
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.ctx.wait(&self.label)?;
+        let bytes = {
+            let view = slice.get_mapped_range().map_err(|e| GpuError::Runtime {
+                context: format!("{} readback", self.label),
+                message: e.to_string(),
+            })?;
+            view[..output_bytes as usize].to_vec()
+        };
+        staging.unmap();
+        Ok(bytes)
+    }
+}
+
+/// Buffer writes must be a multiple of 4 bytes long.
+fn pad4(data: &[u8]) -> std::borrow::Cow<'_, [u8]> {
+    if data.len().is_multiple_of(4) && !data.is_empty() {
+        std::borrow::Cow::Borrowed(data)
+    } else {
+        let mut v = data.to_vec();
+        v.resize(data.len().next_multiple_of(4).max(4), 0);
+        std::borrow::Cow::Owned(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn runs_a_kernel_with_inputs_output_and_uniform() {
+        let Some(ctx) = GpuContext::for_tests() else {
+            return;
+        };
+        let src = "
+            @group(0) @binding(0) var<storage, read> xs: array<f32>;
+            @group(0) @binding(1) var<storage, read> ys: array<f32>;
+            @group(0) @binding(2) var<storage, read_write> out: array<f32>;
+            @group(0) @binding(3) var<uniform> scale: vec4<f32>;
+            @compute @workgroup_size(64)
+            fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+                if (g.x < arrayLength(&out)) { out[g.x] = scale.x * xs[g.x] + ys[g.x]; }
+            }";
+        let k = Kernel::new(&ctx, "test.wgsl", src, "main").unwrap();
+        let xs: Vec<f32> = (0..100).map(|i| i as f32).collect();
+        let ys = vec![0.5f32; 100];
+        let scale = [2f32, 0.0, 0.0, 0.0];
+        let out = k
+            .run(
+                &[bytemuck::cast_slice(&xs), bytemuck::cast_slice(&ys)],
+                Some(bytemuck::cast_slice(&scale)),
+                400,
+                [2, 1, 1],
+            )
+            .unwrap();
+        let out: &[f32] = bytemuck::cast_slice(&out);
+        assert_eq!(out[0], 0.5);
+        assert_eq!(out[99], 198.5);
+    }
+
+    #[test]
+    fn a_broken_shader_is_an_error_not_a_panic() {
+        let Some(ctx) = GpuContext::for_tests() else {
+            return;
+        };
+        let e = Kernel::new(&ctx, "broken.wgsl", "fn main( {", "main")
+            .err()
+            .expect("fails");
+        assert!(e.to_string().contains("broken.wgsl"), "{e}");
+    }
+}
