@@ -19,12 +19,15 @@ struct Cli {
 enum Command {
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
+    /// Sky matrices from weather files, as Radiance's gendaymtx.
+    Sky(commands::sky::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Timestep(a) => commands::timestep::run(a),
+        Command::Sky(a) => commands::sky::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

@@ -1,0 +1,45 @@
+//! The sky: weather files, solar position, the Reinhart sky subdivision,
+//! the Perez all-weather model and sky matrices (Radiance's gendaymtx).
+//!
+//! - [`weather`]: EPW, `.wea` and TMY3 CSV readers returning one plain
+//!   record type, with located errors and counted warnings.
+//! - [`solar`]: Radiance's solar position (exactly) and the Astronomical
+//!   Almanac algorithm (Michalsky 1988).
+//! - [`patches`]: the MF:n patch layout every crate bins against.
+//! - [`perez`]: the all-weather model and its clamps.
+//! - [`skymtx`]: sky matrices of every gendaymtx kind, and the compact
+//!   sun-only form for the five-phase method.
+//! - [`format`]: gendaymtx's header and ascii/float/double output.
+//!
+//! Conventions are DESIGN.md's: +Z up, +Y north, +X east; row 0 the ground;
+//! longitude and meridian positive west; hours at mid-interval.
+
+pub mod error;
+pub mod format;
+pub mod patches;
+pub mod perez;
+pub mod skymtx;
+pub mod solar;
+pub mod weather;
+
+pub use error::{ErrorKind, SkyError};
+pub use format::OutputFormat;
+pub use patches::{PatchBounds, ReinhartSky};
+pub use skymtx::{sky_matrix, sun_compact, Quantity, SkyMatrix, SkyOptions, SunEntry};
+pub use solar::{SolarModel, SunPosition};
+pub use weather::{Location, Record, Warning, WarningKind, Weather, WeatherFormat};
+
+/// Writes `m` as gendaymtx does (header unless `command` is `None`, then
+/// the data in `format`).
+pub fn write_matrix<W: std::io::Write>(
+    mut w: W,
+    m: &SkyMatrix,
+    command: Option<&str>,
+    format: OutputFormat,
+) -> std::io::Result<W> {
+    if let Some(cmd) = command {
+        let h = format::header(cmd, m.latlong.0, m.latlong.1, m.patches, m.steps(), format);
+        w.write_all(h.as_bytes())?;
+    }
+    format::write_rows(w, m.patches, m.steps(), format, |p, out| m.row_into(p, out))
+}

@@ -1,0 +1,151 @@
+//! `daylight sky`: sky matrices from weather files, as Radiance's gendaymtx.
+
+use std::io::{BufWriter, Write};
+use std::path::PathBuf;
+
+use daylight_sky::{
+    sky_matrix, sun_compact, weather, OutputFormat, Quantity, SkyOptions, SolarModel,
+};
+
+/// Arguments of `daylight sky` (gendaymtx's option letters).
+#[derive(clap::Args)]
+#[command(disable_help_flag = true)]
+pub struct Args {
+    /// Weather file: EnergyPlus .epw, Radiance .wea or TMY3 .csv.
+    weather: PathBuf,
+    /// Reinhart sky subdivision MF:N (1 = Tregenza, 146 rows).
+    #[arg(short = 'm', default_value_t = 1, value_name = "N")]
+    subdivision: usize,
+    /// Rotate the site by DEG degrees (the sky turns by -DEG).
+    #[arg(
+        short = 'r',
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    rotation: f64,
+    /// Ground reflectance R G B.
+    #[arg(short = 'g', num_args = 3, value_names = ["R", "G", "B"])]
+    ground: Option<Vec<f32>>,
+    /// Sky colour R G B.
+    #[arg(short = 'c', num_args = 3, value_names = ["R", "G", "B"])]
+    color: Option<Vec<f32>>,
+    /// Sky only: no direct sun.
+    #[arg(short = 's')]
+    sky_only: bool,
+    /// Sun only: no sky, no ground.
+    #[arg(short = 'd')]
+    sun_only: bool,
+    /// Five-phase sun: one nearest patch, radiance over a disk of DIAM degrees (0.533).
+    #[arg(short = '5', value_name = "DIAM")]
+    five_phase: Option<f64>,
+    /// Only time steps with the sun up.
+    #[arg(short = 'u')]
+    sun_hours: bool,
+    /// Output quantity: 0 visible radiance (default), 1 solar radiance (-O0, -O1).
+    #[arg(short = 'O', default_value = "0", value_parser = ["0", "1"])]
+    quantity: String,
+    /// Output format: a ascii (default), f float, d double (-oa, -of, -od).
+    #[arg(short = 'o', default_value = "a", value_parser = ["a", "f", "d"])]
+    format: String,
+    /// Leave out the header.
+    #[arg(short = 'h')]
+    no_header: bool,
+    /// Evaluate patch directions with Radiance's old 1024-entry sine table
+    /// (reproduces test/gen/ref/test.smx).
+    #[arg(long)]
+    sine_table: bool,
+    /// Solar position: radiance (as gendaymtx) or michalsky (Astronomical Almanac).
+    #[arg(long, default_value = "radiance", value_parser = ["radiance", "michalsky"])]
+    solar: String,
+    /// Write to FILE instead of standard output.
+    #[arg(long, value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// With -5: write the compact sun form instead (one line per sun hour:
+    /// column month day hour patch r g b).
+    #[arg(long)]
+    compact: bool,
+    /// Print help.
+    #[arg(long, action = clap::ArgAction::Help)]
+    help: Option<bool>,
+}
+
+/// Runs the command.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let w = weather::read(&args.weather)?;
+    for warn in &w.warnings {
+        eprintln!(
+            "daylight sky: warning: {}:{}: {}",
+            args.weather.display(),
+            warn.first_line,
+            warn.message
+        );
+    }
+    let mut o = SkyOptions {
+        subdivision: args.subdivision,
+        rotation_deg: args.rotation,
+        sun_hours_only: args.sun_hours,
+        sine_table: args.sine_table,
+        quantity: if args.quantity == "1" {
+            Quantity::Solar
+        } else {
+            Quantity::Visible
+        },
+        solar_model: if args.solar == "michalsky" {
+            SolarModel::Michalsky
+        } else {
+            SolarModel::Radiance
+        },
+        ..SkyOptions::default()
+    };
+    if let Some(g) = &args.ground {
+        o.ground_reflectance = [g[0], g[1], g[2]];
+    }
+    if let Some(c) = &args.color {
+        o.sky_color = [c[0], c[1], c[2]];
+    }
+    if args.sky_only {
+        o = o.sky_only();
+    }
+    if args.sun_only {
+        o = o.sun_only();
+    }
+    if let Some(d) = args.five_phase {
+        o = o.five_phase(d)?;
+    }
+    let format = match args.format.as_str() {
+        "f" => OutputFormat::Float,
+        "d" => OutputFormat::Double,
+        _ => OutputFormat::Ascii,
+    };
+    let out: Box<dyn Write> = match &args.output {
+        Some(p) => Box::new(std::fs::File::create(p)?),
+        None => Box::new(std::io::stdout().lock()),
+    };
+    let mut out = BufWriter::with_capacity(1 << 20, out);
+    if args.compact {
+        anyhow::ensure!(args.five_phase.is_some(), "--compact needs -5");
+        let sun = sun_compact(&w, &o)?;
+        let cols = daylight_sky::skymtx::step_records(&w, &o);
+        let mut col = 0;
+        for e in sun {
+            while cols[col] != e.record {
+                col += 1;
+            }
+            let r = &w.records[e.record];
+            writeln!(
+                out,
+                "{col} {} {} {} {} {:e} {:e} {:e}",
+                r.month, r.day, r.hour, e.patch, e.rgb[0], e.rgb[1], e.rgb[2]
+            )?;
+        }
+        out.flush()?;
+        return Ok(());
+    }
+    let m = sky_matrix(&w, &o)?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let cmd = (!args.no_header).then_some(command.as_str());
+    let mut out = daylight_sky::write_matrix(out, &m, cmd, format)?;
+    out.flush()?;
+    Ok(())
+}
