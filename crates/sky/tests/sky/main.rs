@@ -1,0 +1,12 @@
+//! Integration tests of the sky crate (one test binary, one module per concern).
+
+// Shared helpers: fixtures, matrix rendering and token comparison.
+mod common;
+// Our output against gendaymtx 6.0a and the golden test.smx.
+mod gendaymtx;
+// Hard cases: horizon, night sun, zero years, polar, zenith, leap years.
+mod hard_cases;
+// Hemispherical integral of the diffuse sky vs the weather's diffuse.
+mod integral;
+// Weather readers: formats, errors with locations, warnings with counts.
+mod readers;
