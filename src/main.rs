@@ -23,6 +23,8 @@ enum Command {
     Bench(commands::bench::Args),
     /// Shows the product backend `--backend auto` picks on this machine.
     Backend(commands::backend::Args),
+    /// Sky matrices from weather files, as Radiance's gendaymtx.
+    Sky(commands::sky::Args),
 }
 
 fn main() {
@@ -32,6 +34,7 @@ fn main() {
         Command::Timestep(a) => commands::timestep::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Backend(a) => commands::backend::run(a),
+        Command::Sky(a) => commands::sky::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

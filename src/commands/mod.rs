@@ -2,4 +2,5 @@
 
 pub mod backend;
 pub mod bench;
+pub mod sky;
 pub mod timestep;
