@@ -499,10 +499,12 @@ impl Bsdf {
         sum
     }
 
-    /// Strategies for sampling from `inc`: (weight, scattering, is_diffuse).
-    fn strategies(&self, inc: [f64; 3]) -> Vec<(f64, Scattering, bool)> {
+    /// Prepares sampling for one incident direction: the strategy weights
+    /// and the cumulative distributions are computed once and reused by
+    /// every [`Sampler::sample`] and [`Sampler::pdf`] call.
+    pub fn sampler(&self, inc: [f64; 3]) -> Sampler<'_> {
         use flags::*;
-        vec![
+        let strategies = [
             (
                 self.direct_hemi(inc, R | SPECULAR),
                 Scattering::Reflection,
@@ -523,49 +525,30 @@ impl Bsdf {
                 Scattering::Transmission,
                 true,
             ),
-        ]
+        ];
+        let total = strategies.iter().map(|s| s.0).sum();
+        let cdfs = [Scattering::Reflection, Scattering::Transmission]
+            .map(|sc| self.component_cdf(inc, sc));
+        Sampler {
+            bsdf: self,
+            inc,
+            strategies,
+            total,
+            cdfs,
+        }
     }
 
     /// Importance-samples an outgoing direction for `inc` from three
-    /// uniform numbers in [0, 1): a strategy (matrix/tree or Lambertian,
-    /// reflection or transmission) is picked in proportion to its
-    /// hemispherical total, then a cell or patch in proportion to its share,
-    /// then a point uniform in projected solid angle inside it. None when
-    /// nothing scatters.
+    /// uniform numbers in [0, 1) (see [`Sampler::sample`]). For many samples
+    /// of one incident direction, make a [`Bsdf::sampler`] once.
     pub fn sample(&self, inc: [f64; 3], u: [f64; 3]) -> Option<Sample> {
-        let strategies = self.strategies(inc);
-        let total: f64 = strategies.iter().map(|s| s.0).sum();
-        if total.is_nan() || total <= 0.0 {
-            return None;
-        }
-        let mut x = u[0] * total;
-        let mut pick = strategies.len() - 1;
-        for (k, s) in strategies.iter().enumerate() {
-            if x < s.0 {
-                pick = k;
-                break;
-            }
-            x -= s.0;
-        }
-        let (w, sc, diffuse) = strategies[pick];
-        let v = (x / w).clamp(0.0, 1.0 - 1e-12);
-        let side = Side::of(inc).sign();
-        let out_sign = if sc == Scattering::Reflection {
-            side
-        } else {
-            -side
-        };
-        let dir = if diffuse {
-            square_dir(u[1], u[2], out_sign)
-        } else {
-            self.sample_component(inc, sc, v, [u[1], u[2]], out_sign)?
-        };
-        let pdf = self.pdf(inc, dir);
-        Some(Sample {
-            dir,
-            value: self.eval(inc, dir),
-            pdf,
-        })
+        self.sampler(inc).sample(u)
+    }
+
+    /// Density per steradian with which [`Bsdf::sample`] returns `out`
+    /// for `inc`.
+    pub fn pdf(&self, inc: [f64; 3], out: [f64; 3]) -> f64 {
+        self.sampler(inc).pdf(out)
     }
 
     fn nondiffuse_component(&self, inc: [f64; 3], sc: Scattering) -> Option<&Component> {
@@ -583,37 +566,20 @@ impl Bsdf {
         }
     }
 
-    fn sample_component(
-        &self,
-        inc: [f64; 3],
-        sc: Scattering,
-        v: f64,
-        u: [f64; 2],
-        out_sign: f64,
-    ) -> Option<[f64; 3]> {
+    fn component_cdf(&self, inc: [f64; 3], sc: Scattering) -> Option<Cdf<'_>> {
         let c = self.nondiffuse_component(inc, sc)?;
         let reverse = inc[2] * c.kind.incident.sign() <= 0.0;
-        match &c.dist {
+        let (cells, weights): (Vec<SliceCell>, Vec<f64>) = match &c.dist {
             Distribution::Tree(t) => {
                 let cells = slice_for(t, inc, reverse);
-                let weights: Vec<f64> = cells
+                let w = cells
                     .iter()
                     .map(|c| c.value as f64 * c.size * c.size)
                     .collect();
-                let k = pick(&weights, v)?;
-                let cell = cells[k];
-                let mut d = square_dir(
-                    cell.min[0] + u[0] * cell.size,
-                    cell.min[1] + u[1] * cell.size,
-                    out_sign,
-                );
-                if t.ndim == 3 {
-                    d = spin_z(d, (-inc[1]).atan2(-inc[0]));
-                }
-                Some(d)
+                (cells, w)
             }
             Distribution::Klems(m) => {
-                let weights: Vec<f64> = if reverse {
+                let w = if reverse {
                     let o = m.outgoing.patch(orient_klems_out(inc))?;
                     (0..m.incident.len())
                         .map(|i| m.value(i, o) as f64 * m.incident.projected_solid_angle(i))
@@ -624,48 +590,21 @@ impl Bsdf {
                         .map(|o| m.value(i, o) as f64 * m.outgoing.projected_solid_angle(o))
                         .collect()
                 };
-                let k = pick(&weights, v)?;
-                let d = if reverse {
-                    // an incident-basis patch, seen as outgoing: undo the
-                    // incident orientation (negated x and y)
-                    let b = m.incident.direction(k, u)?;
-                    [-b[0], -b[1], b[2]]
-                } else {
-                    m.outgoing.direction(k, u)?
-                };
-                Some([d[0], d[1], d[2] * out_sign])
+                (Vec::new(), w)
             }
+        };
+        let mut cumulative = Vec::with_capacity(weights.len());
+        let mut acc = 0.0;
+        for w in &weights {
+            acc += w;
+            cumulative.push(acc);
         }
-    }
-
-    /// Density per steradian with which [`Bsdf::sample`] returns `out`
-    /// for `inc`.
-    pub fn pdf(&self, inc: [f64; 3], out: [f64; 3]) -> f64 {
-        let strategies = self.strategies(inc);
-        let total: f64 = strategies.iter().map(|s| s.0).sum();
-        if total.is_nan() || total <= 0.0 {
-            return 0.0;
-        }
-        let side = Side::of(inc).sign();
-        let same = out[2] * side > 0.0;
-        let cos = out[2].abs();
-        let mut p = 0.0;
-        for (w, sc, diffuse) in strategies {
-            if w <= 0.0 || same != (sc == Scattering::Reflection) {
-                continue;
-            }
-            // projected-solid-angle density of the strategy
-            let proj = if diffuse {
-                1.0 / PI
-            } else {
-                match self.nondiffuse_component(inc, sc) {
-                    Some(c) => c.value(inc, out).unwrap_or(0.0) / w,
-                    None => 0.0,
-                }
-            };
-            p += w / total * proj;
-        }
-        p * cos
+        (acc > 0.0).then_some(Cdf {
+            component: c,
+            reverse,
+            cells,
+            cumulative,
+        })
     }
 
     /// Looks for a near-specular peak for `inc` in the transmission (or,
@@ -858,22 +797,137 @@ impl Bsdf {
     }
 }
 
-/// Index picked by `v` in [0, 1) from non-negative weights.
-fn pick(weights: &[f64], v: f64) -> Option<usize> {
-    let total: f64 = weights.iter().sum();
-    if total.is_nan() || total <= 0.0 {
-        return None;
+/// Cumulative distribution over the cells (trees) or patches (Klems) of
+/// one non-diffuse component for one incident direction.
+#[derive(Debug, Clone)]
+struct Cdf<'a> {
+    component: &'a Component,
+    reverse: bool,
+    /// Tree cells (empty for Klems, whose entries are patches).
+    cells: Vec<SliceCell>,
+    /// Running sums of the weights (value x projected solid angle).
+    cumulative: Vec<f64>,
+}
+
+impl Cdf<'_> {
+    /// Entry picked by `v` in [0, 1): the first whose running sum exceeds
+    /// `v` times the total (so zero-weight entries are never picked).
+    fn pick(&self, v: f64) -> usize {
+        let total = *self.cumulative.last().unwrap_or(&0.0);
+        let x = v * total;
+        let k = self.cumulative.partition_point(|&c| c <= x);
+        k.min(self.cumulative.len() - 1)
     }
-    let mut x = v * total;
-    let mut last = None;
-    for (k, &w) in weights.iter().enumerate() {
-        if w > 0.0 {
-            last = Some(k);
-            if x < w {
-                return Some(k);
-            }
-            x -= w;
+}
+
+/// Sampling state for one incident direction (see [`Bsdf::sampler`]).
+#[derive(Debug, Clone)]
+pub struct Sampler<'a> {
+    bsdf: &'a Bsdf,
+    inc: [f64; 3],
+    /// (hemispherical weight, scattering, Lambertian?) per strategy.
+    strategies: [(f64, Scattering, bool); 4],
+    total: f64,
+    /// Reflection and transmission distributions.
+    cdfs: [Option<Cdf<'a>>; 2],
+}
+
+impl Sampler<'_> {
+    /// Total scattered fraction for this incident direction (R + T).
+    pub fn total(&self) -> f64 {
+        self.total
+    }
+
+    /// Samples an outgoing direction from three uniform numbers in [0, 1):
+    /// a strategy (matrix/tree or Lambertian, reflection or transmission) in
+    /// proportion to its hemispherical total, then a cell or patch in
+    /// proportion to its share, then a point uniform in projected solid
+    /// angle inside it. None when nothing scatters.
+    pub fn sample(&self, u: [f64; 3]) -> Option<Sample> {
+        if self.total.is_nan() || self.total <= 0.0 {
+            return None;
         }
+        let mut x = u[0] * self.total;
+        let mut pick = None;
+        for (k, s) in self.strategies.iter().enumerate() {
+            if s.0 > 0.0 {
+                pick = Some(k);
+                if x < s.0 {
+                    break;
+                }
+                x -= s.0;
+            }
+        }
+        let (w, sc, diffuse) = self.strategies[pick?];
+        let v = (x / w).clamp(0.0, 1.0 - 1e-12);
+        let inc = self.inc;
+        let side = Side::of(inc).sign();
+        let out_sign = if sc == Scattering::Reflection {
+            side
+        } else {
+            -side
+        };
+        let dir = if diffuse {
+            square_dir(u[1], u[2], out_sign)
+        } else {
+            let cdf = self.cdfs[(sc == Scattering::Transmission) as usize].as_ref()?;
+            let k = cdf.pick(v);
+            match &cdf.component.dist {
+                Distribution::Tree(t) => {
+                    let cell = cdf.cells[k];
+                    let mut d = square_dir(
+                        cell.min[0] + u[1] * cell.size,
+                        cell.min[1] + u[2] * cell.size,
+                        out_sign,
+                    );
+                    if t.ndim == 3 {
+                        d = spin_z(d, (-inc[1]).atan2(-inc[0]));
+                    }
+                    d
+                }
+                Distribution::Klems(m) => {
+                    let d = if cdf.reverse {
+                        // an incident-basis patch seen as outgoing: undo the
+                        // incident orientation (negated x and y)
+                        let b = m.incident.direction(k, [u[1], u[2]])?;
+                        [-b[0], -b[1], b[2]]
+                    } else {
+                        m.outgoing.direction(k, [u[1], u[2]])?
+                    };
+                    [d[0], d[1], d[2] * out_sign]
+                }
+            }
+        };
+        Some(Sample {
+            dir,
+            value: self.bsdf.eval(inc, dir),
+            pdf: self.pdf(dir),
+        })
     }
-    last
+
+    /// Density per steradian of `out` under [`Sampler::sample`].
+    pub fn pdf(&self, out: [f64; 3]) -> f64 {
+        if self.total.is_nan() || self.total <= 0.0 {
+            return 0.0;
+        }
+        let side = Side::of(self.inc).sign();
+        let same = out[2] * side > 0.0;
+        let mut p = 0.0;
+        for (w, sc, diffuse) in self.strategies {
+            if w <= 0.0 || same != (sc == Scattering::Reflection) {
+                continue;
+            }
+            // projected-solid-angle density of the strategy
+            let proj = if diffuse {
+                1.0 / PI
+            } else {
+                match &self.cdfs[(sc == Scattering::Transmission) as usize] {
+                    Some(c) => c.component.value(self.inc, out).unwrap_or(0.0) / w,
+                    None => 0.0,
+                }
+            };
+            p += w / self.total * proj;
+        }
+        p * out[2].abs()
+    }
 }

@@ -42,7 +42,7 @@ pub mod klems;
 pub mod tree;
 mod xml;
 
-pub use bsdf::{flags, Bsdf, Component, ComponentKind, Distribution, Peak, Sample, Side};
+pub use bsdf::{flags, Bsdf, Component, ComponentKind, Distribution, Peak, Sample, Sampler, Side};
 pub use document::{DataStructure, Document, Scattering};
 pub use error::{BsdfError, ErrorKind};
 pub use klems::{KlemsBasis, KlemsMatrix};
