@@ -138,6 +138,6 @@ fn sampling_degenerate_inputs() {
         direction_from_degrees(89.9, 0.0),
         [0.999999, 0.999999, 0.999999],
     );
-    assert!(s.map_or(true, |s| s.dir.iter().all(|v| v.is_finite())));
+    assert!(s.is_none_or(|s| s.dir.iter().all(|v| v.is_finite())));
     assert_eq!(bsdf.eval([f64::NAN, 0.0, 1.0], [0.0, 0.0, -1.0]), 0.0);
 }
