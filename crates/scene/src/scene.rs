@@ -1,0 +1,614 @@
+//! Loading Radiance scene and material files into plain records.
+//!
+//! Loading runs in two stages, as pbrt-v4 parses before it builds:
+//!
+//! 1. Read: each file is split into primitives and `!commands`. `!xform`,
+//!    `!genbox` and `!cat` are run natively (never through a shell), with
+//!    files resolved relative to the folder of the file that names them, and
+//!    pipelines such as `!genbox m b 1 1 1 | xform -t 2 0 0` applied stage by
+//!    stage. A file that is already being read is an include loop.
+//! 2. Resolve: every primitive's type and argument counts are checked, its
+//!    reals must be finite, polygons must be non-degenerate and planar, and
+//!    each modifier name is bound to the most recent earlier definition (as
+//!    oconv does, across the files in the order given).
+//!
+//! Nothing is built: the result is a list of [`Primitive`] records, each
+//! with the file and line it came from.
+
+use crate::error::{ErrorKind, Location, Result, SceneError, Warning};
+use crate::reader::{split_command, Item, Reader};
+use crate::transform::{apply, expand_arrays, parse_run, XformRun};
+use crate::types::{check_counts, type_info, Category};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// One primitive as written: `modifier type name`, then string, integer
+/// and real arguments. For `alias`, `strings` holds the one target name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Primitive {
+    /// The modifier name (`void` for none).
+    pub modifier: String,
+    /// The type word (`polygon`, `plastic`, ...).
+    pub kind: String,
+    /// The identifier.
+    pub name: String,
+    /// String arguments.
+    pub strings: Vec<String>,
+    /// Integer arguments.
+    pub ints: Vec<i64>,
+    /// Real arguments.
+    pub reals: Vec<f64>,
+    /// Where it was written (for generated primitives: the `!command` line).
+    pub location: Location,
+    /// Index in [`Scene::primitives`] of the modifier, `None` for `void`
+    /// (filled by the resolve stage).
+    pub modifier_ref: Option<usize>,
+}
+
+impl Primitive {
+    /// The category of this primitive's type, if Radiance knows the type.
+    pub fn category(&self) -> Option<Category> {
+        type_info(&self.kind).map(|t| t.category)
+    }
+
+    /// Vertices of a polygon (groups of three reals).
+    pub fn vertices(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.reals.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+    }
+}
+
+/// Options for loading.
+#[derive(Clone, Debug, Default)]
+pub struct ParseOptions {
+    /// Demote unsupported types and commands from errors to warnings (the
+    /// primitives are kept as records; unsupported commands are skipped).
+    pub allow_unsupported: bool,
+}
+
+/// A loaded scene: records in file order, with the warnings found.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// Every primitive, in the order oconv would see them.
+    pub primitives: Vec<Primitive>,
+    /// Problems that did not stop loading.
+    pub warnings: Vec<Arc<Warning>>,
+    /// Every file read, in order.
+    pub files: Vec<PathBuf>,
+}
+
+impl Scene {
+    /// The material that ends the modifier chain of primitive `i`: aliases
+    /// are followed, patterns and textures skipped; mixtures end the chain.
+    /// `None` for a `void` chain.
+    pub fn material_of(&self, i: usize) -> Option<usize> {
+        let mut cur = self.primitives[i].modifier_ref;
+        let mut steps = 0;
+        while let Some(m) = cur {
+            let p = &self.primitives[m];
+            match p.category() {
+                Some(Category::Material) | Some(Category::Mixture) => return Some(m),
+                Some(Category::Alias) => {
+                    cur = self.alias_target(m).or(p.modifier_ref);
+                }
+                _ => cur = p.modifier_ref,
+            }
+            steps += 1;
+            if steps > self.primitives.len() {
+                return None;
+            }
+        }
+        None
+    }
+
+    /// The primitive an alias stands for (bound at load time).
+    pub fn alias_target(&self, i: usize) -> Option<usize> {
+        let p = &self.primitives[i];
+        let target = p.strings.first()?;
+        (0..i).rev().find(|&j| {
+            &self.primitives[j].name == target
+                && self.primitives[j]
+                    .category()
+                    .is_some_and(|c| c.is_modifier())
+        })
+    }
+
+    /// Counts of primitives by type word, sorted by type.
+    pub fn counts(&self) -> Vec<(String, usize)> {
+        let mut m: HashMap<&str, usize> = HashMap::new();
+        for p in &self.primitives {
+            *m.entry(p.kind.as_str()).or_default() += 1;
+        }
+        let mut v: Vec<(String, usize)> = m.into_iter().map(|(k, n)| (k.to_string(), n)).collect();
+        v.sort();
+        v
+    }
+}
+
+/// The outcome of checking files: the scene (records that passed) and
+/// every error found.
+#[derive(Debug, Default)]
+pub struct Checked {
+    /// The records that passed, resolved.
+    pub scene: Scene,
+    /// Every error, in file order.
+    pub errors: Vec<SceneError>,
+}
+
+/// Loads scene files in order (as `oconv a.rad b.mat c.rad`) and returns
+/// the scene, or the first error.
+pub fn parse_files<P: AsRef<Path>>(paths: &[P], opts: &ParseOptions) -> Result<Scene> {
+    let mut c = check_files(paths, opts);
+    if c.errors.is_empty() {
+        Ok(c.scene)
+    } else {
+        Err(c.errors.swap_remove(0))
+    }
+}
+
+/// Parses scene text as if it were the file `name` (includes resolve
+/// relative to `name`'s folder).
+pub fn parse_str(text: &str, name: &Path, opts: &ParseOptions) -> Result<Scene> {
+    let mut loader = Loader::new(opts);
+    let prims = loader.read_text(text, name);
+    let mut c = finish(loader, prims);
+    if c.errors.is_empty() {
+        Ok(c.scene)
+    } else {
+        Err(c.errors.swap_remove(0))
+    }
+}
+
+/// Loads scene files and collects every error instead of stopping at the
+/// first (a syntax error still ends the file it is in).
+pub fn check_files<P: AsRef<Path>>(paths: &[P], opts: &ParseOptions) -> Checked {
+    let mut loader = Loader::new(opts);
+    let mut prims = Vec::new();
+    for p in paths {
+        prims.extend(loader.read_file(p.as_ref(), None));
+    }
+    finish(loader, prims)
+}
+
+fn finish(loader: Loader<'_>, prims: Vec<Primitive>) -> Checked {
+    let Loader {
+        opts,
+        warnings,
+        mut errors,
+        files,
+        ..
+    } = loader;
+    let mut warnings = warnings;
+    let primitives = resolve(prims, opts, &mut warnings, &mut errors);
+    Checked {
+        scene: Scene {
+            primitives,
+            warnings: warnings.into_iter().map(Arc::new).collect(),
+            files,
+        },
+        errors,
+    }
+}
+
+struct Loader<'o> {
+    opts: &'o ParseOptions,
+    stack: Vec<PathBuf>,
+    warnings: Vec<Warning>,
+    errors: Vec<SceneError>,
+    files: Vec<PathBuf>,
+}
+
+impl<'o> Loader<'o> {
+    fn new(opts: &'o ParseOptions) -> Self {
+        Loader {
+            opts,
+            stack: Vec::new(),
+            warnings: Vec::new(),
+            errors: Vec::new(),
+            files: Vec::new(),
+        }
+    }
+
+    /// Reads one file; errors go to `self.errors` (so that a bad include
+    /// does not hide the rest of the scene).
+    fn read_file(&mut self, path: &Path, from: Option<&Location>) -> Vec<Primitive> {
+        let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if self.stack.contains(&key) {
+            let e = SceneError {
+                location: from.cloned(),
+                kind: ErrorKind::IncludeLoop(path.to_path_buf()),
+            };
+            self.errors.push(e);
+            return Vec::new();
+        }
+        let text = match std::fs::read(path) {
+            Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+            Err(source) => {
+                self.errors.push(SceneError {
+                    location: from.cloned(),
+                    kind: ErrorKind::Io {
+                        path: path.to_path_buf(),
+                        source,
+                    },
+                });
+                return Vec::new();
+            }
+        };
+        self.files.push(path.to_path_buf());
+        self.stack.push(key);
+        let out = self.read_text(&text, path);
+        self.stack.pop();
+        out
+    }
+
+    fn read_text(&mut self, text: &str, path: &Path) -> Vec<Primitive> {
+        let file: Arc<Path> = Arc::from(path);
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let mut r = Reader::new(text, file);
+        let mut out = Vec::new();
+        loop {
+            match r.next_item() {
+                Item::Eof => break,
+                Item::Command(cmd, line) => {
+                    let loc = r.loc_at(line);
+                    match self.command(&cmd, &loc, &dir) {
+                        Ok(p) => out.extend(p),
+                        Err(e) => self.report(e),
+                    }
+                }
+                Item::Primitive => match read_primitive(&mut r) {
+                    Ok(p) => out.push(p),
+                    Err(e) => {
+                        // The rest of the file cannot be framed reliably.
+                        self.errors.push(e);
+                        break;
+                    }
+                },
+            }
+        }
+        out
+    }
+
+    /// Records an error, or a warning when unsupported things are allowed.
+    fn report(&mut self, e: SceneError) {
+        let demote = self.opts.allow_unsupported
+            && matches!(
+                e.kind,
+                ErrorKind::UnsupportedCommand(_) | ErrorKind::Unsupported { .. }
+            );
+        match (demote, e.location) {
+            (true, Some(location)) => self.warnings.push(Warning {
+                location,
+                kind: e.kind,
+            }),
+            (_, location) => self.errors.push(SceneError {
+                location,
+                kind: e.kind,
+            }),
+        }
+    }
+
+    fn command(&mut self, cmd: &str, loc: &Location, dir: &Path) -> Result<Vec<Primitive>> {
+        let bad = |command: &str, message: String| {
+            SceneError::at(
+                loc.clone(),
+                ErrorKind::BadCommand {
+                    command: command.to_string(),
+                    message,
+                },
+            )
+        };
+        let stages = split_command(cmd).map_err(|m| bad("command", m))?;
+        let mut prims: Option<Vec<Primitive>> = None;
+        for stage in &stages {
+            let prog = Path::new(&stage[0])
+                .file_name()
+                .and_then(|s| s.to_str())
+                .unwrap_or("")
+                .to_string();
+            let args = &stage[1..];
+            prims = Some(match prog.as_str() {
+                "xform" => self.xform(args, prims.take(), loc, dir)?,
+                "genbox" if prims.is_none() => {
+                    let proto = prototype(loc);
+                    crate::genbox::genbox(args, &proto).map_err(|m| bad("genbox", m))?
+                }
+                "genprism" if prims.is_none() => {
+                    let proto = prototype(loc);
+                    let mut read = |f: &str| -> std::result::Result<String, String> {
+                        std::fs::read_to_string(dir.join(f))
+                            .map_err(|e| format!("cannot read {}: {e}", dir.join(f).display()))
+                    };
+                    crate::genprism::genprism(args, &proto, &mut read)
+                        .map_err(|m| bad("genprism", m))?
+                }
+                "cat" if prims.is_none() => {
+                    if args.is_empty() {
+                        return Err(bad("cat", "no file named".into()));
+                    }
+                    let mut v = Vec::new();
+                    for f in args {
+                        v.extend(self.read_file(&dir.join(f), Some(loc)));
+                    }
+                    v
+                }
+                _ => {
+                    return Err(SceneError::at(
+                        loc.clone(),
+                        ErrorKind::UnsupportedCommand(stage[0].clone()),
+                    ))
+                }
+            });
+        }
+        Ok(prims.unwrap_or_default())
+    }
+
+    fn xform(
+        &mut self,
+        args: &[String],
+        input: Option<Vec<Primitive>>,
+        loc: &Location,
+        dir: &Path,
+    ) -> Result<Vec<Primitive>> {
+        let bad = |message: String| {
+            SceneError::at(
+                loc.clone(),
+                ErrorKind::BadCommand {
+                    command: "xform".into(),
+                    message,
+                },
+            )
+        };
+        let runs: Vec<XformRun> = expand_arrays(args)
+            .map_err(bad)?
+            .iter()
+            .map(|a| parse_run(a))
+            .collect::<std::result::Result<_, _>>()
+            .map_err(bad)?;
+        let mut out = Vec::new();
+        // Each file is read once and transformed per copy.
+        let mut cache: HashMap<String, Vec<Primitive>> = HashMap::new();
+        for run in &runs {
+            let sources: Vec<Vec<Primitive>> = if run.files.is_empty() {
+                match &input {
+                    Some(p) => vec![p.clone()],
+                    None => return Err(bad("no input file (standard input is not read)".into())),
+                }
+            } else {
+                let mut v = Vec::new();
+                for f in &run.files {
+                    if !cache.contains_key(f) {
+                        let p = self.read_file(&dir.join(f), Some(loc));
+                        cache.insert(f.clone(), p);
+                    }
+                    v.push(cache[f].clone());
+                }
+                v
+            };
+            for src in sources {
+                for mut p in src {
+                    apply(run, &mut p);
+                    out.push(p);
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn prototype(loc: &Location) -> Primitive {
+    Primitive {
+        modifier: String::new(),
+        kind: String::new(),
+        name: String::new(),
+        strings: Vec::new(),
+        ints: Vec::new(),
+        reals: Vec::new(),
+        location: loc.clone(),
+        modifier_ref: None,
+    }
+}
+
+fn read_primitive(r: &mut Reader<'_>) -> Result<Primitive> {
+    let (modifier, line) = r.expect_word("a modifier")?;
+    let location = r.loc_at(line);
+    let (kind, _) = r.expect_word("a primitive type")?;
+    let (name, _) = r.expect_word("an identifier")?;
+    let mut p = prototype(&location);
+    p.modifier = modifier;
+    p.kind = kind;
+    p.name = name;
+    if p.kind == "alias" {
+        let (target, _) = r.expect_word("the aliased modifier")?;
+        p.strings.push(target);
+        return Ok(p);
+    }
+    let ns = r.expect_count("the string argument count")?;
+    for _ in 0..ns {
+        p.strings.push(r.expect_word("a string argument")?.0);
+    }
+    let ni = r.expect_count("the integer argument count")?;
+    for _ in 0..ni {
+        let (w, l) = r.expect_word("an integer argument")?;
+        p.ints.push(w.parse().map_err(|_| {
+            SceneError::at(
+                r.loc_at(l),
+                ErrorKind::NotANumber {
+                    expected: "an integer",
+                    found: w.clone(),
+                },
+            )
+        })?);
+    }
+    let nr = r.expect_count("the real argument count")?;
+    for i in 0..nr {
+        let (w, l) = r.expect_word("a real argument")?;
+        let v: f64 = w.parse().map_err(|_| {
+            SceneError::at(
+                r.loc_at(l),
+                ErrorKind::NotANumber {
+                    expected: "a real number",
+                    found: w.clone(),
+                },
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(SceneError::at(
+                r.loc_at(l),
+                ErrorKind::NotFinite {
+                    what: p.kind.clone(),
+                    name: p.name.clone(),
+                    index: i,
+                    value: w,
+                },
+            ));
+        }
+        p.reals.push(v);
+    }
+    Ok(p)
+}
+
+/// Relative tolerance for polygon planarity (fraction of the polygon's
+/// size), and the area below which a polygon counts as degenerate.
+const PLANAR_TOL: f64 = 1e-4;
+
+fn polygon_check(p: &Primitive) -> Option<ErrorKind> {
+    let v: Vec<[f64; 3]> = p.vertices().collect();
+    // Newell's normal.
+    let mut n = [0.0f64; 3];
+    for i in 0..v.len() {
+        let a = v[i];
+        let b = v[(i + 1) % v.len()];
+        n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    let mut size: f64 = 0.0;
+    for a in &v {
+        for b in &v {
+            let d = (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>();
+            size = size.max(d);
+        }
+    }
+    let size = size.sqrt();
+    if len <= 1e-12 * size.max(1e-300) * size || size == 0.0 {
+        return Some(ErrorKind::DegeneratePolygon(p.name.clone()));
+    }
+    let nn = [n[0] / len, n[1] / len, n[2] / len];
+    let c: [f64; 3] = [0, 1, 2].map(|k| v.iter().map(|x| x[k]).sum::<f64>() / v.len() as f64);
+    let off = v
+        .iter()
+        .map(|x| ((x[0] - c[0]) * nn[0] + (x[1] - c[1]) * nn[1] + (x[2] - c[2]) * nn[2]).abs())
+        .fold(0.0, f64::max);
+    if off > PLANAR_TOL * size {
+        return Some(ErrorKind::NonPlanarPolygon {
+            name: p.name.clone(),
+            offset: off,
+        });
+    }
+    None
+}
+
+fn resolve(
+    prims: Vec<Primitive>,
+    opts: &ParseOptions,
+    warnings: &mut Vec<Warning>,
+    errors: &mut Vec<SceneError>,
+) -> Vec<Primitive> {
+    let mut out: Vec<Primitive> = Vec::with_capacity(prims.len());
+    // Most recent definition of each modifier name.
+    let mut mods: HashMap<String, usize> = HashMap::new();
+    let mut surfaces: HashMap<String, ()> = HashMap::new();
+    for mut p in prims {
+        let loc = p.location.clone();
+        let err = |kind| SceneError::at(loc.clone(), kind);
+        let Some(info) = type_info(&p.kind) else {
+            errors.push(err(ErrorKind::UnknownType(p.kind.clone())));
+            continue;
+        };
+        if !info.supported {
+            let kind = ErrorKind::Unsupported {
+                category: info.category.name(),
+                kind: p.kind.clone(),
+                name: p.name.clone(),
+            };
+            if opts.allow_unsupported {
+                warnings.push(Warning {
+                    location: loc.clone(),
+                    kind,
+                });
+            } else {
+                errors.push(err(kind));
+                continue;
+            }
+        } else if let Err(message) =
+            check_counts(&p.kind, p.strings.len(), p.ints.len(), p.reals.len())
+        {
+            errors.push(err(ErrorKind::BadArguments {
+                what: p.kind.clone(),
+                name: p.name.clone(),
+                message,
+            }));
+            continue;
+        }
+        if p.modifier != "void" {
+            match mods.get(&p.modifier) {
+                Some(&m) => p.modifier_ref = Some(m),
+                None => {
+                    let kind = if surfaces.contains_key(&p.modifier) {
+                        ErrorKind::NotAModifier {
+                            modifier: p.modifier.clone(),
+                            name: p.name.clone(),
+                        }
+                    } else {
+                        ErrorKind::UndefinedModifier {
+                            modifier: p.modifier.clone(),
+                            name: p.name.clone(),
+                        }
+                    };
+                    errors.push(err(kind));
+                    continue;
+                }
+            }
+        }
+        if info.category == Category::Alias && !mods.contains_key(&p.strings[0]) {
+            errors.push(err(ErrorKind::UndefinedAlias {
+                name: p.name.clone(),
+                target: p.strings[0].clone(),
+            }));
+            continue;
+        }
+        if p.kind == "antimatter" {
+            if let Some(m) = p
+                .strings
+                .iter()
+                .find(|s| !mods.contains_key(*s) && *s != &p.name)
+            {
+                errors.push(err(ErrorKind::UndefinedModifier {
+                    modifier: m.clone(),
+                    name: p.name.clone(),
+                }));
+                continue;
+            }
+        }
+        if p.kind == "polygon" {
+            match polygon_check(&p) {
+                Some(k @ ErrorKind::DegeneratePolygon(_))
+                | Some(k @ ErrorKind::NonPlanarPolygon { .. }) => warnings.push(Warning {
+                    location: loc.clone(),
+                    kind: k,
+                }),
+                _ => {}
+            }
+        }
+        let idx = out.len();
+        if info.category.is_modifier() {
+            mods.insert(p.name.clone(), idx);
+        } else {
+            surfaces.insert(p.name.clone(), ());
+        }
+        out.push(p);
+    }
+    out
+}
