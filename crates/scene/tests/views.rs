@@ -1,0 +1,98 @@
+//! View rays against the real vwrays for every view type (golden file made
+//! by fixtures/views/make_views.sh): same resolution, same invalid
+//! fisheye pixels, origins and directions within 1e-6.
+
+use daylight_scene::view::View;
+use std::path::Path;
+
+#[test]
+fn view_rays_match_vwrays() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/views");
+    let text = std::fs::read_to_string(dir.join("golden.txt")).unwrap();
+    let mut lines = text.lines().peekable();
+    let mut views = 0;
+    let mut rays = 0;
+    let mut invalid = 0;
+    while let Some(line) = lines.next() {
+        let opts = line.strip_prefix("view ").expect("a view line");
+        let words: Vec<String> = opts.split_whitespace().map(String::from).collect();
+        let mut v = View::default();
+        v.apply_args(&words, &dir).unwrap();
+        let s = v.setup().unwrap();
+        let res: Vec<usize> = lines
+            .next()
+            .unwrap()
+            .strip_prefix("res ")
+            .unwrap()
+            .split_whitespace()
+            .map(|w| w.parse().unwrap())
+            .collect();
+        assert_eq!(s.resolution(17, 13, 1.0), (res[0], res[1]), "{opts}");
+        let ours = s.pixel_rays(res[0], res[1]);
+        for (k, r) in ours.iter().enumerate() {
+            let g: Vec<f64> = lines
+                .next()
+                .unwrap()
+                .split_whitespace()
+                .map(|w| w.parse().unwrap())
+                .collect();
+            let ours: [f64; 6] = match r {
+                None => {
+                    invalid += 1;
+                    [0.0; 6]
+                }
+                Some(r) => {
+                    let l = if r.max_dist > 0.0 { r.max_dist } else { 1.0 };
+                    [
+                        r.origin[0],
+                        r.origin[1],
+                        r.origin[2],
+                        r.dir[0] * l,
+                        r.dir[1] * l,
+                        r.dir[2] * l,
+                    ]
+                }
+            };
+            for c in 0..6 {
+                assert!(
+                    (ours[c] - g[c]).abs() <= 1e-6,
+                    "{opts}: pixel {k} component {c}: {} vs {}",
+                    ours[c],
+                    g[c]
+                );
+            }
+            rays += 1;
+        }
+        views += 1;
+        if lines.peek().is_none() {
+            break;
+        }
+    }
+    assert_eq!(views, 11);
+    assert!(rays > 1500);
+    // The fisheye corners are outside their circles.
+    assert!(invalid > 100, "{invalid}");
+}
+
+#[test]
+fn bad_views_are_errors() {
+    for opts in [
+        "-vtv -vh 180",
+        "-vtv -vd 0 0 0",
+        "-vtv -vd 0 0 1 -vu 0 0 1",
+        "-vth -vh 200",
+        "-vta -vv 400",
+        "-vtv -vo 2 -va 1",
+        "-vtx",
+        "-vp 1 2",
+        "-vh abc",
+    ] {
+        let r = View::from_args(opts).and_then(|v| v.setup());
+        assert!(r.is_err(), "{opts}");
+    }
+    // A view file without a view line.
+    let mut v = View::default();
+    assert!(v
+        .apply_file_text("# nothing here\n", Path::new("x.vf"))
+        .is_err());
+}
