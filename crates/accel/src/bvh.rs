@@ -1,0 +1,166 @@
+//! The BVH over a scene's triangles (obvhs BVH2, PLOC build) with CPU
+//! closest-hit and any-hit queries.
+//!
+//! Triangles are stored in BVH leaf order so that a leaf's triangles are
+//! contiguous; each keeps its original index. Rays are f32; a ray hits a
+//! triangle from either side (as Radiance, which sees back faces) at
+//! distances in `[tmin, tmax]`.
+
+use crate::mesh::{Mesh, Triangle};
+use glam::Vec3A;
+use obvhs::bvh2::builder::build_bvh2_from_tris;
+use obvhs::bvh2::Bvh2;
+use obvhs::ray::{Ray as ORay, RayHit};
+use obvhs::triangle::Triangle as OTri;
+use obvhs::BvhBuildParams;
+use std::time::Duration;
+
+/// A ray: origin, direction (need not be unit; `t` is in its units) and
+/// the accepted distance range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    /// Origin.
+    pub origin: [f32; 3],
+    /// Direction.
+    pub dir: [f32; 3],
+    /// Nearest accepted distance.
+    pub tmin: f32,
+    /// Farthest accepted distance.
+    pub tmax: f32,
+}
+
+impl Ray {
+    /// A ray from `origin` along `dir`, accepting any positive distance
+    /// from `tmin` on.
+    pub fn new(origin: [f32; 3], dir: [f32; 3], tmin: f32) -> Ray {
+        Ray {
+            origin,
+            dir,
+            tmin,
+            tmax: f32::INFINITY,
+        }
+    }
+
+    pub(crate) fn to_obvhs(self) -> ORay {
+        ORay::new(
+            Vec3A::from(self.origin),
+            Vec3A::from(self.dir),
+            self.tmin,
+            self.tmax,
+        )
+    }
+}
+
+/// A hit: distance along the ray and the original triangle index.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Distance, in units of the ray direction's length.
+    pub t: f32,
+    /// Index into the mesh's triangles.
+    pub triangle: u32,
+}
+
+/// Build effort (obvhs presets).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Quality {
+    /// Fastest build, slower traversal.
+    Fast,
+    /// The default balance.
+    #[default]
+    Medium,
+    /// Slower build, faster traversal.
+    High,
+}
+
+/// A BVH with its triangles in leaf order.
+pub struct Accel {
+    pub(crate) bvh: Bvh2,
+    /// Triangles in BVH leaf order.
+    pub(crate) tris: Vec<OTri>,
+    /// Original index of each triangle in leaf order.
+    pub(crate) ids: Vec<u32>,
+    /// The source triangles, in original order.
+    pub triangles: Vec<Triangle>,
+}
+
+fn otri(t: &Triangle) -> OTri {
+    OTri {
+        v0: Vec3A::from(t.v[0]),
+        v1: Vec3A::from(t.v[1]),
+        v2: Vec3A::from(t.v[2]),
+    }
+}
+
+impl Accel {
+    /// Builds the BVH over a mesh's triangles.
+    pub fn build(mesh: &Mesh, quality: Quality) -> Accel {
+        let tris: Vec<OTri> = mesh.triangles.iter().map(otri).collect();
+        let mut params = match quality {
+            Quality::Fast => BvhBuildParams::fast_build(),
+            Quality::Medium => BvhBuildParams::medium_build(),
+            Quality::High => BvhBuildParams::slow_build(),
+        };
+        // Spatial pre-splits would reference one triangle from several
+        // leaves; keep the layout one-to-one for the GPU buffers.
+        params.pre_split = false;
+        let bvh = if tris.is_empty() {
+            Bvh2::default()
+        } else {
+            build_bvh2_from_tris(&tris, params, &mut Duration::default())
+        };
+        let ids: Vec<u32> = bvh.primitive_indices.clone();
+        let ordered = ids.iter().map(|&i| tris[i as usize]).collect();
+        Accel {
+            bvh,
+            tris: ordered,
+            ids,
+            triangles: mesh.triangles.clone(),
+        }
+    }
+
+    /// Number of BVH nodes.
+    pub fn node_count(&self) -> usize {
+        self.bvh.nodes.len()
+    }
+
+    /// The nearest hit along the ray, if any.
+    pub fn closest_hit(&self, ray: &Ray) -> Option<Hit> {
+        let r = ray.to_obvhs();
+        let mut hit = RayHit::none();
+        if self
+            .bvh
+            .ray_traverse(r, &mut hit, |r, k| self.tris[k].intersect(r))
+        {
+            Some(Hit {
+                t: hit.t,
+                triangle: self.ids[hit.primitive_id as usize],
+            })
+        } else {
+            None
+        }
+    }
+
+    /// Whether anything lies along the ray within `[tmin, tmax]`.
+    pub fn any_hit(&self, ray: &Ray) -> bool {
+        let r = ray.to_obvhs();
+        !self
+            .bvh
+            .ray_traverse_miss(r, |r, k| self.tris[k].intersect(r))
+    }
+
+    /// The nearest hit by testing every triangle (the reference for tests).
+    pub fn closest_hit_brute(&self, ray: &Ray) -> Option<Hit> {
+        let r = ray.to_obvhs();
+        let mut best: Option<Hit> = None;
+        for (k, t) in self.tris.iter().enumerate() {
+            let d = t.intersect(&r);
+            if d.is_finite() && best.is_none_or(|b| d < b.t) {
+                best = Some(Hit {
+                    t: d,
+                    triangle: self.ids[k],
+                });
+            }
+        }
+        best
+    }
+}

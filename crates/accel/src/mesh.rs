@@ -1,0 +1,281 @@
+//! Scene records to triangles: polygons triangulated, analytic surfaces
+//! (sphere, bubble, cylinder, tube, cone, cup, ring) tessellated.
+//!
+//! Tessellation is inscribed (vertices on the true surface) with as many
+//! segments around as it takes to keep the sagitta (largest gap between a
+//! chord and its arc) at or below [`Tessellation::max_sagitta`], in scene
+//! units. Every triangle keeps the index of the primitive it came from and
+//! of the material that ends its modifier chain; winding follows the
+//! surface's outward (front) side, inward for bubble, tube and cup, as
+//! Radiance orients them. `source` primitives are distant and have no
+//! geometry; they are listed, not triangulated.
+
+use crate::triangulate::triangulate;
+use daylight_scene::{Category, Scene};
+use std::f64::consts::PI;
+
+/// No material (a `void` modifier chain).
+pub const NO_MATERIAL: u32 = u32::MAX;
+
+/// One triangle with where it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// Vertices, counter-clockwise seen from the front.
+    pub v: [[f32; 3]; 3],
+    /// Index in `Scene::primitives` of the surface.
+    pub primitive: u32,
+    /// Index in `Scene::primitives` of its material, or [`NO_MATERIAL`].
+    pub material: u32,
+}
+
+/// Tessellation settings for curved surfaces.
+#[derive(Clone, Copy, Debug)]
+pub struct Tessellation {
+    /// Largest allowed sagitta, in scene units.
+    pub max_sagitta: f64,
+    /// Fewest segments around a circle.
+    pub min_segments: usize,
+    /// Most segments around a circle.
+    pub max_segments: usize,
+}
+
+impl Default for Tessellation {
+    /// 1 mm sagitta, 8 to 512 segments.
+    fn default() -> Self {
+        Tessellation {
+            max_sagitta: 1e-3,
+            min_segments: 8,
+            max_segments: 512,
+        }
+    }
+}
+
+impl Tessellation {
+    /// Segments around a circle of radius `r`.
+    pub fn segments(&self, r: f64) -> usize {
+        let r = r.abs();
+        let n = if r <= self.max_sagitta {
+            self.min_segments
+        } else {
+            (PI / (1.0 - self.max_sagitta / r).acos()).ceil() as usize
+        };
+        n.clamp(self.min_segments, self.max_segments)
+    }
+}
+
+/// The triangles of a scene.
+#[derive(Clone, Debug, Default)]
+pub struct Mesh {
+    /// Every triangle.
+    pub triangles: Vec<Triangle>,
+    /// Surfaces that gave no triangles, with the reason.
+    pub skipped: Vec<(usize, &'static str)>,
+}
+
+type V3 = [f64; 3];
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+fn mul(a: V3, s: f64) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+fn cross(a: V3, b: V3) -> V3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+fn len(a: V3) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// Two unit vectors perpendicular to unit `n` and to each other, with
+/// (u, v, n) right-handed.
+fn basis(n: V3) -> (V3, V3) {
+    let a = if n[0].abs() < 0.6 {
+        [1.0, 0.0, 0.0]
+    } else if n[1].abs() < 0.6 {
+        [0.0, 1.0, 0.0]
+    } else {
+        [0.0, 0.0, 1.0]
+    };
+    let u = cross(a, n);
+    let u = mul(u, 1.0 / len(u));
+    (u, cross(n, u))
+}
+
+struct Out<'a> {
+    tris: &'a mut Vec<Triangle>,
+    primitive: u32,
+    material: u32,
+    flip: bool,
+}
+
+impl Out<'_> {
+    fn tri(&mut self, a: V3, b: V3, c: V3) {
+        let f = |p: V3| [p[0] as f32, p[1] as f32, p[2] as f32];
+        let (b, c) = if self.flip { (c, b) } else { (b, c) };
+        if len(cross(sub(b, a), sub(c, a))) == 0.0 {
+            return;
+        }
+        self.tris.push(Triangle {
+            v: [f(a), f(b), f(c)],
+            primitive: self.primitive,
+            material: self.material,
+        });
+    }
+
+    fn quad(&mut self, a: V3, b: V3, c: V3, d: V3) {
+        self.tri(a, b, c);
+        self.tri(a, c, d);
+    }
+}
+
+/// A band between two circles (centres c0, c1, radii r0, r1, axis from c0
+/// to c1), facing outward.
+fn band(o: &mut Out<'_>, c0: V3, c1: V3, r0: f64, r1: f64, t: &Tessellation) {
+    let axis = sub(c1, c0);
+    let l = len(axis);
+    if l == 0.0 {
+        return;
+    }
+    let (u, v) = basis(mul(axis, 1.0 / l));
+    let n = t.segments(r0.abs().max(r1.abs()));
+    let ring = |c: V3, r: f64, k: usize| {
+        let a = 2.0 * PI * k as f64 / n as f64;
+        add(c, add(mul(u, r * a.cos()), mul(v, r * a.sin())))
+    };
+    for k in 0..n {
+        let (p00, p01) = (ring(c0, r0, k), ring(c0, r0, k + 1));
+        let (p10, p11) = (ring(c1, r1, k), ring(c1, r1, k + 1));
+        o.quad(p00, p01, p11, p10);
+    }
+}
+
+/// A ring (annulus) with centre c, unit normal n, radii r0 < r1.
+fn annulus(o: &mut Out<'_>, c: V3, n: V3, r0: f64, r1: f64, t: &Tessellation) {
+    let (u, v) = basis(n);
+    let segs = t.segments(r1);
+    let pt = |r: f64, k: usize| {
+        let a = 2.0 * PI * k as f64 / segs as f64;
+        add(c, add(mul(u, r * a.cos()), mul(v, r * a.sin())))
+    };
+    for k in 0..segs {
+        if r0 <= 0.0 {
+            o.tri(c, pt(r1, k), pt(r1, k + 1));
+        } else {
+            o.quad(pt(r0, k), pt(r1, k), pt(r1, k + 1), pt(r0, k + 1));
+        }
+    }
+}
+
+/// A sphere as a UV sphere, outward.
+fn sphere(o: &mut Out<'_>, c: V3, r: f64, t: &Tessellation) {
+    let n = t.segments(r);
+    let rings = (n / 2).max(2);
+    let pt = |i: usize, k: usize| {
+        let th = PI * i as f64 / rings as f64;
+        let ph = 2.0 * PI * k as f64 / n as f64;
+        add(
+            c,
+            [
+                r * th.sin() * ph.cos(),
+                r * th.sin() * ph.sin(),
+                r * th.cos(),
+            ],
+        )
+    };
+    for i in 0..rings {
+        for k in 0..n {
+            let (a, b, cc, d) = (pt(i, k), pt(i + 1, k), pt(i + 1, k + 1), pt(i, k + 1));
+            if i == 0 {
+                o.tri(a, b, cc);
+            } else if i == rings - 1 {
+                o.tri(a, b, d);
+            } else {
+                o.quad(a, b, cc, d);
+            }
+        }
+    }
+}
+
+/// Triangulates every surface of the scene.
+pub fn mesh_scene(scene: &Scene, tess: &Tessellation) -> Mesh {
+    let mut m = Mesh::default();
+    for (i, p) in scene.primitives.iter().enumerate() {
+        if p.category() != Some(Category::Surface) {
+            continue;
+        }
+        let material = scene.material_of(i).map_or(NO_MATERIAL, |m| m as u32);
+        let inward = matches!(p.kind.as_str(), "bubble" | "tube" | "cup");
+        let before = m.triangles.len();
+        let mut o = Out {
+            tris: &mut m.triangles,
+            primitive: i as u32,
+            material,
+            flip: inward,
+        };
+        let r = &p.reals;
+        let v3 = |k: usize| [r[k], r[k + 1], r[k + 2]];
+        match p.kind.as_str() {
+            "polygon" => {
+                let verts: Vec<V3> = p.vertices().collect();
+                for [a, b, c] in triangulate(&verts) {
+                    o.tri(verts[a], verts[b], verts[c]);
+                }
+            }
+            "sphere" | "bubble" if r.len() == 4 => sphere(&mut o, v3(0), r[3], tess),
+            "cylinder" | "tube" if r.len() == 7 => band(&mut o, v3(0), v3(3), r[6], r[6], tess),
+            "cone" | "cup" if r.len() == 8 => band(&mut o, v3(0), v3(3), r[6], r[7], tess),
+            "ring" if r.len() == 8 => {
+                let n = v3(3);
+                let l = len(n);
+                if l > 0.0 {
+                    annulus(
+                        &mut o,
+                        v3(0),
+                        mul(n, 1.0 / l),
+                        r[6].min(r[7]),
+                        r[6].max(r[7]),
+                        tess,
+                    );
+                }
+            }
+            "source" => {
+                m.skipped.push((i, "distant source (no geometry)"));
+                continue;
+            }
+            _ => {
+                m.skipped.push((i, "unsupported surface type"));
+                continue;
+            }
+        }
+        if m.triangles.len() == before {
+            m.skipped.push((i, "degenerate (zero area)"));
+        }
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_meet_sagitta() {
+        let t = Tessellation::default();
+        for r in [0.01, 0.1, 1.0, 10.0] {
+            let n = t.segments(r);
+            let s = r * (1.0 - (PI / n as f64).cos());
+            assert!(
+                s <= t.max_sagitta * 1.000001 || n == t.max_segments,
+                "{r} {n} {s}"
+            );
+        }
+    }
+}
