@@ -1,0 +1,28 @@
+//! Monte Carlo contribution tracing: from senders (sensor points, view
+//! pixels) to the bins of a receiver (sky patches, receiver surfaces), the
+//! job of Radiance's rcontrib and rfluxmtx.
+//!
+//! Every path from a sender adds its throughput (R, G, B) into the bin where
+//! it ends: a sky patch when it escapes the scene ([`Receivers::sky`]), or a
+//! receiver surface's bin when it reaches one. A row of the resulting matrix
+//! is the sender's response to unit radiance from each bin, so that the
+//! sender's value under a sky is the row times the sky vector.
+//!
+//! Conventions shared with Radiance:
+//! - `bounces` is rcontrib's `-ab`: the number of diffuse scattering events
+//!   on a path. A sensor's own hemisphere sampling is the first (so `-ab 1`
+//!   sees the sky directly, as in rcontrib with `-I+`); specular events
+//!   (mirror, glass, specular transmission) do not count.
+//! - `weight_limit` is `-lw`: below it a path continues by Russian roulette
+//!   (unbiased), not by truncation.
+//! - Surfaces reflect from both sides; `void` surfaces are invisible.
+//! - Random numbers are hashed from (seed, sender, sample, dimension), so a
+//!   run repeats exactly for the same seed whatever the thread count.
+
+mod material;
+mod rng;
+mod tracer;
+
+pub use material::{Material, MaterialError};
+pub use rng::Sampler;
+pub use tracer::{Receivers, Sender, TraceParams, TraceScene};

@@ -1,0 +1,50 @@
+//! Hashed random numbers: each (seed, sender, sample) owns a stream, so
+//! results do not depend on scheduling.
+
+/// A stream of uniform numbers in `[0, 1)` for one sample of one sender.
+#[derive(Clone, Debug)]
+pub struct Sampler {
+    key: u64,
+    dim: u64,
+}
+
+/// SplitMix64's finaliser: a fast, well-mixed 64-bit hash.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+    z ^ (z >> 31)
+}
+
+impl Sampler {
+    /// The stream of sample `sample` of sender `sender` under `seed`.
+    pub fn new(seed: u64, sender: u64, sample: u64) -> Self {
+        Sampler {
+            key: mix(mix(mix(seed) ^ sender) ^ sample.wrapping_mul(0x9E3779B97F4A7C15)),
+            dim: 0,
+        }
+    }
+
+    /// The next number in `[0, 1)`.
+    pub fn next(&mut self) -> f64 {
+        self.dim += 1;
+        (mix(self.key ^ self.dim.wrapping_mul(0xD1B54A32D192ED03)) >> 11) as f64
+            / (1u64 << 53) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streams_repeat_and_differ() {
+        let a: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 3), |s, _| Some(s.next())).collect();
+        let b: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 3), |s, _| Some(s.next())).collect();
+        let c: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 4), |s, _| Some(s.next())).collect();
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        let mut s = Sampler::new(7, 0, 0);
+        let mean: f64 = (0..100_000).map(|_| s.next()).sum::<f64>() / 1e5;
+        assert!((mean - 0.5).abs() < 0.005, "{mean}");
+    }
+}

@@ -1,0 +1,399 @@
+//! The path tracer: senders, receivers and the contribution matrix.
+
+use std::f64::consts::PI;
+
+use daylight_accel::{Accel, Mesh, Ray, NO_MATERIAL};
+use daylight_matrix::Matrix;
+use daylight_scene::Scene;
+use daylight_sky::ReinhartSky;
+use glam::DVec3;
+use rayon::prelude::*;
+
+use crate::material::{Material, MaterialError};
+use crate::rng::Sampler;
+
+/// Where paths start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sender {
+    /// An irradiance sensor (rcontrib `-I+`): cosine-weighted hemisphere
+    /// around `normal`; the row holds irradiance per unit bin radiance.
+    Sensor {
+        /// Position.
+        origin: [f64; 3],
+        /// Facing direction (need not be unit).
+        normal: [f64; 3],
+    },
+    /// A radiance ray (a view pixel, rcontrib `-I-`); the row holds
+    /// radiance per unit bin radiance.
+    Ray {
+        /// Origin.
+        origin: [f64; 3],
+        /// Direction (need not be unit).
+        dir: [f64; 3],
+    },
+}
+
+/// Monte Carlo parameters, with rcontrib's meaning.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceParams {
+    /// Diffuse scattering events per path (`-ab`).
+    pub bounces: u32,
+    /// Paths per sender (`-ad` for sensors, `-c` for rays).
+    pub samples: u32,
+    /// Russian roulette below this path weight (`-lw`).
+    pub weight_limit: f64,
+    /// Seed of the hashed random numbers.
+    pub seed: u64,
+    /// Every reflecting surface black (the direct-only matrices); glass
+    /// and specular transmission still pass light.
+    pub black: bool,
+}
+
+impl Default for TraceParams {
+    fn default() -> Self {
+        TraceParams {
+            bounces: 4,
+            samples: 1024,
+            weight_limit: 1e-4,
+            seed: 1,
+            black: false,
+        }
+    }
+}
+
+/// What collects the paths: the sky patches (paths that escape) and
+/// receiver surfaces (by material), each owning a range of bins.
+#[derive(Clone, Debug)]
+pub struct Receivers {
+    sky: Option<ReinhartSky>,
+    /// (material index in the scene, bin) of single-bin receiver surfaces.
+    surfaces: Vec<(u32, usize)>,
+    bins: usize,
+}
+
+impl Receivers {
+    /// The sky as a receiver: bin 0 the ground, then the Reinhart MF:n
+    /// patches (146 bins at n = 1), as rcontrib bins with reinhartb.cal.
+    pub fn sky(sky: ReinhartSky) -> Receivers {
+        let bins = sky.len();
+        Receivers {
+            sky: Some(sky),
+            surfaces: Vec::new(),
+            bins,
+        }
+    }
+
+    /// No sky: paths that escape are lost.
+    pub fn none() -> Receivers {
+        Receivers {
+            sky: None,
+            surfaces: Vec::new(),
+            bins: 0,
+        }
+    }
+
+    /// Adds surfaces of material `material` (an index into the scene's
+    /// primitives, e.g. a glow) as one more bin; returns the bin.
+    pub fn with_surface(mut self, material: u32) -> (Receivers, usize) {
+        let bin = self.bins;
+        self.surfaces.push((material, bin));
+        self.bins += 1;
+        (self, bin)
+    }
+
+    /// Number of bins (matrix columns).
+    pub fn bins(&self) -> usize {
+        self.bins
+    }
+
+    fn sky_bin(&self, d: DVec3) -> Option<usize> {
+        self.sky.as_ref().map(|s| s.patch_of(d.to_array()))
+    }
+
+    fn surface_bin(&self, material: u32) -> Option<usize> {
+        self.surfaces
+            .iter()
+            .find(|(m, _)| *m == material)
+            .map(|(_, b)| *b)
+    }
+}
+
+/// The scene as the tracer sees it: a BVH, each triangle's plane normal
+/// and material.
+pub struct TraceScene {
+    accel: Accel,
+    normals: Vec<DVec3>,
+    /// Material of each triangle (index into `materials`).
+    tri_material: Vec<u32>,
+    /// The scene's material index of each triangle (for receivers).
+    tri_scene_material: Vec<u32>,
+    materials: Vec<Material>,
+}
+
+/// Paths end after this many scattering events of any kind, a guard
+/// against mirror cavities (Radiance's `-lr`).
+const MAX_DEPTH: u32 = 256;
+/// Distance a new ray starts from the surface it leaves (scene units).
+const RAY_EPSILON: f32 = 1e-4;
+
+impl TraceScene {
+    /// Builds the tracer's scene from parsed records and their triangles.
+    /// Every material used by a triangle must be one the tracer supports.
+    pub fn new(scene: &Scene, mesh: &Mesh, accel: Accel) -> Result<TraceScene, MaterialError> {
+        let mut materials = vec![Material::Invisible];
+        let mut index_of = std::collections::HashMap::new();
+        let mut tri_material = Vec::with_capacity(mesh.triangles.len());
+        let mut normals = Vec::with_capacity(mesh.triangles.len());
+        for t in &mesh.triangles {
+            let m = if t.material == NO_MATERIAL {
+                0
+            } else if let Some(&i) = index_of.get(&t.material) {
+                i
+            } else {
+                let mat = Material::from_primitive(&scene.primitives[t.material as usize])?;
+                materials.push(mat);
+                let i = (materials.len() - 1) as u32;
+                index_of.insert(t.material, i);
+                i
+            };
+            tri_material.push(m);
+            let v = t.v.map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            normals.push((v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero());
+        }
+        Ok(TraceScene {
+            accel,
+            normals,
+            tri_material,
+            tri_scene_material: mesh.triangles.iter().map(|t| t.material).collect(),
+            materials,
+        })
+    }
+
+    /// The contribution matrix: one row per sender, one column per bin,
+    /// R, G, B.
+    pub fn trace(&self, senders: &[Sender], receivers: &Receivers, params: &TraceParams) -> Matrix {
+        let bins = receivers.bins();
+        let rows: Vec<Vec<f64>> = senders
+            .par_iter()
+            .enumerate()
+            .map(|(i, s)| self.trace_sender(i as u64, s, receivers, params))
+            .collect();
+        let mut m = Matrix::zeros(senders.len(), bins, 3);
+        for (r, row) in rows.iter().enumerate() {
+            for (dst, &v) in m.row_mut(r).iter_mut().zip(row) {
+                *dst = v as f32;
+            }
+        }
+        m
+    }
+
+    fn trace_sender(&self, index: u64, s: &Sender, rec: &Receivers, p: &TraceParams) -> Vec<f64> {
+        let mut acc = vec![0f64; rec.bins() * 3];
+        let n = p.samples.max(1);
+        // Sensors stratify their hemisphere on a jittered grid.
+        let grid = (n as f64).sqrt().ceil() as u32;
+        for k in 0..n {
+            let mut rng = Sampler::new(p.seed, index, k as u64);
+            let (origin, dir, weight, diffuse_events) = match *s {
+                Sender::Sensor { origin, normal } => {
+                    let nrm = DVec3::from(normal).normalize_or_zero();
+                    let (u, v) = (
+                        ((k % grid) as f64 + rng.next()) / grid as f64,
+                        ((k / grid) as f64 + rng.next()) / n.div_ceil(grid) as f64,
+                    );
+                    (DVec3::from(origin), cosine_sample(nrm, u, v), PI / n as f64, 1)
+                }
+                Sender::Ray { origin, dir } => (
+                    DVec3::from(origin),
+                    DVec3::from(dir).normalize_or_zero(),
+                    1.0 / n as f64,
+                    0,
+                ),
+            };
+            if dir == DVec3::ZERO {
+                continue;
+            }
+            self.path(origin, dir, DVec3::splat(weight), diffuse_events, rec, p, &mut rng, &mut acc);
+        }
+        acc
+    }
+
+    /// Follows one path, adding its throughput to the bin where it ends.
+    #[allow(clippy::too_many_arguments)]
+    fn path(
+        &self,
+        mut origin: DVec3,
+        mut dir: DVec3,
+        mut w: DVec3,
+        mut diffuse_events: u32,
+        rec: &Receivers,
+        p: &TraceParams,
+        rng: &mut Sampler,
+        acc: &mut [f64],
+    ) {
+        let start_weight = w.max_element();
+        for _ in 0..MAX_DEPTH {
+            let ray = Ray::new(origin.as_vec3().to_array(), dir.as_vec3().to_array(), RAY_EPSILON);
+            let Some(hit) = self.accel.closest_hit(&ray) else {
+                if let Some(b) = rec.sky_bin(dir) {
+                    add(acc, b, w);
+                }
+                return;
+            };
+            let tri = hit.triangle as usize;
+            let pos = origin + dir * hit.t as f64;
+            let scene_mat = self.tri_scene_material[tri];
+            if let Some(b) = rec.surface_bin(scene_mat) {
+                add(acc, b, w);
+                return;
+            }
+            let mut n = self.normals[tri];
+            if n.dot(dir) > 0.0 {
+                n = -n; // face the incoming path
+            }
+            let mat = &self.materials[self.tri_material[tri] as usize];
+            let black = p.black;
+            // Each arm picks one scattering event, updating (dir, w); a
+            // diffuse one consumes a bounce.
+            let (new_dir, factor, diffuse) = match mat {
+                Material::Invisible => (dir, DVec3::ONE, false),
+                Material::Emitter | Material::Black => return,
+                Material::Mirror { color } => {
+                    if black {
+                        return;
+                    }
+                    (reflect(dir, n), DVec3::from(*color), false)
+                }
+                Material::Glass { tn, index } => {
+                    let (r, t) = Material::glass_rt(*tn, *index, -dir.dot(n));
+                    let (r, t) = (DVec3::from(r), DVec3::from(t));
+                    let (pr, pt) = if black { (0.0, 1.0) } else { (r.element_sum(), t.element_sum()) };
+                    if pr + pt <= 0.0 {
+                        return;
+                    }
+                    if rng.next() * (pr + pt) < pt {
+                        (dir, t * (pr + pt) / pt, false)
+                    } else {
+                        (reflect(dir, n), r * (pr + pt) / pr, false)
+                    }
+                }
+                Material::Ward { diffuse, specular, roughness } => {
+                    if black {
+                        return;
+                    }
+                    let (d, s) = (DVec3::from(*diffuse), DVec3::from(*specular));
+                    match choose(rng, &[d.element_sum(), s.element_sum()]) {
+                        Some((0, pr)) => (cosine_sample(n, rng.next(), rng.next()), d / pr, true),
+                        Some((_, pr)) => match ward_sample(dir, n, *roughness, rng) {
+                            Some((o, f)) => (o, s * f / pr, false),
+                            None => return,
+                        },
+                        None => return,
+                    }
+                }
+                Material::Trans { diffuse, specular, diffuse_trans, specular_trans } => {
+                    let (d, dt, st) = (DVec3::from(*diffuse), DVec3::from(*diffuse_trans), DVec3::from(*specular_trans));
+                    let s = if black { 0.0 } else { *specular };
+                    let d = if black { DVec3::ZERO } else { d };
+                    match choose(rng, &[d.element_sum(), 3.0 * s, dt.element_sum(), st.element_sum()]) {
+                        Some((0, pr)) => (cosine_sample(n, rng.next(), rng.next()), d / pr, true),
+                        Some((1, pr)) => (reflect(dir, n), DVec3::splat(s) / pr, false),
+                        Some((2, pr)) => (cosine_sample(-n, rng.next(), rng.next()), dt / pr, true),
+                        Some((_, pr)) => (dir, st / pr, false),
+                        None => return,
+                    }
+                }
+            };
+            if diffuse {
+                diffuse_events += 1;
+                if diffuse_events > p.bounces {
+                    return;
+                }
+            }
+            w *= factor;
+            // Russian roulette below the weight limit: unbiased.
+            let rel = w.max_element() / start_weight;
+            if rel < p.weight_limit {
+                let survive = rel / p.weight_limit;
+                if rng.next() >= survive {
+                    return;
+                }
+                w /= survive;
+            }
+            origin = pos;
+            dir = new_dir;
+        }
+    }
+}
+
+fn add(acc: &mut [f64], bin: usize, w: DVec3) {
+    acc[bin * 3] += w.x;
+    acc[bin * 3 + 1] += w.y;
+    acc[bin * 3 + 2] += w.z;
+}
+
+/// Picks one of several events with probability proportional to its
+/// weight; returns its index and probability (`None` if all are zero).
+fn choose(rng: &mut Sampler, weights: &[f64]) -> Option<(usize, f64)> {
+    let total: f64 = weights.iter().sum();
+    if total <= 0.0 {
+        return None;
+    }
+    let mut x = rng.next() * total;
+    for (i, &w) in weights.iter().enumerate() {
+        if x < w && w > 0.0 {
+            return Some((i, w / total));
+        }
+        x -= w;
+    }
+    let last = weights.iter().rposition(|&w| w > 0.0)?;
+    Some((last, weights[last] / total))
+}
+
+/// Two unit vectors completing `n` to a right-handed frame.
+fn frame(n: DVec3) -> (DVec3, DVec3) {
+    let a = if n.x.abs() < 0.6 { DVec3::X } else if n.y.abs() < 0.6 { DVec3::Y } else { DVec3::Z };
+    let u = a.cross(n).normalize();
+    (u, n.cross(u))
+}
+
+/// A cosine-weighted direction around unit `n` from two uniform numbers.
+pub(crate) fn cosine_sample(n: DVec3, u: f64, v: f64) -> DVec3 {
+    let (a, b) = frame(n);
+    let r = u.sqrt();
+    let phi = 2.0 * PI * v;
+    (a * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u).max(0.0).sqrt()).normalize()
+}
+
+fn reflect(d: DVec3, n: DVec3) -> DVec3 {
+    d - n * (2.0 * d.dot(n))
+}
+
+/// Samples Ward's isotropic lobe around the mirror direction; returns the
+/// outgoing direction and the weight (BRDF x cosine / pdf, without the
+/// specular reflectance). Roughness 0 is a mirror.
+fn ward_sample(d: DVec3, n: DVec3, alpha: f64, rng: &mut Sampler) -> Option<(DVec3, f64)> {
+    if alpha <= 1e-6 {
+        return Some((reflect(d, n), 1.0));
+    }
+    let (a, b) = frame(n);
+    let u1 = rng.next().max(1e-300);
+    let phi = 2.0 * PI * rng.next();
+    let tan2 = -alpha * alpha * u1.ln();
+    let cos_h = 1.0 / (1.0 + tan2).sqrt();
+    let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();
+    let h = a * (sin_h * phi.cos()) + b * (sin_h * phi.sin()) + n * cos_h;
+    let i = -d;
+    let hi = h.dot(i);
+    if hi <= 0.0 {
+        return None;
+    }
+    let o = h * (2.0 * hi) - i;
+    let (ci, co) = (i.dot(n), o.dot(n));
+    if co <= 0.0 || ci <= 0.0 {
+        return None;
+    }
+    // f cos_o / pdf(o), with pdf(h) = exp(-tan^2/a^2) / (pi a^2 cos^3 h)
+    // and pdf(o) = pdf(h) / (4 h.i): the exponentials cancel.
+    Some((o, hi * cos_h.powi(3) * (co / ci).sqrt()))
+}

@@ -1,0 +1,100 @@
+//! Analytic cases of contribution tracing: a furnace (E = pi L under a
+//! uniform sky), a single lit patch (its projected solid angle), and a
+//! closed white room (energy is conserved).
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
+use daylight_scene::{parse_str, ParseOptions};
+use daylight_sky::ReinhartSky;
+use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
+
+fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
+    let s = parse_str(text, Path::new("test.rad"), &ParseOptions::default()).unwrap();
+    let mesh = mesh_scene(&s, &Tessellation::default());
+    let accel = Accel::build(&mesh, Quality::Medium);
+    let t = TraceScene::new(&s, &mesh, accel).unwrap();
+    (s, t)
+}
+
+const UP: Sender = Sender::Sensor {
+    origin: [0.0, 0.0, 0.0],
+    normal: [0.0, 0.0, 1.0],
+};
+
+#[test]
+fn uniform_sky_over_an_open_plane_gives_pi() {
+    let (_, t) = scene("");
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let params = TraceParams { samples: 4096, ..TraceParams::default() };
+    let dc = t.trace(&[UP], &rec, &params);
+    // A sky of unit radiance: every sky patch 1, the ground 0.
+    let e: f64 = (1..146).map(|p| dc.element(0, p)[1] as f64).sum();
+    assert!((e - PI).abs() < 1e-3 * PI, "E = {e}");
+    assert_eq!(dc.element(0, 0), &[0.0, 0.0, 0.0], "nothing from below the horizon");
+}
+
+#[test]
+fn a_lit_patch_gives_its_projected_solid_angle() {
+    let (_, t) = scene("");
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let params = TraceParams { samples: 1 << 18, ..TraceParams::default() };
+    let dc = t.trace(&[UP], &rec, &params);
+    for p in [1, 17, 60, 100, 130, 144, 145] {
+        let b = sky.bounds(p);
+        let want = (b.azi_hi - b.azi_lo) * (b.alt_hi.sin().powi(2) - b.alt_lo.sin().powi(2)) / 2.0;
+        let got = dc.element(0, p)[0] as f64;
+        assert!((got - want).abs() < 0.01 * want, "patch {p}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn a_closed_white_room_conserves_energy() {
+    // Walls of reflectance 1, the ceiling a glow of unit radiance: at
+    // equilibrium every surface has radiance 1, so a sensor sees pi.
+    let text = "
+void plastic white 0 0 5 1 1 1 0 0
+void glow ceiling_glow 0 0 4 1 1 1 0
+white polygon floor 0 0 12  0 0 0  0 5 0  4 5 0  4 0 0
+ceiling_glow polygon ceiling 0 0 12  0 0 3  4 0 3  4 5 3  0 5 3
+white polygon w1 0 0 12  0 0 0  0 0 3  0 5 3  0 5 0
+white polygon w2 0 0 12  4 0 0  4 5 0  4 5 3  4 0 3
+white polygon w3 0 0 12  0 5 0  0 5 3  4 5 3  4 5 0
+white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
+";
+    let (s, t) = scene(text);
+    let glow = s.primitives.iter().position(|p| p.name == "ceiling_glow").unwrap() as u32;
+    let (rec, bin) = Receivers::none().with_surface(glow);
+    let params = TraceParams { samples: 4000, bounces: 10_000, ..TraceParams::default() };
+    let sensors = [
+        Sender::Sensor { origin: [2.0, 2.5, 0.01], normal: [0.0, 0.0, 1.0] },
+        Sender::Sensor { origin: [0.5, 1.0, 1.5], normal: [1.0, 0.0, 0.0] },
+    ];
+    let m = t.trace(&sensors, &rec, &params);
+    for r in 0..2 {
+        let e = m.element(r, bin)[0] as f64;
+        assert!((e - PI).abs() < 1e-3 * PI, "sensor {r}: E = {e}");
+    }
+    // With walls of reflectance 0.5 less arrives, and more with more bounces.
+    let grey = text.replace("5 1 1 1 0 0", "5 .5 .5 .5 0 0");
+    let (s, t) = scene(&grey);
+    let glow = s.primitives.iter().position(|p| p.name == "ceiling_glow").unwrap() as u32;
+    let (rec, bin) = Receivers::none().with_surface(glow);
+    let e = |ab| t.trace(&sensors[..1], &rec, &TraceParams { samples: 4000, bounces: ab, ..TraceParams::default() }).element(0, bin)[0];
+    let (e1, e2, e8) = (e(1), e(2), e(8));
+    assert!(e1 < e2 && e2 < e8 && e8 < PI as f32, "{e1} {e2} {e8}");
+}
+
+#[test]
+fn the_same_seed_repeats_exactly() {
+    let (_, t) = scene("void plastic grey 0 0 5 .5 .5 .5 0 0\ngrey polygon wall 0 0 12  -5 3 0  5 3 0  5 3 5  -5 3 5\n");
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let p = TraceParams { samples: 256, bounces: 3, ..TraceParams::default() };
+    let a = t.trace(&[UP], &rec, &p);
+    let b = t.trace(&[UP], &rec, &p);
+    assert_eq!(a, b);
+    let c = t.trace(&[UP], &rec, &TraceParams { seed: 2, ..p });
+    assert_ne!(a, c);
+}
