@@ -25,6 +25,8 @@ enum Command {
     Backend(commands::backend::Args),
     /// Sky matrices from weather files, as Radiance's gendaymtx.
     Sky(commands::sky::Args),
+    /// Coefficient matrices by contribution tracing, as rcontrib / rfluxmtx.
+    Matrix(commands::matrix::Args),
 }
 
 fn main() {
@@ -35,6 +37,7 @@ fn main() {
         Command::Bench(a) => commands::bench::run(a),
         Command::Backend(a) => commands::backend::run(a),
         Command::Sky(a) => commands::sky::run(a),
+        Command::Matrix(a) => commands::matrix::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

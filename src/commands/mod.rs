@@ -2,5 +2,6 @@
 
 pub mod backend;
 pub mod bench;
+pub mod matrix;
 pub mod sky;
 pub mod timestep;

@@ -580,6 +580,21 @@ pub fn multiply_chain_into(
 ) -> Result<(), MatrixError> {
     check_chain(operands)?;
     let last = operands[operands.len() - 1].1;
+    // A sun-only sky (at most one non-zero patch per hour) is never
+    // multiplied densely: the product with it is a gather.
+    if operands.len() > 1 {
+        if let Ok(sun) = crate::sun::SunSky::from_dense(last) {
+            let prefix = &operands[..operands.len() - 1];
+            let left = if prefix.len() == 1 {
+                prefix[0].1.clone()
+            } else {
+                let dims: Vec<_> = prefix.iter().map(|(_, m)| (m.rows(), m.cols())).collect();
+                let split = chain_order(&dims, None);
+                eval_chain(backend, prefix, &split, 0, prefix.len() - 1)?
+            };
+            return sun.product_into(&left, backend.band_bytes(), sink);
+        }
+    }
     if operands.len() == 1 {
         sink.begin(last.rows(), last.cols(), last.ncomp())?;
         sink.band(0, last.data())?;
@@ -688,6 +703,22 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("V is 192x145 but T is 146x145"), "{e}");
+    }
+
+    #[test]
+    fn a_sun_only_sky_is_gathered_and_equals_the_dense_product() {
+        let cds = random(4, 9, 9);
+        let mut sun = Matrix::zeros(9, 5, 3);
+        sun.element_mut(3, 0).copy_from_slice(&[1e6, 2e6, 3e6]);
+        sun.element_mut(8, 2).copy_from_slice(&[5.0, 5.0, 5.0]);
+        sun.element_mut(3, 4).copy_from_slice(&[0.5, 0.5, 0.5]);
+        let cpu = CpuBackend::new();
+        let mut sink = CollectSink::new();
+        multiply_chain_into(&cpu, &[("Cds", &cds), ("Ssun", &sun)], &mut sink).unwrap();
+        assert_eq!(
+            sink.into_matrix().unwrap(),
+            cpu.multiply(&cds, &sun).unwrap()
+        );
     }
 
     #[test]

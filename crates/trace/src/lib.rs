@@ -26,3 +26,6 @@ mod tracer;
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
 pub use tracer::{Receivers, Sender, TraceParams, TraceScene};
+
+mod load;
+pub use load::{load_scene, LoadError};

@@ -86,7 +86,10 @@ impl Material {
         };
         let need = |n: usize| -> Result<&[f64], MaterialError> {
             if p.reals.len() < n {
-                Err(err(format!("needs {n} real arguments, has {}", p.reals.len())))
+                Err(err(format!(
+                    "needs {n} real arguments, has {}",
+                    p.reals.len()
+                )))
             } else {
                 Ok(&p.reals[..n])
             }
@@ -130,7 +133,9 @@ impl Material {
                 }
                 Material::Glass { tn: rgb(r), index }
             }
-            "mirror" => Material::Mirror { color: rgb(need(3)?) },
+            "mirror" => Material::Mirror {
+                color: rgb(need(3)?),
+            },
             "glow" | "light" | "spotlight" => Material::Emitter,
             "illum" => Material::Invisible,
             other => {
@@ -179,7 +184,10 @@ mod tests {
         assert!(t[0] < 0.01 && r[0] > 0.98, "{r:?} {t:?}");
         for c in [1.0, 0.5, 0.1] {
             let (r, t) = Material::glass_rt([1.0; 3], 1.52, c);
-            assert!((r[0] + t[0] - 1.0).abs() < 1e-9, "lossless glass conserves energy");
+            assert!(
+                (r[0] + t[0] - 1.0).abs() < 1e-9,
+                "lossless glass conserves energy"
+            );
         }
     }
 }

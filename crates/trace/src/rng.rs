@@ -25,7 +25,7 @@ impl Sampler {
     }
 
     /// The next number in `[0, 1)`.
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.dim += 1;
         (mix(self.key ^ self.dim.wrapping_mul(0xD1B54A32D192ED03)) >> 11) as f64
             / (1u64 << 53) as f64
@@ -38,13 +38,22 @@ mod tests {
 
     #[test]
     fn streams_repeat_and_differ() {
-        let a: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 3), |s, _| Some(s.next())).collect();
-        let b: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 3), |s, _| Some(s.next())).collect();
-        let c: Vec<f64> = (0..4).map(|_| 0.0).scan(Sampler::new(1, 2, 4), |s, _| Some(s.next())).collect();
+        let a: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Sampler::new(1, 2, 3), |s, _| Some(s.uniform()))
+            .collect();
+        let b: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Sampler::new(1, 2, 3), |s, _| Some(s.uniform()))
+            .collect();
+        let c: Vec<f64> = (0..4)
+            .map(|_| 0.0)
+            .scan(Sampler::new(1, 2, 4), |s, _| Some(s.uniform()))
+            .collect();
         assert_eq!(a, b);
         assert_ne!(a, c);
         let mut s = Sampler::new(7, 0, 0);
-        let mean: f64 = (0..100_000).map(|_| s.next()).sum::<f64>() / 1e5;
+        let mean: f64 = (0..100_000).map(|_| s.uniform()).sum::<f64>() / 1e5;
         assert!((mean - 0.5).abs() < 0.005, "{mean}");
     }
 }

@@ -157,7 +157,8 @@ impl TraceScene {
                 i
             };
             tri_material.push(m);
-            let v = t.v.map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            let v =
+                t.v.map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
             normals.push((v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero());
         }
         Ok(TraceScene {
@@ -198,10 +199,15 @@ impl TraceScene {
                 Sender::Sensor { origin, normal } => {
                     let nrm = DVec3::from(normal).normalize_or_zero();
                     let (u, v) = (
-                        ((k % grid) as f64 + rng.next()) / grid as f64,
-                        ((k / grid) as f64 + rng.next()) / n.div_ceil(grid) as f64,
+                        ((k % grid) as f64 + rng.uniform()) / grid as f64,
+                        ((k / grid) as f64 + rng.uniform()) / n.div_ceil(grid) as f64,
                     );
-                    (DVec3::from(origin), cosine_sample(nrm, u, v), PI / n as f64, 1)
+                    (
+                        DVec3::from(origin),
+                        cosine_sample(nrm, u, v),
+                        PI / n as f64,
+                        1,
+                    )
                 }
                 Sender::Ray { origin, dir } => (
                     DVec3::from(origin),
@@ -213,7 +219,16 @@ impl TraceScene {
             if dir == DVec3::ZERO {
                 continue;
             }
-            self.path(origin, dir, DVec3::splat(weight), diffuse_events, rec, p, &mut rng, &mut acc);
+            self.path(
+                origin,
+                dir,
+                DVec3::splat(weight),
+                diffuse_events,
+                rec,
+                p,
+                &mut rng,
+                &mut acc,
+            );
         }
         acc
     }
@@ -233,7 +248,11 @@ impl TraceScene {
     ) {
         let start_weight = w.max_element();
         for _ in 0..MAX_DEPTH {
-            let ray = Ray::new(origin.as_vec3().to_array(), dir.as_vec3().to_array(), RAY_EPSILON);
+            let ray = Ray::new(
+                origin.as_vec3().to_array(),
+                dir.as_vec3().to_array(),
+                RAY_EPSILON,
+            );
             let Some(hit) = self.accel.closest_hit(&ray) else {
                 if let Some(b) = rec.sky_bin(dir) {
                     add(acc, b, w);
@@ -267,23 +286,33 @@ impl TraceScene {
                 Material::Glass { tn, index } => {
                     let (r, t) = Material::glass_rt(*tn, *index, -dir.dot(n));
                     let (r, t) = (DVec3::from(r), DVec3::from(t));
-                    let (pr, pt) = if black { (0.0, 1.0) } else { (r.element_sum(), t.element_sum()) };
+                    let (pr, pt) = if black {
+                        (0.0, 1.0)
+                    } else {
+                        (r.element_sum(), t.element_sum())
+                    };
                     if pr + pt <= 0.0 {
                         return;
                     }
-                    if rng.next() * (pr + pt) < pt {
+                    if rng.uniform() * (pr + pt) < pt {
                         (dir, t * (pr + pt) / pt, false)
                     } else {
                         (reflect(dir, n), r * (pr + pt) / pr, false)
                     }
                 }
-                Material::Ward { diffuse, specular, roughness } => {
+                Material::Ward {
+                    diffuse,
+                    specular,
+                    roughness,
+                } => {
                     if black {
                         return;
                     }
                     let (d, s) = (DVec3::from(*diffuse), DVec3::from(*specular));
                     match choose(rng, &[d.element_sum(), s.element_sum()]) {
-                        Some((0, pr)) => (cosine_sample(n, rng.next(), rng.next()), d / pr, true),
+                        Some((0, pr)) => {
+                            (cosine_sample(n, rng.uniform(), rng.uniform()), d / pr, true)
+                        }
                         Some((_, pr)) => match ward_sample(dir, n, *roughness, rng) {
                             Some((o, f)) => (o, s * f / pr, false),
                             None => return,
@@ -291,14 +320,32 @@ impl TraceScene {
                         None => return,
                     }
                 }
-                Material::Trans { diffuse, specular, diffuse_trans, specular_trans } => {
-                    let (d, dt, st) = (DVec3::from(*diffuse), DVec3::from(*diffuse_trans), DVec3::from(*specular_trans));
+                Material::Trans {
+                    diffuse,
+                    specular,
+                    diffuse_trans,
+                    specular_trans,
+                } => {
+                    let (d, dt, st) = (
+                        DVec3::from(*diffuse),
+                        DVec3::from(*diffuse_trans),
+                        DVec3::from(*specular_trans),
+                    );
                     let s = if black { 0.0 } else { *specular };
                     let d = if black { DVec3::ZERO } else { d };
-                    match choose(rng, &[d.element_sum(), 3.0 * s, dt.element_sum(), st.element_sum()]) {
-                        Some((0, pr)) => (cosine_sample(n, rng.next(), rng.next()), d / pr, true),
+                    match choose(
+                        rng,
+                        &[d.element_sum(), 3.0 * s, dt.element_sum(), st.element_sum()],
+                    ) {
+                        Some((0, pr)) => {
+                            (cosine_sample(n, rng.uniform(), rng.uniform()), d / pr, true)
+                        }
                         Some((1, pr)) => (reflect(dir, n), DVec3::splat(s) / pr, false),
-                        Some((2, pr)) => (cosine_sample(-n, rng.next(), rng.next()), dt / pr, true),
+                        Some((2, pr)) => (
+                            cosine_sample(-n, rng.uniform(), rng.uniform()),
+                            dt / pr,
+                            true,
+                        ),
                         Some((_, pr)) => (dir, st / pr, false),
                         None => return,
                     }
@@ -315,7 +362,7 @@ impl TraceScene {
             let rel = w.max_element() / start_weight;
             if rel < p.weight_limit {
                 let survive = rel / p.weight_limit;
-                if rng.next() >= survive {
+                if rng.uniform() >= survive {
                     return;
                 }
                 w /= survive;
@@ -339,7 +386,7 @@ fn choose(rng: &mut Sampler, weights: &[f64]) -> Option<(usize, f64)> {
     if total <= 0.0 {
         return None;
     }
-    let mut x = rng.next() * total;
+    let mut x = rng.uniform() * total;
     for (i, &w) in weights.iter().enumerate() {
         if x < w && w > 0.0 {
             return Some((i, w / total));
@@ -352,7 +399,13 @@ fn choose(rng: &mut Sampler, weights: &[f64]) -> Option<(usize, f64)> {
 
 /// Two unit vectors completing `n` to a right-handed frame.
 fn frame(n: DVec3) -> (DVec3, DVec3) {
-    let a = if n.x.abs() < 0.6 { DVec3::X } else if n.y.abs() < 0.6 { DVec3::Y } else { DVec3::Z };
+    let a = if n.x.abs() < 0.6 {
+        DVec3::X
+    } else if n.y.abs() < 0.6 {
+        DVec3::Y
+    } else {
+        DVec3::Z
+    };
     let u = a.cross(n).normalize();
     (u, n.cross(u))
 }
@@ -377,8 +430,8 @@ fn ward_sample(d: DVec3, n: DVec3, alpha: f64, rng: &mut Sampler) -> Option<(DVe
         return Some((reflect(d, n), 1.0));
     }
     let (a, b) = frame(n);
-    let u1 = rng.next().max(1e-300);
-    let phi = 2.0 * PI * rng.next();
+    let u1 = rng.uniform().max(1e-300);
+    let phi = 2.0 * PI * rng.uniform();
     let tan2 = -alpha * alpha * u1.ln();
     let cos_h = 1.0 / (1.0 + tan2).sqrt();
     let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();

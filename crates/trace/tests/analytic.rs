@@ -27,12 +27,19 @@ const UP: Sender = Sender::Sensor {
 fn uniform_sky_over_an_open_plane_gives_pi() {
     let (_, t) = scene("");
     let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
-    let params = TraceParams { samples: 4096, ..TraceParams::default() };
+    let params = TraceParams {
+        samples: 4096,
+        ..TraceParams::default()
+    };
     let dc = t.trace(&[UP], &rec, &params);
     // A sky of unit radiance: every sky patch 1, the ground 0.
     let e: f64 = (1..146).map(|p| dc.element(0, p)[1] as f64).sum();
     assert!((e - PI).abs() < 1e-3 * PI, "E = {e}");
-    assert_eq!(dc.element(0, 0), &[0.0, 0.0, 0.0], "nothing from below the horizon");
+    assert_eq!(
+        dc.element(0, 0),
+        &[0.0, 0.0, 0.0],
+        "nothing from below the horizon"
+    );
 }
 
 #[test]
@@ -40,13 +47,19 @@ fn a_lit_patch_gives_its_projected_solid_angle() {
     let (_, t) = scene("");
     let sky = ReinhartSky::new(1).unwrap();
     let rec = Receivers::sky(sky.clone());
-    let params = TraceParams { samples: 1 << 18, ..TraceParams::default() };
+    let params = TraceParams {
+        samples: 1 << 18,
+        ..TraceParams::default()
+    };
     let dc = t.trace(&[UP], &rec, &params);
     for p in [1, 17, 60, 100, 130, 144, 145] {
         let b = sky.bounds(p);
         let want = (b.azi_hi - b.azi_lo) * (b.alt_hi.sin().powi(2) - b.alt_lo.sin().powi(2)) / 2.0;
         let got = dc.element(0, p)[0] as f64;
-        assert!((got - want).abs() < 0.01 * want, "patch {p}: {got} vs {want}");
+        assert!(
+            (got - want).abs() < 0.01 * want,
+            "patch {p}: {got} vs {want}"
+        );
     }
 }
 
@@ -65,12 +78,26 @@ white polygon w3 0 0 12  0 5 0  0 5 3  4 5 3  4 5 0
 white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
 ";
     let (s, t) = scene(text);
-    let glow = s.primitives.iter().position(|p| p.name == "ceiling_glow").unwrap() as u32;
+    let glow = s
+        .primitives
+        .iter()
+        .position(|p| p.name == "ceiling_glow")
+        .unwrap() as u32;
     let (rec, bin) = Receivers::none().with_surface(glow);
-    let params = TraceParams { samples: 4000, bounces: 10_000, ..TraceParams::default() };
+    let params = TraceParams {
+        samples: 4000,
+        bounces: 10_000,
+        ..TraceParams::default()
+    };
     let sensors = [
-        Sender::Sensor { origin: [2.0, 2.5, 0.01], normal: [0.0, 0.0, 1.0] },
-        Sender::Sensor { origin: [0.5, 1.0, 1.5], normal: [1.0, 0.0, 0.0] },
+        Sender::Sensor {
+            origin: [2.0, 2.5, 0.01],
+            normal: [0.0, 0.0, 1.0],
+        },
+        Sender::Sensor {
+            origin: [0.5, 1.0, 1.5],
+            normal: [1.0, 0.0, 0.0],
+        },
     ];
     let m = t.trace(&sensors, &rec, &params);
     for r in 0..2 {
@@ -80,9 +107,24 @@ white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
     // With walls of reflectance 0.5 less arrives, and more with more bounces.
     let grey = text.replace("5 1 1 1 0 0", "5 .5 .5 .5 0 0");
     let (s, t) = scene(&grey);
-    let glow = s.primitives.iter().position(|p| p.name == "ceiling_glow").unwrap() as u32;
+    let glow = s
+        .primitives
+        .iter()
+        .position(|p| p.name == "ceiling_glow")
+        .unwrap() as u32;
     let (rec, bin) = Receivers::none().with_surface(glow);
-    let e = |ab| t.trace(&sensors[..1], &rec, &TraceParams { samples: 4000, bounces: ab, ..TraceParams::default() }).element(0, bin)[0];
+    let e = |ab| {
+        t.trace(
+            &sensors[..1],
+            &rec,
+            &TraceParams {
+                samples: 4000,
+                bounces: ab,
+                ..TraceParams::default()
+            },
+        )
+        .element(0, bin)[0]
+    };
     let (e1, e2, e8) = (e(1), e(2), e(8));
     assert!(e1 < e2 && e2 < e8 && e8 < PI as f32, "{e1} {e2} {e8}");
 }
@@ -91,7 +133,11 @@ white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
 fn the_same_seed_repeats_exactly() {
     let (_, t) = scene("void plastic grey 0 0 5 .5 .5 .5 0 0\ngrey polygon wall 0 0 12  -5 3 0  5 3 0  5 3 5  -5 3 5\n");
     let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
-    let p = TraceParams { samples: 256, bounces: 3, ..TraceParams::default() };
+    let p = TraceParams {
+        samples: 256,
+        bounces: 3,
+        ..TraceParams::default()
+    };
     let a = t.trace(&[UP], &rec, &p);
     let b = t.trace(&[UP], &rec, &p);
     assert_eq!(a, b);
