@@ -17,6 +17,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Runs a project: annual illuminance from a config file (two-phase today).
+    Run(commands::run::Args),
+    /// Prints what `daylight run` would compute for a config file, and why.
+    Plan(commands::run::Args),
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
     /// Benchmarks: the GPU and CPU paths (and optionally Radiance) on the same inputs.
@@ -33,6 +37,8 @@ fn main() {
     let cli = Cli::parse();
     quiet_mesa();
     let result = match cli.command {
+        Command::Run(a) => commands::run::run(a),
+        Command::Plan(a) => commands::run::plan(a),
         Command::Timestep(a) => commands::timestep::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Backend(a) => commands::backend::run(a),

@@ -8,3 +8,5 @@ mod golden;
 mod timestep;
 // The product backends: GPU against CPU against a naive f64 product.
 mod product;
+// `daylight run`: the pipeline against Radiance, its plan, cache and errors.
+mod run;

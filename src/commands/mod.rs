@@ -3,5 +3,6 @@
 pub mod backend;
 pub mod bench;
 pub mod matrix;
+pub mod run;
 pub mod sky;
 pub mod timestep;

@@ -16,6 +16,9 @@
 
 pub mod backend;
 pub mod bench;
+pub mod project;
+
+pub use project::Project;
 
 /// Matrices, Radiance matrix files and the CPU products.
 pub use daylight_matrix as matrix;

@@ -173,11 +173,25 @@ impl TraceScene {
     /// The contribution matrix: one row per sender, one column per bin,
     /// R, G, B.
     pub fn trace(&self, senders: &[Sender], receivers: &Receivers, params: &TraceParams) -> Matrix {
+        self.trace_from(0, senders, receivers, params)
+    }
+
+    /// As [`TraceScene::trace`] for senders `first ..` of a larger set: the
+    /// random numbers are keyed by the sender's index in the whole set, so
+    /// tracing in pieces (for progress, or spread over machines) gives the
+    /// same rows as tracing at once.
+    pub fn trace_from(
+        &self,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Matrix {
         let bins = receivers.bins();
         let rows: Vec<Vec<f64>> = senders
             .par_iter()
             .enumerate()
-            .map(|(i, s)| self.trace_sender(i as u64, s, receivers, params))
+            .map(|(i, s)| self.trace_sender((first + i) as u64, s, receivers, params))
             .collect();
         let mut m = Matrix::zeros(senders.len(), bins, 3);
         for (r, row) in rows.iter().enumerate() {

@@ -144,3 +144,25 @@ fn the_same_seed_repeats_exactly() {
     let c = t.trace(&[UP], &rec, &TraceParams { seed: 2, ..p });
     assert_ne!(a, c);
 }
+
+#[test]
+fn tracing_in_pieces_equals_tracing_at_once() {
+    let (_, t) = scene("void plastic grey 0 0 5 .5 .5 .5 0 0\ngrey polygon wall 0 0 12  -5 3 0  5 3 0  5 3 5  -5 3 5\n");
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let p = TraceParams {
+        samples: 64,
+        bounces: 3,
+        ..TraceParams::default()
+    };
+    let senders: Vec<Sender> = (0..5)
+        .map(|i| Sender::Sensor {
+            origin: [i as f64, 0.0, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        })
+        .collect();
+    let whole = t.trace(&senders, &rec, &p);
+    let head = t.trace_from(0, &senders[..2], &rec, &p);
+    let tail = t.trace_from(2, &senders[2..], &rec, &p);
+    assert_eq!(whole.row(1), head.row(1));
+    assert_eq!(whole.row(4), tail.row(2));
+}

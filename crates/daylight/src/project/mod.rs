@@ -1,0 +1,133 @@
+//! `daylight run`: a project read from its configuration file, planned
+//! into content-addressed work units, and run.
+//!
+//! ```no_run
+//! struct Quiet;
+//! impl daylight::project::Observer for Quiet {}
+//! let project = daylight::Project::from_config("scenes/demo-room/daylight.toml")?;
+//! let plan = project.plan()?;
+//! println!("{}", plan.describe());
+//! let summary = plan.run(&mut Quiet)?;
+//! println!("{}", summary.text());
+//! # Ok::<(), daylight::project::ProjectError>(())
+//! ```
+//!
+//! The configuration is read in two stages: serde structs that only check
+//! shape ([`config`]), then a resolved [`Plan`] (paths, method, parameters,
+//! cache keys). Only the effects the scene calls for are simulated: the
+//! plan says which method and which matrices, and why; night hours are
+//! skipped by the product; every matrix is cached under the hash of what
+//! it depends on, so changing only the weather re-runs only the sky and
+//! the products.
+
+pub mod config;
+mod plan;
+mod run;
+
+use std::path::{Path, PathBuf};
+
+pub use plan::{Plan, Unit, UnitKind};
+pub use run::{Observer, StageReport, Summary};
+
+/// Errors of a project: each names the file (and key or line) involved.
+#[derive(Debug, thiserror::Error)]
+pub enum ProjectError {
+    /// The configuration file could not be read or has the wrong shape.
+    #[error("{path}: {message}")]
+    Config {
+        /// The configuration file.
+        path: PathBuf,
+        /// What is wrong, with toml's line and column.
+        message: String,
+    },
+    /// A file named in the configuration does not exist.
+    #[error("{config}: {key} = {file:?}: no such file ({resolved})")]
+    MissingFile {
+        /// The configuration file.
+        config: PathBuf,
+        /// The key that names the file.
+        key: String,
+        /// The value as written.
+        file: String,
+        /// The path it resolved to.
+        resolved: String,
+    },
+    /// What the configuration asks for is not available yet.
+    #[error("{config}: {message}")]
+    Unsupported {
+        /// The configuration file.
+        config: PathBuf,
+        /// What and why.
+        message: String,
+    },
+    /// The scene could not be loaded for tracing.
+    #[error(transparent)]
+    Scene(#[from] daylight_trace::LoadError),
+    /// Sensors could not be read.
+    #[error(transparent)]
+    Sensors(#[from] daylight_scene::SceneError),
+    /// The weather file or the sky.
+    #[error(transparent)]
+    Sky(#[from] daylight_sky::SkyError),
+    /// Matrix I/O or products.
+    #[error(transparent)]
+    Matrix(#[from] daylight_matrix::MatrixError),
+    /// The backend.
+    #[error(transparent)]
+    Backend(#[from] crate::backend::BackendError),
+    /// Writing results.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+/// A project: its configuration, read and checked for shape.
+pub struct Project {
+    path: PathBuf,
+    dir: PathBuf,
+    config: config::Config,
+}
+
+impl Project {
+    /// Reads `path` (TOML). Unknown keys and wrong types are errors that
+    /// name the line.
+    pub fn from_config(path: impl AsRef<Path>) -> Result<Project, ProjectError> {
+        let path = path.as_ref().to_path_buf();
+        let text = std::fs::read_to_string(&path).map_err(|e| ProjectError::Config {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        let config: config::Config = toml::from_str(&text).map_err(|e| ProjectError::Config {
+            path: path.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Ok(Project { path, dir, config })
+    }
+
+    /// Resolves the configuration into a plan (reads the scene, sensors
+    /// and weather; computes nothing heavy).
+    pub fn plan(&self) -> Result<Plan, ProjectError> {
+        plan::resolve(self)
+    }
+
+    /// A path named in the configuration under `key`, relative to its folder;
+    /// it must exist.
+    fn existing(&self, key: &str, file: &str) -> Result<PathBuf, ProjectError> {
+        let p = self.dir.join(file);
+        if p.exists() {
+            Ok(p)
+        } else {
+            Err(ProjectError::MissingFile {
+                config: self.path.clone(),
+                key: key.to_string(),
+                file: file.to_string(),
+                resolved: p.display().to_string(),
+            })
+        }
+    }
+}

@@ -1,0 +1,97 @@
+//! `daylight plan` and `daylight run`: a project from its config file.
+
+use std::path::PathBuf;
+
+use daylight::project::{Observer, StageReport};
+use daylight::Project;
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// Arguments of `daylight plan` and `daylight run`.
+#[derive(clap::Args)]
+#[command(after_help = "\
+The config file (TOML) names the weather, the scene, the sensor grids, the
+method and accuracy, and the results folder; see the commented example in
+scenes/demo-room/daylight.toml and the README. Every matrix is cached under
+a hash of what it depends on (results/cache), so a second run after
+changing only the weather re-traces nothing.")]
+pub struct Args {
+    /// The project's config file.
+    config: PathBuf,
+    /// No progress bars or plan.
+    #[arg(long, short)]
+    quiet: bool,
+    /// Print the summary as JSON (for machines).
+    #[arg(long)]
+    json: bool,
+}
+
+/// `daylight plan`: prints what would be computed and why.
+pub fn plan(args: Args) -> anyhow::Result<()> {
+    let plan = Project::from_config(&args.config)?.plan()?;
+    print!("{}", plan.describe());
+    Ok(())
+}
+
+/// Progress bars for stages, with ETA.
+struct Bars {
+    quiet: bool,
+    bar: Option<ProgressBar>,
+}
+
+impl Observer for Bars {
+    fn start(&mut self, stage: &str, total: u64) {
+        if self.quiet {
+            return;
+        }
+        if total == 0 {
+            eprintln!("daylight: {stage}");
+            return;
+        }
+        let bar = self.bar.get_or_insert_with(|| ProgressBar::new(total));
+        bar.set_length(total);
+        bar.set_position(0);
+        bar.set_style(
+            ProgressStyle::with_template("{msg:60!} [{bar:30}] {pos}/{len} {elapsed} ETA {eta}")
+                .expect("a valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(stage.to_string());
+    }
+    fn progress(&mut self, done: u64) {
+        if let Some(b) = &self.bar {
+            b.set_position(done);
+        }
+    }
+    fn finish(&mut self, r: &StageReport) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+        if !self.quiet {
+            eprintln!(
+                "{:>8.2} s  {}{}",
+                r.seconds,
+                if r.cached { "[cache] " } else { "" },
+                r.stage
+            );
+        }
+    }
+}
+
+/// `daylight run`: runs the project.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let plan = Project::from_config(&args.config)?.plan()?;
+    if !args.quiet && !args.json {
+        eprint!("{}", plan.describe());
+    }
+    let mut bars = Bars {
+        quiet: args.quiet || args.json,
+        bar: None,
+    };
+    let summary = plan.run(&mut bars)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else if !args.quiet {
+        print!("{}", summary.text());
+    }
+    Ok(())
+}
