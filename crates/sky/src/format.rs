@@ -7,8 +7,6 @@
 //! Rust's exact formatter near ties, so output matches Radiance byte for
 //! byte.
 
-use std::io::Write;
-
 /// Output encoding of a sky matrix.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum OutputFormat {
@@ -156,7 +154,8 @@ fn assemble(out: &mut Vec<u8>, n: u32, e: i32) {
 }
 
 /// The header gendaymtx writes (`#?RADIANCE`, the command, `LATLONG=`,
-/// dimensions, byte order for binary data, `FORMAT=`, a blank line).
+/// dimensions, byte order for binary data, `FORMAT=` padded with spaces so
+/// that binary data starts at a multiple of its element size, a blank line).
 pub fn header(
     command: &str,
     latitude: f64,
@@ -179,53 +178,51 @@ pub fn header(
             "BigEndian=0\n"
         });
     }
-    h.push_str(&format!("FORMAT={}\n\n", format.name()));
+    h.push_str(&format!("FORMAT={}", format.name()));
+    // like Radiance, pad binary headers so the data starts aligned to its element size
+    let align = match format {
+        OutputFormat::Ascii => 1,
+        OutputFormat::Float => 4,
+        OutputFormat::Double => 8,
+    };
+    while (h.len() + 2) % align != 0 {
+        h.push(' ');
+    }
+    h.push_str("\n\n");
     h
 }
 
-/// Writes the data of a patch-major matrix row by row: `row(r)` gives the
-/// `cols * 3` values of row `r`.
-pub fn write_rows<W: Write>(
-    mut w: W,
-    rows: usize,
-    cols: usize,
-    format: OutputFormat,
-    mut row: impl FnMut(usize, &mut Vec<f32>),
-) -> std::io::Result<W> {
-    let mut vals: Vec<f32> = Vec::with_capacity(cols * 3);
-    let mut buf: Vec<u8> = Vec::with_capacity(cols * 40);
-    for r in 0..rows {
-        vals.clear();
-        row(r, &mut vals);
-        buf.clear();
-        match format {
-            OutputFormat::Ascii => {
-                for c in vals.chunks_exact(3) {
-                    push_g3(&mut buf, c[0]);
-                    buf.push(b' ');
-                    push_g3(&mut buf, c[1]);
-                    buf.push(b' ');
-                    push_g3(&mut buf, c[2]);
-                    buf.push(b'\n');
+/// Appends `rows` rows of `cols` RGB elements (`values`, row-major) to
+/// `out` in `format`: for ascii one element a line and a blank line after
+/// each row when `cols > 1`, as gendaymtx prints; native-endian binary otherwise.
+pub fn render_rows(values: &[f32], cols: usize, format: OutputFormat, out: &mut Vec<u8>) {
+    match format {
+        OutputFormat::Ascii => {
+            for row in values.chunks(cols.max(1) * 3) {
+                for c in row.chunks_exact(3) {
+                    push_g3(out, c[0]);
+                    out.push(b' ');
+                    push_g3(out, c[1]);
+                    out.push(b' ');
+                    push_g3(out, c[2]);
+                    out.push(b'\n');
                 }
                 if cols > 1 {
-                    buf.push(b'\n');
-                }
-            }
-            OutputFormat::Float => {
-                for v in &vals {
-                    buf.extend_from_slice(&v.to_ne_bytes());
-                }
-            }
-            OutputFormat::Double => {
-                for v in &vals {
-                    buf.extend_from_slice(&(*v as f64).to_ne_bytes());
+                    out.push(b'\n');
                 }
             }
         }
-        w.write_all(&buf)?;
+        OutputFormat::Float => {
+            for v in values {
+                out.extend_from_slice(&v.to_ne_bytes());
+            }
+        }
+        OutputFormat::Double => {
+            for v in values {
+                out.extend_from_slice(&(*v as f64).to_ne_bytes());
+            }
+        }
     }
-    Ok(w)
 }
 
 #[cfg(test)]
@@ -262,6 +259,22 @@ mod tests {
         for (v, s) in cases {
             assert_eq!(g(v), s, "{v}");
         }
+    }
+
+    #[test]
+    fn binary_headers_are_padded_like_radiance() {
+        // lengths and padding as gendaymtx 6.0a writes them
+        for (cmd, fmt, pad) in [
+            ("gendaymtx -of test.wea", OutputFormat::Float, 2),
+            ("gendaymtx -of -m 1 test.wea", OutputFormat::Float, 1),
+            ("gendaymtx -od test.wea", OutputFormat::Double, 5),
+        ] {
+            let h = header(cmd, 37.42, -122.05, 146, 56, fmt);
+            assert_eq!(h.len() % if fmt == OutputFormat::Float { 4 } else { 8 }, 0);
+            let tail = format!("{}{}\n\n", fmt.name(), " ".repeat(pad));
+            assert!(h.ends_with(&tail), "{h:?}");
+        }
+        assert!(header("x", 0., 0., 1, 1, OutputFormat::Ascii).ends_with("FORMAT=ascii\n\n"));
     }
 
     #[test]

@@ -126,7 +126,10 @@ pub struct SkyMatrix {
     /// For each column, the index of its record in the weather data.
     pub records: Vec<usize>,
     /// Values, step-major: `data[(step * patches + patch) * 3 + k]`.
-    pub data: Vec<f32>,
+    data: Vec<f32>,
+    /// For each step, the patch range outside which it is all zero (empty
+    /// at night), so that writers skip what is known to be zero.
+    nonzero: Vec<std::ops::Range<usize>>,
     /// Latitude (degrees north) and longitude (degrees east) for `LATLONG=`.
     pub latlong: (f64, f64),
 }
@@ -135,6 +138,16 @@ impl SkyMatrix {
     /// Number of columns (time steps kept).
     pub fn steps(&self) -> usize {
         self.records.len()
+    }
+
+    /// All values, step-major: `data[(step * patches + patch) * 3 + k]`.
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// The patch range outside which column `s` is all zero.
+    pub fn nonzero_patches(&self, s: usize) -> std::ops::Range<usize> {
+        self.nonzero[s].clone()
     }
 
     /// RGB of patch `p` at column `s`.
@@ -296,11 +309,25 @@ struct SunHit {
     rgb: [f32; 3],
 }
 
-fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> Option<SunHit> {
+/// The nearest patch, and the range of all patches the sun went to.
+#[derive(Clone, Copy, Debug)]
+struct SunPatches {
+    hit: SunHit,
+    lo: usize,
+    hi: usize,
+}
+
+/// Fills `parr` (all zero on entry) for one step; returns the patch range
+/// outside which it stays zero, and the nearest sun patch.
+fn compute_step(
+    l: &Layout,
+    o: &SkyOptions,
+    s: &StepInput,
+    parr: &mut [f32],
+) -> (std::ops::Range<usize>, Option<SunHit>) {
     let np = l.sky.len();
     if s.direct + s.diffuse <= 1e-4 {
-        parr.fill(0.);
-        return None;
+        return (0..0, None);
     }
     let c = perez::condition(
         s.altitude,
@@ -320,9 +347,8 @@ fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> 
     for (v, r) in parr[..3].iter_mut().zip(o.ground_reflectance) {
         *v = g * r;
     }
-    if bright(o.sky_color) <= 1e-4 {
-        parr[3..].fill(0.);
-    } else {
+    let sky_on = bright(o.sky_color) > 1e-4;
+    if sky_on {
         let p = perez::parameters(&c);
         let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
         let azi = l.sky.azimuths();
@@ -360,7 +386,16 @@ fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> 
             }
         }
     }
-    add_direct(l, o, s, dir_illum, parr)
+    let sun = add_direct(l, o, s, dir_illum, parr);
+    let range = if sky_on {
+        0..np
+    } else {
+        let ground = o.ground_reflectance.iter().any(|&r| r != 0.);
+        let lo = if ground { 0 } else { sun.map_or(np, |h| h.lo) };
+        let hi = sun.map_or(if ground { 1 } else { 0 }, |h| h.hi + 1);
+        lo.min(hi)..hi
+    };
+    (range, sun.map(|h| h.hit))
 }
 
 fn add_direct(
@@ -369,7 +404,7 @@ fn add_direct(
     s: &StepInput,
     dir_illum: f64,
     parr: &mut [f32],
-) -> Option<SunHit> {
+) -> Option<SunPatches> {
     if dir_illum <= 1e-4 || bright(o.sun_color) <= 1e-4 {
         return None;
     }
@@ -395,8 +430,10 @@ fn add_direct(
         wtot += wta[i];
     }
     let mut hit = SunHit::default();
+    let (mut lo, mut hi) = (usize::MAX, 0);
     for i in (0..nsuns).rev() {
         let p = near[i].1;
+        (lo, hi) = (lo.min(p), hi.max(p));
         let mut val = (wta[i] * dir_illum / (perez::WHITE_EFFICACY * wtot)) as f32;
         let sa = o.sun_solid_angle.unwrap_or(l.sky.solid_angle(p) as f64);
         val = (val as f64 / sa) as f32;
@@ -409,7 +446,7 @@ fn add_direct(
             hit = SunHit { patch: p, rgb };
         }
     }
-    Some(hit)
+    Some(SunPatches { hit, lo, hi })
 }
 
 /// Computes the sky matrix of `weather` with `opts`.
@@ -418,17 +455,18 @@ pub fn sky_matrix(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, Sky
     let steps = step_inputs(weather, opts);
     let np = layout.sky.len();
     let mut data = vec![0f32; steps.len() * np * 3];
-    data.par_chunks_mut(np * 3)
+    let nonzero = data
+        .par_chunks_mut(np * 3)
         .zip(steps.par_iter())
-        .for_each(|(col, s)| {
-            compute_step(&layout, opts, s, col);
-        });
+        .map(|(col, s)| compute_step(&layout, opts, s, col).0)
+        .collect();
     let lat = weather.location.latitude * (PI / 180.) * (180. / PI);
     let lon = -(weather.location.longitude_west * (PI / 180.) * (180. / PI));
     Ok(SkyMatrix {
         patches: np,
         records: steps.iter().map(|s| s.record).collect(),
         data,
+        nonzero,
         latlong: (lat, lon),
     })
 }
@@ -478,7 +516,7 @@ pub fn sun_compact(weather: &Weather, opts: &SkyOptions) -> Result<Vec<SunEntry>
                     s.diffuse,
                     o.quantity == Quantity::Solar,
                 );
-                let h = add_direct(&layout, &o, s, c.direct_illuminance, parr)?;
+                let h = add_direct(&layout, &o, s, c.direct_illuminance, parr)?.hit;
                 parr[3 * h.patch..3 * h.patch + 3].fill(0.);
                 Some(SunEntry {
                     record: s.record,

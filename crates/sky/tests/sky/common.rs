@@ -123,7 +123,7 @@ pub fn read_cols(name: &str) -> Vec<usize> {
 
 /// No NaN, no infinity, no negative value.
 pub fn assert_clean(m: &SkyMatrix) {
-    for (i, v) in m.data.iter().enumerate() {
+    for (i, v) in m.data().iter().enumerate() {
         assert!(
             v.is_finite() && *v >= 0.,
             "value {v} at step {} patch {}",

@@ -131,7 +131,7 @@ fn all_zero_year_is_all_zero() {
     let w = wea(37.72, 122.22, 120., &steps);
     let m = sky_matrix(&w, &SkyOptions::default()).unwrap();
     assert_eq!(m.steps(), 8760);
-    assert!(m.data.iter().all(|&v| v == 0.));
+    assert!(m.data().iter().all(|&v| v == 0.));
     let o = SkyOptions::default().sun_only().five_phase(0.533).unwrap();
     assert!(sun_compact(&w, &o).unwrap().is_empty());
 }
