@@ -32,8 +32,7 @@ pub use weather::{Location, Record, Warning, WarningKind, Weather, WeatherFormat
 /// Writes `m` as gendaymtx does (header unless `command` is `None`, then
 /// the data in `format`, patch by patch).
 ///
-/// The step-major data is transposed in blocks of patch rows, and the
-/// blocks are rendered in parallel and written in order.
+/// Blocks of patch rows are rendered in parallel and written in order.
 pub fn write_matrix<W: std::io::Write>(
     mut w: W,
     m: &SkyMatrix,
@@ -42,44 +41,36 @@ pub fn write_matrix<W: std::io::Write>(
 ) -> std::io::Result<W> {
     use rayon::prelude::*;
     if let Some(cmd) = command {
-        let h = format::header(cmd, m.latlong.0, m.latlong.1, m.patches, m.steps(), format);
+        let h = format::header(
+            cmd,
+            m.latlong.0,
+            m.latlong.1,
+            m.patches(),
+            m.steps(),
+            format,
+        );
         w.write_all(h.as_bytes())?;
     }
     const BLOCK: usize = 16;
-    let (np, ns) = (m.patches, m.steps());
+    let (np, ns) = (m.patches(), m.steps());
+    let data = m.data();
     let blocks: Vec<std::ops::Range<usize>> = (0..np)
         .step_by(BLOCK)
         .map(|r| r..(r + BLOCK).min(np))
         .collect();
-    let threads = rayon::current_num_threads().max(1);
-    for group in blocks.chunks(4 * threads) {
-        let bufs: Vec<Vec<u8>> = group
-            .par_iter()
-            .map(|rows| {
-                let k = rows.len();
-                let mut vals = vec![0f32; k * ns * 3];
-                let data = m.data();
-                for s in 0..ns {
-                    // only the patches that can be non-zero in this column
-                    let nz = m.nonzero_patches(s);
-                    let (a, b) = (rows.start.max(nz.start), rows.end.min(nz.end));
-                    for p in a..b {
-                        let i = (s * np + p) * 3;
-                        let j = ((p - rows.start) * ns + s) * 3;
-                        vals[j..j + 3].copy_from_slice(&data[i..i + 3]);
-                    }
-                }
-                let mut out = Vec::with_capacity(match format {
-                    OutputFormat::Ascii => k * ns * 16,
-                    OutputFormat::Float => k * ns * 12,
-                    OutputFormat::Double => k * ns * 24,
-                });
-                format::render_rows(&vals, ns, format, &mut out);
-                out
-            })
-            .collect();
-        for b in bufs {
-            w.write_all(&b)?;
+    let group = 4 * rayon::current_num_threads().max(1);
+    // output buffers reused across groups (no page faults for fresh memory)
+    let mut bufs: Vec<Vec<u8>> = vec![Vec::new(); group];
+    for blocks in blocks.chunks(group) {
+        bufs.par_iter_mut()
+            .zip(blocks.par_iter())
+            .for_each(|(out, rows)| {
+                out.clear();
+                let vals = &data[rows.start * ns * 3..rows.end * ns * 3];
+                format::render_rows(vals, ns, format, out);
+            });
+        for b in &bufs[..blocks.len()] {
+            w.write_all(b)?;
         }
     }
     Ok(w)

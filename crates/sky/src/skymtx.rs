@@ -118,66 +118,53 @@ fn bright(c: [f32; 3]) -> f64 {
     0.265 * c[0] as f64 + 0.670 * c[1] as f64 + 0.065 * c[2] as f64
 }
 
-/// A sky matrix as computed: step-major storage plus what each column is.
+/// A sky matrix: rows = patches (row 0 the ground), columns = the time
+/// steps kept, RGB; plus which weather record each column is.
 #[derive(Clone, Debug)]
 pub struct SkyMatrix {
-    /// Rows: patches including the ground.
-    pub patches: usize,
+    /// The values, in Radiance's orientation (patches x steps x 3).
+    matrix: Matrix,
     /// For each column, the index of its record in the weather data.
     pub records: Vec<usize>,
-    /// Values, step-major: `data[(step * patches + patch) * 3 + k]`.
-    data: Vec<f32>,
-    /// For each step, the patch range outside which it is all zero (empty
-    /// at night), so that writers skip what is known to be zero.
-    nonzero: Vec<std::ops::Range<usize>>,
     /// Latitude (degrees north) and longitude (degrees east) for `LATLONG=`.
     pub latlong: (f64, f64),
 }
 
 impl SkyMatrix {
+    /// Number of rows: patches including the ground.
+    pub fn patches(&self) -> usize {
+        self.matrix.rows()
+    }
+
     /// Number of columns (time steps kept).
     pub fn steps(&self) -> usize {
         self.records.len()
     }
 
-    /// All values, step-major: `data[(step * patches + patch) * 3 + k]`.
+    /// All values, row-major: `data[(patch * steps + step) * 3 + k]`.
     pub fn data(&self) -> &[f32] {
-        &self.data
-    }
-
-    /// The patch range outside which column `s` is all zero.
-    pub fn nonzero_patches(&self, s: usize) -> std::ops::Range<usize> {
-        self.nonzero[s].clone()
+        self.matrix.data()
     }
 
     /// RGB of patch `p` at column `s`.
     pub fn value(&self, p: usize, s: usize) -> [f32; 3] {
-        let i = (s * self.patches + p) * 3;
-        [self.data[i], self.data[i + 1], self.data[i + 2]]
+        let e = self.matrix.element(p, s);
+        [e[0], e[1], e[2]]
     }
 
-    /// Column `s` (all patches, RGB adjacent).
-    pub fn column(&self, s: usize) -> &[f32] {
-        &self.data[s * self.patches * 3..(s + 1) * self.patches * 3]
+    /// Column `s` (all patches, RGB adjacent), copied.
+    pub fn column(&self, s: usize) -> Vec<f32> {
+        (0..self.patches()).flat_map(|p| self.value(p, s)).collect()
     }
 
-    /// Row `p` (all steps) into `out`, RGB adjacent.
-    pub fn row_into(&self, p: usize, out: &mut Vec<f32>) {
-        out.extend((0..self.steps()).flat_map(|s| self.value(p, s)));
+    /// The matrix (patches x steps, 3 components).
+    pub fn matrix(&self) -> &Matrix {
+        &self.matrix
     }
 
-    /// The matrix in Radiance's orientation: rows = patches, columns = steps.
-    pub fn to_matrix(&self) -> Matrix {
-        let (np, ns) = (self.patches, self.steps());
-        let mut m = Matrix::zeros(np, ns, 3);
-        let d = m.data_mut();
-        d.par_chunks_mut(ns * 3).enumerate().for_each(|(p, row)| {
-            for s in 0..ns {
-                let i = (s * np + p) * 3;
-                row[s * 3..s * 3 + 3].copy_from_slice(&self.data[i..i + 3]);
-            }
-        });
-        m
+    /// The matrix, consuming this.
+    pub fn into_matrix(self) -> Matrix {
+        self.matrix
     }
 }
 
@@ -450,26 +437,70 @@ fn add_direct(
 }
 
 /// Computes the sky matrix of `weather` with `opts`.
+///
+/// Steps are computed in parallel in tiles of [`TILE`] consecutive steps;
+/// each tile is transposed while it is in cache and copied into the
+/// patch-major matrix, so no pass over the whole matrix is strided.
 pub fn sky_matrix(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, SkyError> {
     let layout = Layout::new(opts.subdivision, opts.sine_table)?;
     let steps = step_inputs(weather, opts);
-    let np = layout.sky.len();
-    let mut data = vec![0f32; steps.len() * np * 3];
-    let nonzero = data
-        .par_chunks_mut(np * 3)
-        .zip(steps.par_iter())
-        .map(|(col, s)| compute_step(&layout, opts, s, col).0)
-        .collect();
+    let (np, ns) = (layout.sky.len(), steps.len());
+    let mut matrix = Matrix::zeros(np, ns, 3);
+    let tiles: Vec<&[StepInput]> = steps.chunks(TILE).collect();
+    let group = 4 * rayon::current_num_threads().max(1);
+    // tile buffers, patch-major (tile[(p * len + t) * 3 + k]), reused across
+    // groups: fresh allocations of this size cost a page fault per 4 KiB
+    let mut bufs: Vec<(Vec<f32>, bool)> = vec![(vec![0f32; np * TILE * 3], false); group];
+    for (g, tiles) in tiles.chunks(group).enumerate() {
+        let first = g * group * TILE;
+        bufs.par_iter_mut().zip(tiles.par_iter()).for_each_init(
+            || vec![0f32; np * 3],
+            |col, ((buf, used), tile)| {
+                if *used {
+                    buf.fill(0.);
+                }
+                *used = false;
+                let len = tile.len();
+                for (t, s) in tile.iter().enumerate() {
+                    let (range, _) = compute_step(&layout, opts, s, col);
+                    if range.is_empty() {
+                        continue;
+                    }
+                    *used = true;
+                    for p in range.clone() {
+                        let j = (p * len + t) * 3;
+                        buf[j..j + 3].copy_from_slice(&col[p * 3..p * 3 + 3]);
+                    }
+                    col[range.start * 3..range.end * 3].fill(0.);
+                }
+            },
+        );
+        // copy the tiles into their columns, rows in parallel
+        matrix
+            .data_mut()
+            .par_chunks_mut(ns * 3)
+            .enumerate()
+            .for_each(|(p, row)| {
+                for (i, (tile, (buf, used))) in tiles.iter().zip(&bufs).enumerate() {
+                    if *used {
+                        let c0 = (first + i * TILE) * 3;
+                        let n = tile.len() * 3;
+                        row[c0..c0 + n].copy_from_slice(&buf[p * n..(p + 1) * n]);
+                    }
+                }
+            });
+    }
     let lat = weather.location.latitude * (PI / 180.) * (180. / PI);
     let lon = -(weather.location.longitude_west * (PI / 180.) * (180. / PI));
     Ok(SkyMatrix {
-        patches: np,
+        matrix,
         records: steps.iter().map(|s| s.record).collect(),
-        data,
-        nonzero,
         latlong: (lat, lon),
     })
 }
+
+/// Time steps per tile of [`sky_matrix`].
+pub const TILE: usize = 16;
 
 /// One hour of the compact sun-only matrix.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -95,7 +95,7 @@ impl Agreement {
 /// file holding those columns (in that order).
 pub fn compare_columns(m: &SkyMatrix, reference: &str, cols: &[usize]) -> Agreement {
     let rows = data_rows(reference);
-    assert_eq!(rows.len(), m.patches, "rows");
+    assert_eq!(rows.len(), m.patches(), "rows");
     let mut a = Agreement::default();
     for (p, row) in rows.iter().enumerate() {
         assert_eq!(row.len(), cols.len(), "columns in row {p}");
@@ -126,9 +126,9 @@ pub fn assert_clean(m: &SkyMatrix) {
     for (i, v) in m.data().iter().enumerate() {
         assert!(
             v.is_finite() && *v >= 0.,
-            "value {v} at step {} patch {}",
-            i / 3 / m.patches,
-            i / 3 % m.patches
+            "value {v} at patch {} step {}",
+            i / 3 / m.steps(),
+            i / 3 % m.steps()
         );
     }
 }

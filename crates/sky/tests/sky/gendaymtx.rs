@@ -30,7 +30,7 @@ fn reference_data(name: &str) -> String {
 fn golden_test_smx_with_sine_table_token_for_token() {
     let w = read_weather("test.wea");
     let m = sky_matrix(&w, &golden_options(true)).unwrap();
-    assert_eq!((m.patches, m.steps()), (146, 56));
+    assert_eq!((m.patches(), m.steps()), (146, 56));
     assert_eq!(data_of(&m), reference_data("test.smx"));
 }
 
@@ -168,7 +168,7 @@ fn compact_sun_equals_dense_sun_matrix() {
     let sun = sun_compact(&w, &o).unwrap();
     let mut nonzero = 0;
     for s in 0..dense.steps() {
-        for p in 0..dense.patches {
+        for p in 0..dense.patches() {
             let v = dense.value(p, s);
             if v != [0.; 3] {
                 nonzero += 1;

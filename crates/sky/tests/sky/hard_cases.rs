@@ -76,7 +76,7 @@ fn sun_at_the_horizon() {
             continue; // no direct illuminance left at this sun zenith
         }
         lit += 1;
-        let peak = (1..m.patches)
+        let peak = (1..m.patches())
             .max_by(|&a, &b| m.value(a, s)[1].total_cmp(&m.value(b, s)[1]))
             .unwrap();
         assert!(peak <= 30, "step {s}: sun in patch {peak}");
@@ -95,12 +95,12 @@ fn diffuse_zero_with_direct() {
     all_kinds(&w);
     let m = sky_matrix(&w, &SkyOptions::default()).unwrap();
     for s in 0..2 {
-        let sky: f32 = (1..m.patches).map(|p| m.value(p, s)[1]).sum();
+        let sky: f32 = (1..m.patches()).map(|p| m.value(p, s)[1]).sum();
         assert!(sky > 0., "the sun is there");
         assert!(m.value(0, s)[1] > 0., "the ground sees the sun");
     }
     let skyonly = sky_matrix(&w, &SkyOptions::default().sky_only()).unwrap();
-    assert!((1..skyonly.patches).all(|p| skyonly.value(p, 0) == [0.; 3]));
+    assert!((1..skyonly.patches()).all(|p| skyonly.value(p, 0) == [0.; 3]));
 }
 
 #[test]
@@ -155,7 +155,7 @@ fn polar_day_and_night() {
         } else {
             ((12, 21), (6, 21))
         };
-        let lit = |s: usize| (1..m.patches).any(|p| m.value(p, s)[1] > 0.);
+        let lit = |s: usize| (1..m.patches()).any(|p| m.value(p, s)[1] > 0.);
         assert!(lit(col(summer.0, summer.1, 0.5)), "lat {lat}: midnight sun");
         assert!(
             !lit(col(winter.0, winter.1, 12.5)),
@@ -174,7 +174,7 @@ fn sun_at_the_zenith() {
     let w = wea(23.4, 0., 0., &steps);
     all_kinds(&w);
     let m = sky_matrix(&w, &SkyOptions::default().sun_only()).unwrap();
-    let top = m.patches - 1;
+    let top = m.patches() - 1;
     let best = (0..m.steps()).max_by(|&a, &b| m.value(top, a)[1].total_cmp(&m.value(top, b)[1]));
     assert!(
         m.value(top, best.unwrap())[1] > 0.,
