@@ -51,8 +51,8 @@ pub struct Args {
     /// Leave out the header.
     #[arg(short = 'h')]
     no_header: bool,
-    /// Evaluate patch directions with Radiance's old 1024-entry sine table
-    /// (reproduces test/gen/ref/test.smx).
+    /// Take the sine in the sky's normalisation from Radiance's old
+    /// 1024-entry table, as the build that made test/gen/ref/test.smx did.
     #[arg(long)]
     sine_table: bool,
     /// Solar position: radiance (as gendaymtx) or michalsky (Astronomical Almanac).

@@ -180,3 +180,15 @@ fn compact_sun_equals_dense_sun_matrix() {
     assert_eq!(nonzero, sun.len());
     assert!(nonzero > 100);
 }
+
+#[test]
+fn leap_year_wea_matches_gendaymtx() {
+    let w = read_weather("leap.wea");
+    let leap = w
+        .warnings
+        .iter()
+        .find(|x| x.kind == daylight_sky::WarningKind::LeapDay)
+        .unwrap();
+    assert_eq!(leap.count, 24);
+    check_selected("leap.wea", "leap_m1", &opts(1), 0);
+}
