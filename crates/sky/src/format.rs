@@ -212,14 +212,12 @@ pub fn render_rows(values: &[f32], cols: usize, format: OutputFormat, out: &mut 
                 }
             }
         }
-        OutputFormat::Float => {
-            for v in values {
-                out.extend_from_slice(&v.to_ne_bytes());
-            }
-        }
+        OutputFormat::Float => out.extend_from_slice(bytemuck::cast_slice(values)),
         OutputFormat::Double => {
-            for v in values {
-                out.extend_from_slice(&(*v as f64).to_ne_bytes());
+            let start = out.len();
+            out.resize(start + values.len() * 8, 0);
+            for (d, v) in out[start..].chunks_exact_mut(8).zip(values) {
+                d.copy_from_slice(&(*v as f64).to_ne_bytes());
             }
         }
     }

@@ -51,9 +51,14 @@ pub fn write_matrix<W: std::io::Write>(
         );
         w.write_all(h.as_bytes())?;
     }
-    const BLOCK: usize = 16;
     let (np, ns) = (m.patches(), m.steps());
     let data = m.data();
+    if format == OutputFormat::Float {
+        // rows are contiguous: the native-endian bytes are the data itself
+        w.write_all(bytemuck::cast_slice(data))?;
+        return Ok(w);
+    }
+    const BLOCK: usize = 16;
     let blocks: Vec<std::ops::Range<usize>> = (0..np)
         .step_by(BLOCK)
         .map(|r| r..(r + BLOCK).min(np))

@@ -339,26 +339,31 @@ fn compute_step(
         let p = perez::parameters(&c);
         let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
         let azi = l.sky.azimuths();
+        let dom = l.sky.solid_angles();
         let mut norm = 0.0f64;
-        // the gradation term depends on the patch's altitude only: one per band
-        let mut last_zeta = f64::NAN;
-        let mut grad = 0.0;
-        for i in 1..np {
-            let (cz, sz_, zeta) = l.zsa[i];
-            if zeta != last_zeta {
-                last_zeta = zeta;
-                grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+        // Everything but the azimuth difference is constant along a band; the
+        // products are formed exactly as gendaymtx forms them, and the sum
+        // runs in patch order, so the result is the same to the last bit.
+        for b in 0..l.sky.band_count() {
+            let band = l.sky.band(b);
+            let (cz, sz_, zeta) = l.zsa[band.start];
+            let grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+            let (c0, s0) = (csz * cz, ssz * sz_);
+            let cw = l.cos[band.start];
+            let dw = dom[band.start] as f64;
+            for (i, &az) in band.clone().zip(&azi[band.clone()]) {
+                let aas = (az as f64 - s.azimuth).abs();
+                let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
+                let cg = sspa.cos();
+                let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
+                let v = if lum < 0. || lum.is_nan() {
+                    0.
+                } else {
+                    lum as f32
+                };
+                parr[3 * i] = v;
+                norm += v as f64 * cw * dw;
             }
-            let aas = (azi[i] as f64 - s.azimuth).abs();
-            let sspa = (csz * cz + ssz * sz_ * aas.cos()).clamp(-1., 1.).acos();
-            let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * sspa.cos() * sspa.cos());
-            let v = if lum < 0. || lum.is_nan() {
-                0.
-            } else {
-                lum as f32
-            };
-            parr[3 * i] = v;
-            norm += v as f64 * l.cos[i] * l.sky.solid_angle(i) as f64;
         }
         let uniform = norm <= 1e-6;
         if uniform {
@@ -447,7 +452,8 @@ pub fn sky_matrix(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, Sky
     let (np, ns) = (layout.sky.len(), steps.len());
     let mut matrix = Matrix::zeros(np, ns, 3);
     let tiles: Vec<&[StepInput]> = steps.chunks(TILE).collect();
-    let group = 4 * rayon::current_num_threads().max(1);
+    // few, large groups: each group ends in a barrier, costly on a busy machine
+    let group = 32 * rayon::current_num_threads().max(1);
     // tile buffers, patch-major (tile[(p * len + t) * 3 + k]), reused across
     // groups: fresh allocations of this size cost a page fault per 4 KiB
     let mut bufs: Vec<(Vec<f32>, bool)> = vec![(vec![0f32; np * TILE * 3], false); group];
