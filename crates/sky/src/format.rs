@@ -65,9 +65,11 @@ const POW10: [f64; 23] = [
 /// Three significant digits `n` (100..=999) and decimal exponent `e` of `x > 0`,
 /// correctly rounded (ties to even on the exact binary value).
 fn digits3(x: f64) -> (u32, i32) {
-    let mut e = x.log10().floor() as i32;
+    // a first guess from the binary exponent (off by at most one; the loop corrects it)
+    let e2 = ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023;
+    let mut e = (e2 as f64 * std::f64::consts::LOG10_2).floor() as i32;
     if (-19..=19).contains(&e) {
-        for _ in 0..3 {
+        for _ in 0..4 {
             let k = 2 - e;
             let m = if k >= 0 {
                 x * POW10[k as usize]
