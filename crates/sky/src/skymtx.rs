@@ -513,7 +513,7 @@ pub const TILE: usize = 16;
 pub struct SunEntry {
     /// Index of the weather record.
     pub record: usize,
-    /// Month, day and mid-interval hour of that record.
+    /// Mid-interval hour (local standard time) of that record.
     pub hour: f64,
     /// The patch holding the sun (1-based sky patch index; 0 never occurs).
     pub patch: usize,

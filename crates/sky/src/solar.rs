@@ -197,8 +197,9 @@ pub fn sun_position(
 }
 
 /// Sine and cosine, exact or read from a 1024-entry quarter-wave table at
-/// the nearest entry, as Radiance's `tcos.c` (older gendaymtx builds used
-/// the table for patch directions; see [`crate::SkyOptions::sine_table`]).
+/// the nearest entry, as Radiance's `tcos.c` (an older gendaymtx build took
+/// the sine of patch altitudes in the sky's normalisation from the table;
+/// see [`crate::SkyOptions::sine_table`]).
 #[derive(Clone, Debug)]
 pub struct Trig {
     table: Option<Vec<f64>>,

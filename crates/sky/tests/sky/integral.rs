@@ -1,7 +1,8 @@
 //! The diffuse sky integrated over the hemisphere (cosine-weighted) gives
 //! back the diffuse horizontal irradiance of the weather.
 
-use daylight_sky::{sky_matrix, Quantity, ReinhartSky, SkyOptions};
+use daylight_sky::solar::{jdate, radiance_position};
+use daylight_sky::{perez, sky_matrix, Quantity, ReinhartSky, SkyOptions};
 use proptest::prelude::*;
 
 use crate::hard_cases::wea;
@@ -38,5 +39,21 @@ proptest! {
         // radiance is W sr-1 m-2 of "visible" units: x 179 / 179 for solar output
         let dh = w.records[0].diffuse;
         prop_assert!((e - dh).abs() <= 0.01 * dh, "integral {} vs diffuse {}", e, dh);
+
+        // visible radiance: 179 x the integral is the Perez diffuse illuminance (lux)
+        let vis = sky_matrix(&w, &SkyOptions { quantity: Quantity::Visible, ..o }).unwrap();
+        let ev: f64 = (1..sky.len())
+            .map(|p| {
+                vis.value(p, 0)[1] as f64 * (sky.altitude(p) as f64).sin() * sky.solid_angle(p) as f64
+            })
+            .sum::<f64>()
+            * 179.;
+        let r = &w.records[0];
+        let jd = jdate(r.month, r.day);
+        let alt = radiance_position(&w.location.site(), jd, r.hour).altitude;
+        let lux = perez::condition(alt, jd, 11.0, r.direct, r.diffuse, false).diffuse_illuminance;
+        prop_assert!((ev - lux).abs() <= 0.01 * lux, "integral {} lux vs {} lux", ev, lux);
+        // Perez 1990 diffuse efficacies stay within 30..250 lm/W
+        prop_assert!(lux > 30. * dh && lux < 250. * dh, "efficacy {}", lux / dh);
     }
 }
