@@ -257,6 +257,8 @@ struct Layout {
     cos: Vec<f64>,
     /// cos and sin of each patch's zenith angle, and the zenith angle.
     zsa: Vec<(f64, f64, f64)>,
+    /// cos and sin of each patch's azimuth (for the fast path of the luminance).
+    azcs: Vec<(f64, f64)>,
 }
 
 impl Layout {
@@ -270,6 +272,7 @@ impl Layout {
         let mut vec = Vec::with_capacity(sky.len());
         let mut cos = Vec::with_capacity(sky.len());
         let mut zsa = Vec::with_capacity(sky.len());
+        let mut azcs = Vec::with_capacity(sky.len());
         for p in 0..sky.len() {
             let (a, z) = (sky.altitude(p) as f64, sky.azimuth(p) as f64);
             vec.push(direction(&Trig::exact(), a, z));
@@ -278,8 +281,15 @@ impl Layout {
             cos.push(trig.sin(a));
             let zeta = PI * 0.5 - a;
             zsa.push((zeta.cos(), zeta.sin(), zeta));
+            azcs.push((z.cos(), z.sin()));
         }
-        Ok(Layout { sky, vec, cos, zsa })
+        Ok(Layout {
+            sky,
+            vec,
+            cos,
+            zsa,
+            azcs,
+        })
     }
 }
 
@@ -338,6 +348,7 @@ fn compute_step(
     if sky_on {
         let p = perez::parameters(&c);
         let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
+        let sun_cs = (s.azimuth.cos(), s.azimuth.sin());
         let azi = l.sky.azimuths();
         let dom = l.sky.solid_angles();
         let mut norm = 0.0f64;
@@ -352,14 +363,19 @@ fn compute_step(
             let cw = l.cos[band.start];
             let dw = dom[band.start] as f64;
             for (i, &az) in band.clone().zip(&azi[band.clone()]) {
-                let aas = (az as f64 - s.azimuth).abs();
-                let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
-                let cg = sspa.cos();
-                let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
-                let v = if lum < 0. || lum.is_nan() {
-                    0.
-                } else {
-                    lum as f32
+                let v = match fast_luminance(&p, grad, c0, s0, l.azcs[i], sun_cs) {
+                    Some(v) => v,
+                    None => {
+                        let aas = (az as f64 - s.azimuth).abs();
+                        let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
+                        let cg = sspa.cos();
+                        let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
+                        if lum < 0. || lum.is_nan() {
+                            0.
+                        } else {
+                            lum as f32
+                        }
+                    }
                 };
                 parr[3 * i] = v;
                 norm += v as f64 * cw * dw;
@@ -388,6 +404,54 @@ fn compute_step(
         lo.min(hi)..hi
     };
     (range, sun.map(|h| h.hit))
+}
+
+/// The patch luminance gendaymtx stores (`f32`), computed with two libm
+/// calls instead of four, or `None` where that cannot be proven equal.
+///
+/// gendaymtx evaluates `cos(|azi - A|)` and `cos(acos(x))`; here the first
+/// comes from precomputed cosines and sines of both angles and the second is
+/// `x` itself. Both differ from gendaymtx's values by a few units of 1e-16;
+/// `bound` carries that error (with a safety factor of 16) through `acos`,
+/// `exp` and the Perez formula. When the whole interval `lum +- bound` rounds
+/// to one `f32`, that `f32` is gendaymtx's result, whatever its own rounding
+/// errors; otherwise (3 patches in 518 800 in the test below, and always
+/// within 0.01 degree of the sun or its antipode) the caller takes the exact
+/// path. The matrices stay bit-identical to gendaymtx's.
+#[inline]
+fn fast_luminance(
+    p: &[f64; 5],
+    grad: f64,
+    c0: f64,
+    s0: f64,
+    (caz, saz): (f64, f64),
+    (ca, sa): (f64, f64),
+) -> Option<f32> {
+    const DX: f64 = 4e-15; // bound on |x - gendaymtx's x| and |x - cos(acos(x))|
+    let x = (c0 + s0 * (caz * ca + saz * sa)).clamp(-1., 1.);
+    let one_m = 1. - x * x;
+    if one_m <= 1e-8 {
+        return None;
+    }
+    let sspa = x.acos();
+    let ex = (p[3] * sspa).exp();
+    let lum = grad * (1.0 + p[2] * ex + p[4] * x * x);
+    let ds = DX / one_m.sqrt() + 5e-16 * sspa;
+    let rel_ex = p[3].abs() * ds + 5e-16 * (1. + (p[3] * sspa).abs());
+    let bound = grad.abs()
+        * ((p[2] * ex).abs() * rel_ex
+            + p[4].abs() * 3. * DX
+            + 5e-16 * (1. + (p[2] * ex).abs() + p[4].abs()))
+        + 5e-16 * lum.abs();
+    let bound = 16. * bound;
+    let (lo, hi) = (lum - bound, lum + bound);
+    if lo > 0. && (lo as f32) == (hi as f32) {
+        Some(lum as f32)
+    } else if hi < 0. {
+        Some(0.)
+    } else {
+        None
+    }
 }
 
 fn add_direct(
@@ -574,4 +638,65 @@ pub fn step_records(weather: &Weather, opts: &SkyOptions) -> Vec<usize> {
         .iter()
         .map(|s| s.record)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast luminance equals gendaymtx's four-call formula whenever it
+    /// answers, and answers for nearly every patch.
+    #[test]
+    fn fast_luminance_is_exact_when_it_answers() {
+        let sky = ReinhartSky::new(3).unwrap();
+        let (mut answered, mut total) = (0usize, 0usize);
+        let mut seed: u64 = 7;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..400 {
+            let alt = rnd() * 1.6 - 0.05;
+            let c = perez::condition(
+                alt,
+                1 + (rnd() * 364.) as i32,
+                11.,
+                rnd() * 900.,
+                1. + rnd() * 400.,
+                false,
+            );
+            let p = perez::parameters(&c);
+            let azimuth = rnd() * 7. - 0.3;
+            let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
+            let sun_cs = (azimuth.cos(), azimuth.sin());
+            for i in 1..sky.len() {
+                let (a, az) = (sky.altitude(i) as f64, sky.azimuth(i));
+                let zeta = PI * 0.5 - a;
+                let grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+                let (c0, s0) = (csz * zeta.cos(), ssz * zeta.sin());
+                let aas = (az as f64 - azimuth).abs();
+                let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
+                let cg = sspa.cos();
+                let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
+                let exact = if lum < 0. || lum.is_nan() {
+                    0.
+                } else {
+                    lum as f32
+                };
+                let azcs = ((az as f64).cos(), (az as f64).sin());
+                total += 1;
+                if let Some(v) = fast_luminance(&p, grad, c0, s0, azcs, sun_cs) {
+                    answered += 1;
+                    assert_eq!(v.to_bits(), exact.to_bits(), "patch {i} lum {lum}");
+                }
+            }
+        }
+        eprintln!("fast path answered {answered} of {total}");
+        assert!(
+            answered as f64 > 0.99 * total as f64,
+            "{answered} of {total}"
+        );
+    }
 }
