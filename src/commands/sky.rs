@@ -70,8 +70,20 @@ pub struct Args {
     help: Option<bool>,
 }
 
-/// Runs the command.
+/// Runs the command. A closed pipe (`daylight sky ... | head`) ends it quietly.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    match run_inner(args) {
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            Ok(())
+        }
+        r => r,
+    }
+}
+
+fn run_inner(args: Args) -> anyhow::Result<()> {
     let w = weather::read(&args.weather)?;
     for warn in &w.warnings {
         eprintln!(
