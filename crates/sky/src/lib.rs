@@ -13,6 +13,34 @@
 //!
 //! Conventions are DESIGN.md's: +Z up, +Y north, +X east; row 0 the ground;
 //! longitude and meridian positive west; hours at mid-interval.
+//!
+//! ```
+//! use daylight_sky::{sky_matrix, sun_compact, weather, ReinhartSky, SkyOptions};
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/test.wea");
+//! let w = weather::read(path)?;
+//! for warning in &w.warnings {
+//!     // counted, located, never printed by the library
+//!     assert!(warning.count > 0 && warning.first_line > 0);
+//! }
+//! // gendaymtx -m 1 test.wea
+//! let m = sky_matrix(&w, &SkyOptions::default())?;
+//! assert_eq!((m.patches(), m.steps()), (146, 56));
+//! let dense = m.matrix(); // daylight_matrix::Matrix, patches x steps x 3
+//! assert_eq!(dense.rows(), 146);
+//!
+//! // the five-phase sun (gendaymtx -5 0.533 -d -m 6), compact: hour -> (patch, rgb)
+//! let o = SkyOptions { subdivision: 6, ..SkyOptions::default() }.sun_only().five_phase(0.533)?;
+//! let suns = sun_compact(&w, &o)?;
+//! assert!(suns.iter().all(|s| s.patch > 0 && s.rgb[1] > 0.));
+//!
+//! // the patch layout everyone bins against
+//! let sky = ReinhartSky::new(6)?;
+//! assert_eq!(sky.len(), 5186);
+//! assert_eq!(sky.patch_of([0., 0., 1.]), 5185); // zenith
+//! assert_eq!(sky.patch_of([0., 1., -0.1]), 0); // ground
+//! # Ok::<(), daylight_sky::SkyError>(())
+//! ```
 
 pub mod error;
 pub mod format;
