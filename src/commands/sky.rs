@@ -51,8 +51,8 @@ pub struct Args {
     /// Leave out the header.
     #[arg(short = 'h')]
     no_header: bool,
-    /// Evaluate patch directions with Radiance's old 1024-entry sine table
-    /// (reproduces test/gen/ref/test.smx).
+    /// Take the sine in the sky's normalisation from Radiance's old
+    /// 1024-entry table, as the build that made test/gen/ref/test.smx did.
     #[arg(long)]
     sine_table: bool,
     /// Solar position: radiance (as gendaymtx) or michalsky (Astronomical Almanac).
@@ -70,8 +70,20 @@ pub struct Args {
     help: Option<bool>,
 }
 
-/// Runs the command.
+/// Runs the command. A closed pipe (`daylight sky ... | head`) ends it quietly.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    match run_inner(args) {
+        Err(e)
+            if e.downcast_ref::<std::io::Error>()
+                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
+        {
+            Ok(())
+        }
+        r => r,
+    }
+}
+
+fn run_inner(args: Args) -> anyhow::Result<()> {
     let w = weather::read(&args.weather)?;
     for warn in &w.warnings {
         eprintln!(

@@ -13,6 +13,34 @@
 //!
 //! Conventions are DESIGN.md's: +Z up, +Y north, +X east; row 0 the ground;
 //! longitude and meridian positive west; hours at mid-interval.
+//!
+//! ```
+//! use daylight_sky::{sky_matrix, sun_compact, weather, ReinhartSky, SkyOptions};
+//!
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures/test.wea");
+//! let w = weather::read(path)?;
+//! for warning in &w.warnings {
+//!     // counted, located, never printed by the library
+//!     assert!(warning.count > 0 && warning.first_line > 0);
+//! }
+//! // gendaymtx -m 1 test.wea
+//! let m = sky_matrix(&w, &SkyOptions::default())?;
+//! assert_eq!((m.patches(), m.steps()), (146, 56));
+//! let dense = m.matrix(); // daylight_matrix::Matrix, patches x steps x 3
+//! assert_eq!(dense.rows(), 146);
+//!
+//! // the five-phase sun (gendaymtx -5 0.533 -d -m 6), compact: hour -> (patch, rgb)
+//! let o = SkyOptions { subdivision: 6, ..SkyOptions::default() }.sun_only().five_phase(0.533)?;
+//! let suns = sun_compact(&w, &o)?;
+//! assert!(suns.iter().all(|s| s.patch > 0 && s.rgb[1] > 0.));
+//!
+//! // the patch layout everyone bins against
+//! let sky = ReinhartSky::new(6)?;
+//! assert_eq!(sky.len(), 5186);
+//! assert_eq!(sky.patch_of([0., 0., 1.]), 5185); // zenith
+//! assert_eq!(sky.patch_of([0., 1., -0.1]), 0); // ground
+//! # Ok::<(), daylight_sky::SkyError>(())
+//! ```
 
 pub mod error;
 pub mod format;
@@ -30,16 +58,53 @@ pub use solar::{SolarModel, SunPosition};
 pub use weather::{Location, Record, Warning, WarningKind, Weather, WeatherFormat};
 
 /// Writes `m` as gendaymtx does (header unless `command` is `None`, then
-/// the data in `format`).
+/// the data in `format`, patch by patch).
+///
+/// Blocks of patch rows are rendered in parallel and written in order.
 pub fn write_matrix<W: std::io::Write>(
     mut w: W,
     m: &SkyMatrix,
     command: Option<&str>,
     format: OutputFormat,
 ) -> std::io::Result<W> {
+    use rayon::prelude::*;
     if let Some(cmd) = command {
-        let h = format::header(cmd, m.latlong.0, m.latlong.1, m.patches, m.steps(), format);
+        let h = format::header(
+            cmd,
+            m.latlong.0,
+            m.latlong.1,
+            m.patches(),
+            m.steps(),
+            format,
+        );
         w.write_all(h.as_bytes())?;
     }
-    format::write_rows(w, m.patches, m.steps(), format, |p, out| m.row_into(p, out))
+    let (np, ns) = (m.patches(), m.steps());
+    let data = m.data();
+    if format == OutputFormat::Float {
+        // rows are contiguous: the native-endian bytes are the data itself
+        w.write_all(bytemuck::cast_slice(data))?;
+        return Ok(w);
+    }
+    const BLOCK: usize = 16;
+    let blocks: Vec<std::ops::Range<usize>> = (0..np)
+        .step_by(BLOCK)
+        .map(|r| r..(r + BLOCK).min(np))
+        .collect();
+    let group = 4 * rayon::current_num_threads().max(1);
+    // output buffers reused across groups (no page faults for fresh memory)
+    let mut bufs: Vec<Vec<u8>> = vec![Vec::new(); group];
+    for blocks in blocks.chunks(group) {
+        bufs.par_iter_mut()
+            .zip(blocks.par_iter())
+            .for_each(|(out, rows)| {
+                out.clear();
+                let vals = &data[rows.start * ns * 3..rows.end * ns * 3];
+                format::render_rows(vals, ns, format, out);
+            });
+        for b in &bufs[..blocks.len()] {
+            w.write_all(b)?;
+        }
+    }
+    Ok(w)
 }

@@ -118,53 +118,53 @@ fn bright(c: [f32; 3]) -> f64 {
     0.265 * c[0] as f64 + 0.670 * c[1] as f64 + 0.065 * c[2] as f64
 }
 
-/// A sky matrix as computed: step-major storage plus what each column is.
+/// A sky matrix: rows = patches (row 0 the ground), columns = the time
+/// steps kept, RGB; plus which weather record each column is.
 #[derive(Clone, Debug)]
 pub struct SkyMatrix {
-    /// Rows: patches including the ground.
-    pub patches: usize,
+    /// The values, in Radiance's orientation (patches x steps x 3).
+    matrix: Matrix,
     /// For each column, the index of its record in the weather data.
     pub records: Vec<usize>,
-    /// Values, step-major: `data[(step * patches + patch) * 3 + k]`.
-    pub data: Vec<f32>,
     /// Latitude (degrees north) and longitude (degrees east) for `LATLONG=`.
     pub latlong: (f64, f64),
 }
 
 impl SkyMatrix {
+    /// Number of rows: patches including the ground.
+    pub fn patches(&self) -> usize {
+        self.matrix.rows()
+    }
+
     /// Number of columns (time steps kept).
     pub fn steps(&self) -> usize {
         self.records.len()
     }
 
+    /// All values, row-major: `data[(patch * steps + step) * 3 + k]`.
+    pub fn data(&self) -> &[f32] {
+        self.matrix.data()
+    }
+
     /// RGB of patch `p` at column `s`.
     pub fn value(&self, p: usize, s: usize) -> [f32; 3] {
-        let i = (s * self.patches + p) * 3;
-        [self.data[i], self.data[i + 1], self.data[i + 2]]
+        let e = self.matrix.element(p, s);
+        [e[0], e[1], e[2]]
     }
 
-    /// Column `s` (all patches, RGB adjacent).
-    pub fn column(&self, s: usize) -> &[f32] {
-        &self.data[s * self.patches * 3..(s + 1) * self.patches * 3]
+    /// Column `s` (all patches, RGB adjacent), copied.
+    pub fn column(&self, s: usize) -> Vec<f32> {
+        (0..self.patches()).flat_map(|p| self.value(p, s)).collect()
     }
 
-    /// Row `p` (all steps) into `out`, RGB adjacent.
-    pub fn row_into(&self, p: usize, out: &mut Vec<f32>) {
-        out.extend((0..self.steps()).flat_map(|s| self.value(p, s)));
+    /// The matrix (patches x steps, 3 components).
+    pub fn matrix(&self) -> &Matrix {
+        &self.matrix
     }
 
-    /// The matrix in Radiance's orientation: rows = patches, columns = steps.
-    pub fn to_matrix(&self) -> Matrix {
-        let (np, ns) = (self.patches, self.steps());
-        let mut m = Matrix::zeros(np, ns, 3);
-        let d = m.data_mut();
-        d.par_chunks_mut(ns * 3).enumerate().for_each(|(p, row)| {
-            for s in 0..ns {
-                let i = (s * np + p) * 3;
-                row[s * 3..s * 3 + 3].copy_from_slice(&self.data[i..i + 3]);
-            }
-        });
-        m
+    /// The matrix, consuming this.
+    pub fn into_matrix(self) -> Matrix {
+        self.matrix
     }
 }
 
@@ -257,6 +257,8 @@ struct Layout {
     cos: Vec<f64>,
     /// cos and sin of each patch's zenith angle, and the zenith angle.
     zsa: Vec<(f64, f64, f64)>,
+    /// cos and sin of each patch's azimuth (for the fast path of the luminance).
+    azcs: Vec<(f64, f64)>,
 }
 
 impl Layout {
@@ -270,6 +272,7 @@ impl Layout {
         let mut vec = Vec::with_capacity(sky.len());
         let mut cos = Vec::with_capacity(sky.len());
         let mut zsa = Vec::with_capacity(sky.len());
+        let mut azcs = Vec::with_capacity(sky.len());
         for p in 0..sky.len() {
             let (a, z) = (sky.altitude(p) as f64, sky.azimuth(p) as f64);
             vec.push(direction(&Trig::exact(), a, z));
@@ -278,8 +281,15 @@ impl Layout {
             cos.push(trig.sin(a));
             let zeta = PI * 0.5 - a;
             zsa.push((zeta.cos(), zeta.sin(), zeta));
+            azcs.push((z.cos(), z.sin()));
         }
-        Ok(Layout { sky, vec, cos, zsa })
+        Ok(Layout {
+            sky,
+            vec,
+            cos,
+            zsa,
+            azcs,
+        })
     }
 }
 
@@ -296,11 +306,25 @@ struct SunHit {
     rgb: [f32; 3],
 }
 
-fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> Option<SunHit> {
+/// The nearest patch, and the range of all patches the sun went to.
+#[derive(Clone, Copy, Debug)]
+struct SunPatches {
+    hit: SunHit,
+    lo: usize,
+    hi: usize,
+}
+
+/// Fills `parr` (all zero on entry) for one step; returns the patch range
+/// outside which it stays zero, and the nearest sun patch.
+fn compute_step(
+    l: &Layout,
+    o: &SkyOptions,
+    s: &StepInput,
+    parr: &mut [f32],
+) -> (std::ops::Range<usize>, Option<SunHit>) {
     let np = l.sky.len();
     if s.direct + s.diffuse <= 1e-4 {
-        parr.fill(0.);
-        return None;
+        return (0..0, None);
     }
     let c = perez::condition(
         s.altitude,
@@ -320,32 +344,42 @@ fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> 
     for (v, r) in parr[..3].iter_mut().zip(o.ground_reflectance) {
         *v = g * r;
     }
-    if bright(o.sky_color) <= 1e-4 {
-        parr[3..].fill(0.);
-    } else {
+    let sky_on = bright(o.sky_color) > 1e-4;
+    if sky_on {
         let p = perez::parameters(&c);
         let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
+        let sun_cs = (s.azimuth.cos(), s.azimuth.sin());
         let azi = l.sky.azimuths();
+        let dom = l.sky.solid_angles();
         let mut norm = 0.0f64;
-        // the gradation term depends on the patch's altitude only: one per band
-        let mut last_zeta = f64::NAN;
-        let mut grad = 0.0;
-        for i in 1..np {
-            let (cz, sz_, zeta) = l.zsa[i];
-            if zeta != last_zeta {
-                last_zeta = zeta;
-                grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+        // Everything but the azimuth difference is constant along a band; the
+        // products are formed exactly as gendaymtx forms them, and the sum
+        // runs in patch order, so the result is the same to the last bit.
+        for b in 0..l.sky.band_count() {
+            let band = l.sky.band(b);
+            let (cz, sz_, zeta) = l.zsa[band.start];
+            let grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+            let (c0, s0) = (csz * cz, ssz * sz_);
+            let cw = l.cos[band.start];
+            let dw = dom[band.start] as f64;
+            for (i, &az) in band.clone().zip(&azi[band.clone()]) {
+                let v = match fast_luminance(&p, grad, c0, s0, l.azcs[i], sun_cs) {
+                    Some(v) => v,
+                    None => {
+                        let aas = (az as f64 - s.azimuth).abs();
+                        let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
+                        let cg = sspa.cos();
+                        let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
+                        if lum < 0. || lum.is_nan() {
+                            0.
+                        } else {
+                            lum as f32
+                        }
+                    }
+                };
+                parr[3 * i] = v;
+                norm += v as f64 * cw * dw;
             }
-            let aas = (azi[i] as f64 - s.azimuth).abs();
-            let sspa = (csz * cz + ssz * sz_ * aas.cos()).clamp(-1., 1.).acos();
-            let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * sspa.cos() * sspa.cos());
-            let v = if lum < 0. || lum.is_nan() {
-                0.
-            } else {
-                lum as f32
-            };
-            parr[3 * i] = v;
-            norm += v as f64 * l.cos[i] * l.sky.solid_angle(i) as f64;
         }
         let uniform = norm <= 1e-6;
         if uniform {
@@ -360,7 +394,64 @@ fn compute_step(l: &Layout, o: &SkyOptions, s: &StepInput, parr: &mut [f32]) -> 
             }
         }
     }
-    add_direct(l, o, s, dir_illum, parr)
+    let sun = add_direct(l, o, s, dir_illum, parr);
+    let range = if sky_on {
+        0..np
+    } else {
+        let ground = o.ground_reflectance.iter().any(|&r| r != 0.);
+        let lo = if ground { 0 } else { sun.map_or(np, |h| h.lo) };
+        let hi = sun.map_or(if ground { 1 } else { 0 }, |h| h.hi + 1);
+        lo.min(hi)..hi
+    };
+    (range, sun.map(|h| h.hit))
+}
+
+/// The patch luminance gendaymtx stores (`f32`), computed with two libm
+/// calls instead of four, or `None` where that cannot be proven equal.
+///
+/// gendaymtx evaluates `cos(|azi - A|)` and `cos(acos(x))`; here the first
+/// comes from precomputed cosines and sines of both angles and the second is
+/// `x` itself. Both differ from gendaymtx's values by a few units of 1e-16;
+/// `bound` carries that error (with a safety factor of 16) through `acos`,
+/// `exp` and the Perez formula. When the whole interval `lum +- bound` rounds
+/// to one `f32`, that `f32` is gendaymtx's result, whatever its own rounding
+/// errors; otherwise (3 patches in 518 800 in the test below, and always
+/// within 0.01 degree of the sun or its antipode) the caller takes the exact
+/// path. The matrices stay bit-identical to gendaymtx's.
+#[inline]
+fn fast_luminance(
+    p: &[f64; 5],
+    grad: f64,
+    c0: f64,
+    s0: f64,
+    (caz, saz): (f64, f64),
+    (ca, sa): (f64, f64),
+) -> Option<f32> {
+    const DX: f64 = 4e-15; // bound on |x - gendaymtx's x| and |x - cos(acos(x))|
+    let x = (c0 + s0 * (caz * ca + saz * sa)).clamp(-1., 1.);
+    let one_m = 1. - x * x;
+    if one_m <= 1e-8 {
+        return None;
+    }
+    let sspa = x.acos();
+    let ex = (p[3] * sspa).exp();
+    let lum = grad * (1.0 + p[2] * ex + p[4] * x * x);
+    let ds = DX / one_m.sqrt() + 5e-16 * sspa;
+    let rel_ex = p[3].abs() * ds + 5e-16 * (1. + (p[3] * sspa).abs());
+    let bound = grad.abs()
+        * ((p[2] * ex).abs() * rel_ex
+            + p[4].abs() * 3. * DX
+            + 5e-16 * (1. + (p[2] * ex).abs() + p[4].abs()))
+        + 5e-16 * lum.abs();
+    let bound = 16. * bound;
+    let (lo, hi) = (lum - bound, lum + bound);
+    if lo > 0. && (lo as f32) == (hi as f32) {
+        Some(lum as f32)
+    } else if hi < 0. {
+        Some(0.)
+    } else {
+        None
+    }
 }
 
 fn add_direct(
@@ -369,7 +460,7 @@ fn add_direct(
     s: &StepInput,
     dir_illum: f64,
     parr: &mut [f32],
-) -> Option<SunHit> {
+) -> Option<SunPatches> {
     if dir_illum <= 1e-4 || bright(o.sun_color) <= 1e-4 {
         return None;
     }
@@ -395,8 +486,10 @@ fn add_direct(
         wtot += wta[i];
     }
     let mut hit = SunHit::default();
+    let (mut lo, mut hi) = (usize::MAX, 0);
     for i in (0..nsuns).rev() {
         let p = near[i].1;
+        (lo, hi) = (lo.min(p), hi.max(p));
         let mut val = (wta[i] * dir_illum / (perez::WHITE_EFFICACY * wtot)) as f32;
         let sa = o.sun_solid_angle.unwrap_or(l.sky.solid_angle(p) as f64);
         val = (val as f64 / sa) as f32;
@@ -409,36 +502,82 @@ fn add_direct(
             hit = SunHit { patch: p, rgb };
         }
     }
-    Some(hit)
+    Some(SunPatches { hit, lo, hi })
 }
 
 /// Computes the sky matrix of `weather` with `opts`.
+///
+/// Steps are computed in parallel in tiles of [`TILE`] consecutive steps;
+/// each tile is transposed while it is in cache and copied into the
+/// patch-major matrix, so no pass over the whole matrix is strided.
 pub fn sky_matrix(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, SkyError> {
     let layout = Layout::new(opts.subdivision, opts.sine_table)?;
     let steps = step_inputs(weather, opts);
-    let np = layout.sky.len();
-    let mut data = vec![0f32; steps.len() * np * 3];
-    data.par_chunks_mut(np * 3)
-        .zip(steps.par_iter())
-        .for_each(|(col, s)| {
-            compute_step(&layout, opts, s, col);
-        });
+    let (np, ns) = (layout.sky.len(), steps.len());
+    let mut matrix = Matrix::zeros(np, ns, 3);
+    let tiles: Vec<&[StepInput]> = steps.chunks(TILE).collect();
+    // few, large groups: each group ends in a barrier, costly on a busy machine
+    let group = 32 * rayon::current_num_threads().max(1);
+    // tile buffers, patch-major (tile[(p * len + t) * 3 + k]), reused across
+    // groups: fresh allocations of this size cost a page fault per 4 KiB
+    let mut bufs: Vec<(Vec<f32>, bool)> = vec![(vec![0f32; np * TILE * 3], false); group];
+    for (g, tiles) in tiles.chunks(group).enumerate() {
+        let first = g * group * TILE;
+        bufs.par_iter_mut().zip(tiles.par_iter()).for_each_init(
+            || vec![0f32; np * 3],
+            |col, ((buf, used), tile)| {
+                if *used {
+                    buf.fill(0.);
+                }
+                *used = false;
+                let len = tile.len();
+                for (t, s) in tile.iter().enumerate() {
+                    let (range, _) = compute_step(&layout, opts, s, col);
+                    if range.is_empty() {
+                        continue;
+                    }
+                    *used = true;
+                    for p in range.clone() {
+                        let j = (p * len + t) * 3;
+                        buf[j..j + 3].copy_from_slice(&col[p * 3..p * 3 + 3]);
+                    }
+                    col[range.start * 3..range.end * 3].fill(0.);
+                }
+            },
+        );
+        // copy the tiles into their columns, rows in parallel
+        matrix
+            .data_mut()
+            .par_chunks_mut(ns * 3)
+            .enumerate()
+            .for_each(|(p, row)| {
+                for (i, (tile, (buf, used))) in tiles.iter().zip(&bufs).enumerate() {
+                    if *used {
+                        let c0 = (first + i * TILE) * 3;
+                        let n = tile.len() * 3;
+                        row[c0..c0 + n].copy_from_slice(&buf[p * n..(p + 1) * n]);
+                    }
+                }
+            });
+    }
     let lat = weather.location.latitude * (PI / 180.) * (180. / PI);
     let lon = -(weather.location.longitude_west * (PI / 180.) * (180. / PI));
     Ok(SkyMatrix {
-        patches: np,
+        matrix,
         records: steps.iter().map(|s| s.record).collect(),
-        data,
         latlong: (lat, lon),
     })
 }
+
+/// Time steps per tile of [`sky_matrix`].
+pub const TILE: usize = 16;
 
 /// One hour of the compact sun-only matrix.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SunEntry {
     /// Index of the weather record.
     pub record: usize,
-    /// Month, day and mid-interval hour of that record.
+    /// Mid-interval hour (local standard time) of that record.
     pub hour: f64,
     /// The patch holding the sun (1-based sky patch index; 0 never occurs).
     pub patch: usize,
@@ -478,7 +617,7 @@ pub fn sun_compact(weather: &Weather, opts: &SkyOptions) -> Result<Vec<SunEntry>
                     s.diffuse,
                     o.quantity == Quantity::Solar,
                 );
-                let h = add_direct(&layout, &o, s, c.direct_illuminance, parr)?;
+                let h = add_direct(&layout, &o, s, c.direct_illuminance, parr)?.hit;
                 parr[3 * h.patch..3 * h.patch + 3].fill(0.);
                 Some(SunEntry {
                     record: s.record,
@@ -499,4 +638,65 @@ pub fn step_records(weather: &Weather, opts: &SkyOptions) -> Vec<usize> {
         .iter()
         .map(|s| s.record)
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fast luminance equals gendaymtx's four-call formula whenever it
+    /// answers, and answers for nearly every patch.
+    #[test]
+    fn fast_luminance_is_exact_when_it_answers() {
+        let sky = ReinhartSky::new(3).unwrap();
+        let (mut answered, mut total) = (0usize, 0usize);
+        let mut seed: u64 = 7;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..400 {
+            let alt = rnd() * 1.6 - 0.05;
+            let c = perez::condition(
+                alt,
+                1 + (rnd() * 364.) as i32,
+                11.,
+                rnd() * 900.,
+                1. + rnd() * 400.,
+                false,
+            );
+            let p = perez::parameters(&c);
+            let azimuth = rnd() * 7. - 0.3;
+            let (csz, ssz) = (c.zenith.cos(), c.zenith.sin());
+            let sun_cs = (azimuth.cos(), azimuth.sin());
+            for i in 1..sky.len() {
+                let (a, az) = (sky.altitude(i) as f64, sky.azimuth(i));
+                let zeta = PI * 0.5 - a;
+                let grad = 1.0 + p[0] * (p[1] / zeta.cos()).exp();
+                let (c0, s0) = (csz * zeta.cos(), ssz * zeta.sin());
+                let aas = (az as f64 - azimuth).abs();
+                let sspa = (c0 + s0 * aas.cos()).clamp(-1., 1.).acos();
+                let cg = sspa.cos();
+                let lum = grad * (1.0 + p[2] * (p[3] * sspa).exp() + p[4] * cg * cg);
+                let exact = if lum < 0. || lum.is_nan() {
+                    0.
+                } else {
+                    lum as f32
+                };
+                let azcs = ((az as f64).cos(), (az as f64).sin());
+                total += 1;
+                if let Some(v) = fast_luminance(&p, grad, c0, s0, azcs, sun_cs) {
+                    answered += 1;
+                    assert_eq!(v.to_bits(), exact.to_bits(), "patch {i} lum {lum}");
+                }
+            }
+        }
+        eprintln!("fast path answered {answered} of {total}");
+        assert!(
+            answered as f64 > 0.99 * total as f64,
+            "{answered} of {total}"
+        );
+    }
 }
