@@ -147,7 +147,7 @@ impl Plan {
                             cached = false;
                             let s = sky_matrix(&self.weather, &self.sky)?;
                             hours = s.records.clone();
-                            let m = s.to_matrix();
+                            let m = s.into_matrix();
                             io::write(&path, &m, &header("sky"), Format::Float)?;
                             m
                         }
