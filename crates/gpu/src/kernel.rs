@@ -2,10 +2,9 @@
 //! storage buffer out. The BSDF and BVH kernels (and their "WGSL equals
 //! CPU" tests) run through it; the product has its own streaming driver.
 //!
-//! Binding convention of kernels run this way: group 0, bindings
-//! `0 .. inputs.len()` are the inputs (`var<storage, read>`, in order), the
-//! next binding is the output (`var<storage, read_write>`), and if a
-//! uniform is given it takes the binding after that (`var<uniform>`).
+//! The caller lists the bindings of group 0 in binding order
+//! ([`Binding`]): uniforms, read-only storage inputs, and exactly one
+//! read-write storage output, which is read back.
 
 use crate::context::{GpuContext, GpuError};
 
@@ -48,50 +47,53 @@ impl Kernel {
         })
     }
 
-    /// Runs `workgroups` of the kernel over `inputs` (and `uniform`), and
-    /// returns the `output_bytes` the kernel wrote to its output buffer.
-    pub fn run(
-        &self,
-        inputs: &[&[u8]],
-        uniform: Option<&[u8]>,
-        output_bytes: u64,
-        workgroups: [u32; 3],
-    ) -> Result<Vec<u8>, GpuError> {
+    /// Runs `workgroups` of the kernel with `bindings` (group 0, binding
+    /// `i` is `bindings[i]`) and returns the bytes of the output binding.
+    pub fn run(&self, bindings: &[Binding<'_>], workgroups: [u32; 3]) -> Result<Vec<u8>, GpuError> {
         use wgpu::BufferUsages as U;
         let dev = &self.ctx.device;
-        let make = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+        let make = |label: String, size: u64, usage: wgpu::BufferUsages| {
             dev.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(label),
+                label: Some(&label),
                 size: size.max(16).next_multiple_of(16),
                 usage,
                 mapped_at_creation: false,
             })
         };
         let mut buffers = Vec::new();
-        for (i, data) in inputs.iter().enumerate() {
-            let b = make(
-                &format!("{} input {i}", self.label),
-                data.len() as u64,
-                U::STORAGE | U::COPY_DST,
-            );
-            self.ctx.queue.write_buffer(&b, 0, &pad4(data));
-            buffers.push(b);
+        let mut output = None;
+        for (i, b) in bindings.iter().enumerate() {
+            let label = format!("{} binding {i}", self.label);
+            let buf = match b {
+                Binding::Uniform(data) => {
+                    let buf = make(label, data.len() as u64, U::UNIFORM | U::COPY_DST);
+                    self.ctx.queue.write_buffer(&buf, 0, &pad4(data));
+                    buf
+                }
+                Binding::Input(data) => {
+                    let buf = make(label, data.len() as u64, U::STORAGE | U::COPY_DST);
+                    self.ctx.queue.write_buffer(&buf, 0, &pad4(data));
+                    buf
+                }
+                Binding::Output(bytes) => {
+                    if output.is_some() {
+                        return Err(GpuError::Runtime {
+                            context: self.label.clone(),
+                            message: "more than one output binding".into(),
+                        });
+                    }
+                    output = Some((i, *bytes));
+                    make(label, *bytes, U::STORAGE | U::COPY_SRC)
+                }
+            };
+            buffers.push(buf);
         }
-        let out = make(
-            &format!("{} output", self.label),
-            output_bytes,
-            U::STORAGE | U::COPY_SRC,
-        );
-        buffers.push(out);
-        if let Some(u) = uniform {
-            let b = make(
-                &format!("{} uniform", self.label),
-                u.len() as u64,
-                U::UNIFORM | U::COPY_DST,
-            );
-            self.ctx.queue.write_buffer(&b, 0, &pad4(u));
-            buffers.push(b);
-        }
+        let Some((out_index, output_bytes)) = output else {
+            return Err(GpuError::Runtime {
+                context: self.label.clone(),
+                message: "no output binding".into(),
+            });
+        };
         let entries: Vec<_> = buffers
             .iter()
             .enumerate()
@@ -105,9 +107,10 @@ impl Kernel {
             layout: &self.pipeline.get_bind_group_layout(0),
             entries: &entries,
         });
+        let size = output_bytes.next_multiple_of(4).max(4);
         let staging = make(
-            &format!("{} readback", self.label),
-            output_bytes,
+            format!("{} readback", self.label),
+            size,
             U::MAP_READ | U::COPY_DST,
         );
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -122,11 +125,10 @@ impl Kernel {
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(workgroups[0], workgroups[1], workgroups[2]);
         }
-        let out = &buffers[inputs.len()];
-        enc.copy_buffer_to_buffer(out, 0, &staging, 0, output_bytes.next_multiple_of(4));
+        enc.copy_buffer_to_buffer(&buffers[out_index], 0, &staging, 0, size);
         self.ctx.queue.submit([enc.finish()]);
         // Map, wait (poll drives the callback), copy out, unmap.
-        let slice = staging.slice(..output_bytes.next_multiple_of(4));
+        let slice = staging.slice(..size);
         slice.map_async(wgpu::MapMode::Read, |_| {});
         self.ctx.wait(&self.label)?;
         let bytes = {
@@ -139,6 +141,17 @@ impl Kernel {
         staging.unmap();
         Ok(bytes)
     }
+}
+
+/// One binding of a kernel run through [`Kernel::run`].
+#[derive(Clone, Copy, Debug)]
+pub enum Binding<'a> {
+    /// A `var<uniform>` with these bytes.
+    Uniform(&'a [u8]),
+    /// A `var<storage, read>` with these bytes.
+    Input(&'a [u8]),
+    /// The `var<storage, read_write>` output of this many bytes, read back.
+    Output(u64),
 }
 
 /// Buffer writes must be a multiple of 4 bytes long.
@@ -162,10 +175,10 @@ mod tests {
             return;
         };
         let src = "
-            @group(0) @binding(0) var<storage, read> xs: array<f32>;
-            @group(0) @binding(1) var<storage, read> ys: array<f32>;
-            @group(0) @binding(2) var<storage, read_write> out: array<f32>;
-            @group(0) @binding(3) var<uniform> scale: vec4<f32>;
+            @group(0) @binding(0) var<uniform> scale: vec4<f32>;
+            @group(0) @binding(1) var<storage, read> xs: array<f32>;
+            @group(0) @binding(2) var<storage, read> ys: array<f32>;
+            @group(0) @binding(3) var<storage, read_write> out: array<f32>;
             @compute @workgroup_size(64)
             fn main(@builtin(global_invocation_id) g: vec3<u32>) {
                 if (g.x < arrayLength(&out)) { out[g.x] = scale.x * xs[g.x] + ys[g.x]; }
@@ -176,9 +189,12 @@ mod tests {
         let scale = [2f32, 0.0, 0.0, 0.0];
         let out = k
             .run(
-                &[bytemuck::cast_slice(&xs), bytemuck::cast_slice(&ys)],
-                Some(bytemuck::cast_slice(&scale)),
-                400,
+                &[
+                    Binding::Uniform(bytemuck::cast_slice(&scale)),
+                    Binding::Input(bytemuck::cast_slice(&xs)),
+                    Binding::Input(bytemuck::cast_slice(&ys)),
+                    Binding::Output(400),
+                ],
                 [2, 1, 1],
             )
             .unwrap();
