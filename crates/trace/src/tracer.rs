@@ -205,17 +205,25 @@ impl TraceScene {
     fn trace_sender(&self, index: u64, s: &Sender, rec: &Receivers, p: &TraceParams) -> Vec<f64> {
         let mut acc = vec![0f64; rec.bins() * 3];
         let n = p.samples.max(1);
-        // Sensors stratify their hemisphere on a jittered grid.
-        let grid = (n as f64).sqrt().ceil() as u32;
+        // Sensors stratify their hemisphere on a jittered grid of `nu x nv`
+        // cells in (sin^2 of zenith angle, azimuth), about square: sky
+        // patches span similar ranges of both. Every sample falls in its
+        // own cell; the few beyond the grid are placed at random.
+        let nu = ((n as f64).sqrt().floor() as u32).max(1);
+        let nv = (n / nu).max(1);
         for k in 0..n {
             let mut rng = Sampler::new(p.seed, index, k as u64);
             let (origin, dir, weight, diffuse_events) = match *s {
                 Sender::Sensor { origin, normal } => {
                     let nrm = DVec3::from(normal).normalize_or_zero();
-                    let (u, v) = (
-                        ((k % grid) as f64 + rng.uniform()) / grid as f64,
-                        ((k / grid) as f64 + rng.uniform()) / n.div_ceil(grid) as f64,
-                    );
+                    let (u, v) = if k < nu * nv {
+                        (
+                            ((k % nu) as f64 + rng.uniform()) / nu as f64,
+                            ((k / nu) as f64 + rng.uniform()) / nv as f64,
+                        )
+                    } else {
+                        (rng.uniform(), rng.uniform())
+                    };
                     (
                         DVec3::from(origin),
                         cosine_sample(nrm, u, v),
