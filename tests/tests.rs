@@ -10,3 +10,5 @@ mod timestep;
 mod product;
 // `daylight run`: the pipeline against Radiance, its plan, cache and errors.
 mod run;
+// WGSL kernels of other crates on the GPU against their CPU references.
+mod gpu_kernels;
