@@ -654,10 +654,13 @@ impl Bsdf {
     }
 
     /// Converts to Klems matrices in `basis` as bsdf2klems does: each
-    /// (incident, outgoing) patch pair gets the mean of [`Bsdf::eval`] over
-    /// `n x n` incident by `n x n` outgoing stratified points, uniform in
-    /// projected solid angle inside each patch (bsdf2klems uses random
-    /// points; these are deterministic). The Lambertian parts are folded in.
+    /// (incident, outgoing) patch pair gets the mean BSDF over the pair of
+    /// patches. The incident patch is sampled at `n x n` stratified points
+    /// (uniform in projected solid angle); for tensor trees the outgoing
+    /// mean is exact up to a 1/128 grid of the tree's cells, so narrow peaks
+    /// are not missed; Klems input is averaged over `n x n` outgoing points.
+    /// bsdf2klems uses random points; these are deterministic. The
+    /// Lambertian parts are folded in.
     pub fn to_klems(&self, basis: &KlemsBasis, n: usize) -> Bsdf {
         let n = n.max(1);
         let pts: Vec<[f64; 2]> = (0..n * n)
@@ -696,17 +699,62 @@ impl Bsdf {
                         .collect()
                 })
                 .collect();
+            let comp = self
+                .component(kind.scattering, kind.incident)
+                .expect("kind taken from the components");
             let mut values = vec![0.0f32; nb * nb];
-            for o in 0..nb {
-                for i in 0..nb {
-                    let mut sum = 0.0;
-                    for a in &inc_dirs[i] {
-                        for b in &out_dirs[o] {
-                            sum += self.eval(*a, *b);
+            if let Distribution::Tree(t) = &comp.dist {
+                // exact over the tree's cells: each cell's value times the
+                // part of its area (projected solid angle / pi) in each
+                // outgoing patch, found on a grid of at least 1/128
+                for (i, incs) in inc_dirs.iter().enumerate() {
+                    let mut acc = vec![0.0f64; nb];
+                    for inc in incs {
+                        for cell in slice_for(t, *inc, false) {
+                            // heavy cells (peaks) are split finely so that
+                            // patch edges through them are resolved
+                            let heavy = cell.value as f64 * cell.size * cell.size * PI > 1e-3;
+                            let m = ((cell.size * 128.0).ceil() as usize).max(if heavy {
+                                16
+                            } else {
+                                1
+                            });
+                            let sub = cell.size / m as f64;
+                            let w = cell.value as f64 * sub * sub * PI;
+                            for a in 0..m {
+                                for b in 0..m {
+                                    let mut d = square_dir(
+                                        cell.min[0] + (a as f64 + 0.5) * sub,
+                                        cell.min[1] + (b as f64 + 0.5) * sub,
+                                        o_sign,
+                                    );
+                                    if t.ndim == 3 {
+                                        d = spin_z(d, (-inc[1]).atan2(-inc[0]));
+                                    }
+                                    if let Some(o) = basis.patch(orient_klems_out(d)) {
+                                        acc[o] += w;
+                                    }
+                                }
+                            }
                         }
                     }
-                    values[o * nb + i] =
-                        (sum / (inc_dirs[i].len() * out_dirs[o].len()) as f64) as f32;
+                    for o in 0..nb {
+                        let mean = acc[o] / incs.len() as f64 / basis.projected_solid_angle(o);
+                        values[o * nb + i] = (mean + comp.lambertian) as f32;
+                    }
+                }
+            } else {
+                for o in 0..nb {
+                    for i in 0..nb {
+                        let mut sum = 0.0;
+                        for a in &inc_dirs[i] {
+                            for b in &out_dirs[o] {
+                                sum += self.eval(*a, *b);
+                            }
+                        }
+                        values[o * nb + i] =
+                            (sum / (inc_dirs[i].len() * out_dirs[o].len()) as f64) as f32;
+                    }
                 }
             }
             components.push(Component {
@@ -736,7 +784,7 @@ impl Bsdf {
     /// exists it applies reciprocity like Radiance (indices turned half a
     /// ring). Without any transmission data the result is the Lambertian
     /// part alone over the full basis. Tensor trees are first converted with
-    /// [`Bsdf::to_klems`] (4 x 4 points per patch); Radiance refuses them.
+    /// [`Bsdf::to_klems`] (8 x 8 incident points per patch); Radiance refuses them.
     pub fn transmission_matrix(&self) -> daylight_matrix::Matrix {
         let tb = self.component(Scattering::Transmission, Side::Back);
         let tf = self.component(Scattering::Transmission, Side::Front);
@@ -745,7 +793,7 @@ impl Bsdf {
             .flatten()
             .any(|c| matches!(c.dist, Distribution::Tree(_)));
         if any_tree {
-            return self.to_klems(&KlemsBasis::full(), 4).transmission_matrix();
+            return self.to_klems(&KlemsBasis::full(), 8).transmission_matrix();
         }
         let (comp, recip) = match (tb, tf) {
             (Some(c), _) => (Some(c), false),

@@ -1,0 +1,1 @@
+ÿþ<WindowElement>
