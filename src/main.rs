@@ -19,12 +19,15 @@ struct Cli {
 enum Command {
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
+    /// WINDOW XML BSDFs: info, Klems transmission matrix, evaluation.
+    Bsdf(commands::bsdf::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Timestep(a) => commands::timestep::run(a),
+        Command::Bsdf(a) => commands::bsdf::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");
