@@ -1,0 +1,27 @@
+#!/usr/bin/env python3
+"""Time pyradiance.bsdf.query (Radiance 6.0a) on the same 10,000 pairs as
+benches/eval.rs and print evaluations per second and the checksum.
+
+    python3 benches/pyradiance_query.py   # with pyradiance 1.3.1 installed
+"""
+import os, time
+import pyradiance.bsdf as bsdf
+
+here = os.path.dirname(os.path.abspath(__file__))
+fx = os.path.join(here, "..", "tests", "fixtures")
+sd = bsdf.load_file(os.path.join(fx, "blinds_20deg_t45_tensortree4.xml"))
+rows = [list(map(float, l.split())) for l in open(os.path.join(fx, "blinds_20deg_t45_tensortree4.query.txt")) if not l.startswith("#")]
+best = 1e9
+for rep in range(5):
+    t0 = time.perf_counter()
+    s = 0.0
+    for r in rows:
+        s += bsdf.query(sd, r[0], r[1], r[2], r[3])[1]
+    best = min(best, time.perf_counter() - t0)
+print("pyradiance query: %d pairs in %.4f s = %.0f evals/s, checksum %.6f" % (len(rows), best, len(rows) / best, s))
+n = 0
+t0 = time.perf_counter()
+for r in rows[:100]:
+    n += len(bsdf.sample(sd, r[0], r[1], 100, 15))
+dt = time.perf_counter() - t0
+print("pyradiance sample: %d samples in %.4f s = %.0f samples/s" % (n, dt, n / dt))
