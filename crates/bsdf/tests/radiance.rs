@@ -77,9 +77,11 @@ fn query_matches_pyradiance_on_10000_pairs_per_file() {
 }
 
 /// Normal incidence, front and back, every flag combination: exact agreement.
-/// At oblique incidence pyradiance's direct_hemi disagrees with its own
-/// query (see `direct_hemi_equals_integral_of_eval`), so only normal
-/// incidence is compared; the disagreement is reported as open.
+/// At oblique incidence pyradiance's direct_hemi differs from the integral
+/// of its own query values (ours equals that integral, see
+/// `direct_hemi_equals_integral_of_eval`) for some directions, by up to 40%
+/// for Klems reflection (blinds30 at theta 30, phi 45: 0.108 against 0.073),
+/// so only normal incidence is compared; the cause is open.
 #[test]
 fn direct_hemi_matches_pyradiance_at_normal_incidence() {
     let mut report = Vec::new();
