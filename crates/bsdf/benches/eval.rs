@@ -19,7 +19,10 @@ fn pairs() -> (Vec<([f64; 3], [f64; 3])>, Vec<f64>) {
             continue;
         }
         let r: Vec<f64> = l.split_whitespace().map(|t| t.parse().unwrap()).collect();
-        p.push((direction_from_degrees(r[0], r[1]), direction_from_degrees(r[2], r[3])));
+        p.push((
+            direction_from_degrees(r[0], r[1]),
+            direction_from_degrees(r[2], r[3]),
+        ));
         want.push(r[4]);
     }
     (p, want)

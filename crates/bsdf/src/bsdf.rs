@@ -254,7 +254,14 @@ impl Bsdf {
     /// Builds the components from a parsed document.
     pub fn from_document(document: Document) -> Result<Self, BsdfError> {
         let file = document.path.clone();
-        let layer = &document.layers[0];
+        let Some(layer) = document.layers.first() else {
+            return Err(BsdfError::new(
+                &file,
+                "Optical",
+                0,
+                ErrorKind::Missing("Layer"),
+            ));
+        };
         let structure = layer.structure;
         let mut bases = Vec::new();
         for rec in &layer.bases {
@@ -816,7 +823,8 @@ impl Bsdf {
             return m;
         };
         let Distribution::Klems(k) = &c.dist else {
-            unreachable!("trees handled above")
+            // trees were converted above; kept total for safety
+            return self.to_klems(&KlemsBasis::full(), 8).transmission_matrix();
         };
         let (nrows, ncols) = if recip {
             (k.incident.len(), k.outgoing.len())

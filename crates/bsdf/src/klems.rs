@@ -308,8 +308,17 @@ impl KlemsMatrix {
         outgoing: KlemsBasis,
     ) -> Result<Self, BsdfError> {
         let (ninc, nout) = (incident.len(), outgoing.len());
-        let expected = ninc * nout;
-        let mut raw = Vec::with_capacity(expected);
+        let Some(expected) = ninc.checked_mul(nout) else {
+            return Err(BsdfError::new(
+                file,
+                "ScatteringData",
+                offset,
+                ErrorKind::BadBasis(format!("{ninc} x {nout} patches is too many")),
+            ));
+        };
+        // every value takes at least two bytes, so a short text cannot hold
+        // them: do not reserve memory the text could never fill
+        let mut raw = Vec::with_capacity(expected.min(text.len() / 2 + 1));
         let mut end = 0;
         for (pos, tok) in tokens(text) {
             if raw.len() == expected {

@@ -33,9 +33,8 @@ pub struct Element {
 }
 
 impl Element {
-    /// First child with this local name (case-insensitive, as ezxml users in
-    /// Radiance compare names exactly but values case-insensitively; names in
-    /// real files are always as the schema spells them).
+    /// First child with this local name (compared exactly, as Radiance's
+    /// ezxml does; element values are compared case-insensitively elsewhere).
     pub fn child(&self, name: &str) -> Option<&Element> {
         self.children.iter().find(|c| c.name == name)
     }

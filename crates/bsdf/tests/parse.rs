@@ -162,3 +162,22 @@ fn degenerate_documents_fail_cleanly() {
     let e = Bsdf::from_bytes("bin.xml", &[0x3c, 0xff, 0xfe]).expect_err("binary");
     assert_eq!(e.kind, ErrorKind::NotUtf8);
 }
+
+#[test]
+fn custom_basis_from_the_file_is_used() {
+    let path = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/corpus/parse/custom_basis_ok.xml");
+    let b = Bsdf::load(&path).unwrap();
+    let Distribution::Klems(m) = &b.components[0].dist else {
+        panic!("klems expected")
+    };
+    assert_eq!(m.incident.name, "Tiny");
+    assert_eq!(m.incident.len(), 5);
+    // 0.1/sr everywhere: hemispherical transmittance 0.1 pi
+    let t = b.direct_hemi([0.0, 0.0, -1.0], daylight_bsdf::flags::ALL);
+    assert!((t - 0.1 * std::f64::consts::PI).abs() < 1e-6, "{t}");
+    // and a too-large basis is refused without reserving memory for it
+    let huge = path.with_file_name("huge_custom_basis.xml");
+    let e = Bsdf::load(&huge).unwrap_err();
+    assert!(matches!(e.kind, ErrorKind::TooFewValues { .. }), "{e}");
+}
