@@ -3,11 +3,17 @@
 //! pairs `pyradiance_query.py` times), with a checksum for the correctness
 //! column of benches/results/bsdf.md.
 
+// criterion_group! generates an undocumented function
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use daylight_bsdf::{direction_from_degrees, Bsdf};
 use std::hint::black_box;
 
-fn pairs() -> (Vec<([f64; 3], [f64; 3])>, Vec<f64>) {
+/// An (incident, outgoing) direction pair.
+type Pair = ([f64; 3], [f64; 3]);
+
+fn pairs() -> (Vec<Pair>, Vec<f64>) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/fixtures/blinds_20deg_t45_tensortree4.query.txt"
