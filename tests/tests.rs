@@ -1,1 +1,3 @@
 mod x {}
+// daylight bsdf info | klems | eval
+mod bsdf_cli;
