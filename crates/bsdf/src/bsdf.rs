@@ -185,6 +185,14 @@ impl Component {
                     // trees; only the Lambertian part counts.
                     return 0.0;
                 }
+                if t.ndim == 3 && t.incident_coords(inc)[0] < 0.0 {
+                    // within 0.06 degrees of grazing the isotropic incident
+                    // coordinate (0.5 - 1e-6) - 0.5 sin(theta) turns
+                    // negative; Radiance then builds no distribution and
+                    // counts only the Lambertian part (eval still looks up
+                    // the first cell). Same here, to match.
+                    return 0.0;
+                }
                 slice_for(t, inc, reverse)
                     .iter()
                     .map(|c| c.value as f64 * c.size * c.size)

@@ -76,36 +76,42 @@ fn query_matches_pyradiance_on_10000_pairs_per_file() {
     assert!(ties < 19 * 2500 / 4, "{ties} boundary ties");
 }
 
-/// Normal incidence, front and back, every flag combination: exact agreement.
-/// At oblique incidence pyradiance's direct_hemi differs from the integral
-/// of its own query values (ours equals that integral, see
-/// `direct_hemi_equals_integral_of_eval`) for some directions, by up to 40%
-/// for Klems reflection (blinds30 at theta 30, phi 45: 0.108 against 0.073),
-/// so only normal incidence is compared; the cause is open.
+/// Every direction and flag combination of the fixture. The fixture's
+/// angles (theta 5, 45, 85...; phi 45, 90, 270) often fall exactly on Klems
+/// ring or patch edges or on Shirley-Chiu cell edges, where Radiance's
+/// rounding may pick the neighbouring patch (blinds30 at theta 30, phi 45:
+/// the negated azimuth 225 is the edge between patches 37 and 38, and
+/// Radiance returns patch 37's 0.1082). A mismatch is accepted only when a
+/// perturbation of 1e-6 degrees of theta and/or phi gives Radiance's value.
 #[test]
-fn direct_hemi_matches_pyradiance_at_normal_incidence() {
+fn direct_hemi_matches_pyradiance() {
     let mut report = Vec::new();
-    let mut n = 0;
+    let (mut n, mut ties) = (0, 0);
     for name in all_xml() {
         let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
         for r in read_table(&format!("{name}.hemi.txt")) {
-            if r[0] != 0.0 && r[0] != 180.0 {
+            n += 1;
+            let hemi = |t: f64, p: f64| bsdf.direct_hemi(direction_from_degrees(t, p), r[2] as u32);
+            let close = |v: f64| rel(v, r[3]) <= 1e-4 || (v - r[3]).abs() <= 1e-7;
+            if close(hemi(r[0], r[1])) {
                 continue;
             }
-            n += 1;
-            let inc = direction_from_degrees(r[0], r[1]);
-            let ours = bsdf.direct_hemi(inc, r[2] as u32);
-            if rel(ours, r[3]) > 1e-4 && (ours - r[3]).abs() > 1e-7 {
-                report.push(format!("{name}: {r:?} ours {ours}"));
+            let d = [-1e-6, 0.0, 1e-6];
+            if d.iter()
+                .any(|dt| d.iter().any(|dp| close(hemi(r[0] + dt, r[1] + dp))))
+            {
+                ties += 1;
+            } else {
+                report.push(format!("{name}: {r:?} ours {}", hemi(r[0], r[1])));
             }
         }
     }
-    assert!(n > 19 * 80, "{n}");
+    assert!(n > 19 * 1000, "{n}");
     assert!(
         report.is_empty(),
-        "{} mismatches:\n{}",
+        "{} mismatches ({ties} ties):\n{}",
         report.len(),
-        report.join("\n")
+        report[..report.len().min(40)].join("\n")
     );
 }
 
