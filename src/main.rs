@@ -31,6 +31,8 @@ enum Command {
     Sky(commands::sky::Args),
     /// Coefficient matrices by contribution tracing, as rcontrib / rfluxmtx.
     Matrix(commands::matrix::Args),
+    /// WINDOW XML BSDFs: info, Klems transmission matrix, evaluation.
+    Bsdf(commands::bsdf::Args),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Backend(a) => commands::backend::run(a),
         Command::Sky(a) => commands::sky::run(a),
         Command::Matrix(a) => commands::matrix::run(a),
+        Command::Bsdf(a) => commands::bsdf::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

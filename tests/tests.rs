@@ -12,3 +12,5 @@ mod product;
 mod run;
 // WGSL kernels of other crates on the GPU against their CPU references.
 mod gpu_kernels;
+// `daylight bsdf info | klems | eval` against the fixtures.
+mod bsdf_cli;

@@ -5,4 +5,5 @@ pub mod bench;
 pub mod matrix;
 pub mod run;
 pub mod sky;
+pub mod bsdf;
 pub mod timestep;
