@@ -19,12 +19,15 @@ struct Cli {
 enum Command {
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
+    /// Radiance scenes: check them, summarise them, and make rays.
+    Scene(commands::scene::Args),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Timestep(a) => commands::timestep::run(a),
+        Command::Scene(a) => commands::scene::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");
