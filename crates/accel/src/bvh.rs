@@ -6,7 +6,7 @@
 //! triangle from either side (as Radiance, which sees back faces) at
 //! distances in `[tmin, tmax]`.
 
-use crate::mesh::{Mesh, Triangle};
+use crate::mesh::{Mesh, Shape, Triangle};
 use glam::Vec3A;
 use obvhs::bvh2::builder::build_bvh2_from_tris;
 use obvhs::bvh2::Bvh2;
@@ -81,13 +81,16 @@ pub struct Accel {
     pub(crate) ids: Vec<u32>,
     /// The source triangles, in original order.
     pub triangles: Vec<Triangle>,
+    /// Exact shapes of curved surfaces by primitive index.
+    shapes: std::collections::HashMap<u32, Shape>,
 }
 
 fn otri(t: &Triangle) -> OTri {
+    let f = |p: [f64; 3]| Vec3A::new(p[0] as f32, p[1] as f32, p[2] as f32);
     OTri {
-        v0: Vec3A::from(t.v[0]),
-        v1: Vec3A::from(t.v[1]),
-        v2: Vec3A::from(t.v[2]),
+        v0: f(t.v[0]),
+        v1: f(t.v[1]),
+        v2: f(t.v[2]),
     }
 }
 
@@ -115,6 +118,7 @@ impl Accel {
             tris: ordered,
             ids,
             triangles: mesh.triangles.clone(),
+            shapes: mesh.shapes.iter().copied().collect(),
         }
     }
 
@@ -146,6 +150,38 @@ impl Accel {
         !self
             .bvh
             .ray_traverse_miss(r, |r, k| self.tris[k].intersect(r))
+    }
+
+    /// The distance to a hit recomputed in f64 for a ray given in f64: the
+    /// f32 traversal picks the triangle, and this removes the error of
+    /// rounding the ray and the vertices to f32 (large at grazing angles:
+    /// a position error of one f32 ulp becomes ulp / cos(incidence) in
+    /// distance) and, for curved surfaces, the tessellation error (the
+    /// exact surface is intersected, nearest root to the facet's).
+    pub fn refine_t(&self, hit: &Hit, origin: [f64; 3], dir: [f64; 3]) -> f64 {
+        let tri = &self.triangles[hit.triangle as usize];
+        let v = tri.v;
+        let e1 = [v[1][0] - v[0][0], v[1][1] - v[0][1], v[1][2] - v[0][2]];
+        let e2 = [v[2][0] - v[0][0], v[2][1] - v[0][1], v[2][2] - v[0][2]];
+        let n = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let dn = n[0] * dir[0] + n[1] * dir[1] + n[2] * dir[2];
+        let c = [
+            v[0][0] - origin[0],
+            v[0][1] - origin[1],
+            v[0][2] - origin[2],
+        ];
+        let mut t = (n[0] * c[0] + n[1] * c[1] + n[2] * c[2]) / dn;
+        if !t.is_finite() {
+            t = f64::from(hit.t);
+        }
+        match self.shapes.get(&tri.primitive) {
+            Some(s) => s.intersect(origin, dir, t).unwrap_or(t),
+            None => t,
+        }
     }
 
     /// The nearest hit by testing every triangle (the reference for tests).

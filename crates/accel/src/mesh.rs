@@ -20,8 +20,9 @@ pub const NO_MATERIAL: u32 = u32::MAX;
 /// One triangle with where it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
-    /// Vertices, counter-clockwise seen from the front.
-    pub v: [[f32; 3]; 3],
+    /// Vertices, counter-clockwise seen from the front, in f64 as the
+    /// scene gives them (the BVH and the GPU buffers round them to f32).
+    pub v: [[f64; 3]; 3],
     /// Index in `Scene::primitives` of the surface.
     pub primitive: u32,
     /// Index in `Scene::primitives` of its material, or [`NO_MATERIAL`].
@@ -70,6 +71,93 @@ pub struct Mesh {
     pub triangles: Vec<Triangle>,
     /// Surfaces that gave no triangles, with the reason.
     pub skipped: Vec<(usize, &'static str)>,
+    /// The exact shape of each tessellated curved surface, by primitive
+    /// index, for refining hit distances ([`Shape::intersect`]).
+    pub shapes: Vec<(u32, Shape)>,
+}
+
+/// The exact form of a curved surface (planar ones are exact as
+/// triangles).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere (or bubble).
+    Sphere {
+        /// Centre.
+        c: [f64; 3],
+        /// Radius.
+        r: f64,
+    },
+    /// A cone frustum between two end circles (cylinder, tube, cone, cup;
+    /// open ends).
+    Cone {
+        /// Centre of the first end.
+        p0: [f64; 3],
+        /// Centre of the second end.
+        p1: [f64; 3],
+        /// Radius at p0.
+        r0: f64,
+        /// Radius at p1.
+        r1: f64,
+    },
+}
+
+impl Shape {
+    /// The exact intersection distance along `o + t d` nearest to `guess`
+    /// (the distance to the tessellated surface), if the ray meets the
+    /// surface at positive distance.
+    pub fn intersect(&self, o: V3, d: V3, guess: f64) -> Option<f64> {
+        let (a, b, c, check): (f64, f64, f64, Box<dyn Fn(f64) -> bool>) = match *self {
+            Shape::Sphere { c: ctr, r } => {
+                let w = sub(o, ctr);
+                (
+                    dot(d, d),
+                    2.0 * dot(w, d),
+                    dot(w, w) - r * r,
+                    Box::new(|_| true),
+                )
+            }
+            Shape::Cone { p0, p1, r0, r1 } => {
+                let ax = sub(p1, p0);
+                let l = len(ax);
+                if l == 0.0 {
+                    return None;
+                }
+                let ax = mul(ax, 1.0 / l);
+                let k = (r1 - r0) / l;
+                let w = sub(o, p0);
+                // |w + t d - ((w + t d).ax) ax|^2 = (r0 + k (w + t d).ax)^2
+                let (wa, da) = (dot(w, ax), dot(d, ax));
+                let wp = sub(w, mul(ax, wa));
+                let dp = sub(d, mul(ax, da));
+                let a = dot(dp, dp) - k * k * da * da;
+                let b = 2.0 * (dot(wp, dp) - k * da * (r0 + k * wa));
+                let c = dot(wp, wp) - (r0 + k * wa).powi(2);
+                (
+                    a,
+                    b,
+                    c,
+                    Box::new(move |t: f64| {
+                        let h = wa + t * da;
+                        (-1e-9 * l..=l * (1.0 + 1e-9)).contains(&h)
+                    }),
+                )
+            }
+        };
+        let disc = b * b - 4.0 * a * c;
+        if disc < 0.0 || a == 0.0 {
+            return None;
+        }
+        let q = -0.5 * (b + b.signum() * disc.sqrt());
+        let roots = [q / a, if q != 0.0 { c / q } else { q / a }];
+        roots
+            .into_iter()
+            .filter(|&t| t > 0.0 && check(t))
+            .min_by(|x, y| (x - guess).abs().total_cmp(&(y - guess).abs()))
+    }
+}
+
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 type V3 = [f64; 3];
@@ -118,13 +206,12 @@ struct Out<'a> {
 
 impl Out<'_> {
     fn tri(&mut self, a: V3, b: V3, c: V3) {
-        let f = |p: V3| [p[0] as f32, p[1] as f32, p[2] as f32];
         let (b, c) = if self.flip { (c, b) } else { (b, c) };
         if len(cross(sub(b, a), sub(c, a))) == 0.0 {
             return;
         }
         self.tris.push(Triangle {
-            v: [f(a), f(b), f(c)],
+            v: [a, b, c],
             primitive: self.primitive,
             material: self.material,
         });
@@ -229,9 +316,26 @@ pub fn mesh_scene(scene: &Scene, tess: &Tessellation) -> Mesh {
                     o.tri(verts[a], verts[b], verts[c]);
                 }
             }
-            "sphere" | "bubble" if r.len() == 4 => sphere(&mut o, v3(0), r[3], tess),
-            "cylinder" | "tube" if r.len() == 7 => band(&mut o, v3(0), v3(3), r[6], r[6], tess),
-            "cone" | "cup" if r.len() == 8 => band(&mut o, v3(0), v3(3), r[6], r[7], tess),
+            "sphere" | "bubble" if r.len() == 4 => {
+                sphere(&mut o, v3(0), r[3], tess);
+                m.shapes
+                    .push((i as u32, Shape::Sphere { c: v3(0), r: r[3] }));
+            }
+            "cylinder" | "tube" | "cone" | "cup" if r.len() >= 7 => {
+                let (r0, r1) = if r.len() == 8 {
+                    (r[6], r[7])
+                } else {
+                    (r[6], r[6])
+                };
+                band(&mut o, v3(0), v3(3), r0, r1, tess);
+                let shape = Shape::Cone {
+                    p0: v3(0),
+                    p1: v3(3),
+                    r0,
+                    r1,
+                };
+                m.shapes.push((i as u32, shape));
+            }
             "ring" if r.len() == 8 => {
                 let n = v3(3);
                 let l = len(n);

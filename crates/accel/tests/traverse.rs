@@ -6,21 +6,26 @@ use daylight_accel::gpu::{emulate, GpuNode, GpuRay, BVH_TRAVERSE_WGSL, MISS};
 use daylight_accel::{Accel, Mesh, Quality, Ray, Triangle};
 
 /// Deterministic hash to [0, 1).
-fn h(mut x: u64) -> f32 {
+fn h(x: u64) -> f32 {
+    hd(x) as f32
+}
+
+/// Deterministic hash to [0, 1), f64.
+fn hd(mut x: u64) -> f64 {
     x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
     x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     x ^= x >> 31;
-    (x >> 40) as f32 / (1u64 << 24) as f32
+    (x >> 40) as f64 / (1u64 << 24) as f64
 }
 
 /// A soup of `n` random small triangles in a 10 m cube, plus a big floor.
 fn soup(n: usize, seed: u64) -> Mesh {
     let mut tris = Vec::new();
     for i in 0..n as u64 {
-        let c = [0u64, 1, 2].map(|k| 10.0 * h(seed ^ (i * 16 + k)));
+        let c = [0u64, 1, 2].map(|k| 10.0 * hd(seed ^ (i * 16 + k)));
         let v = [0u64, 1, 2].map(|j| {
-            [0u64, 1, 2].map(|k| c[k as usize] + h(seed ^ (i * 16 + 3 + 3 * j + k)) - 0.5)
+            [0u64, 1, 2].map(|k| c[k as usize] + hd(seed ^ (i * 16 + 3 + 3 * j + k)) - 0.5)
         });
         tris.push(Triangle {
             v,
@@ -36,6 +41,7 @@ fn soup(n: usize, seed: u64) -> Mesh {
     Mesh {
         triangles: tris,
         skipped: Vec::new(),
+        shapes: Vec::new(),
     }
 }
 
@@ -127,7 +133,7 @@ fn flat_layout_is_consistent() {
     let mut seen = vec![false; 1001];
     for t in &flat.triangles {
         assert!(!std::mem::replace(&mut seen[t.id as usize], true));
-        assert_eq!(t.v0, accel.triangles[t.id as usize].v[0]);
+        assert_eq!(t.v0, accel.triangles[t.id as usize].v[0].map(|c| c as f32));
     }
     // Every leaf's triangles lie inside its box.
     for n in &flat.nodes {
