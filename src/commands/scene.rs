@@ -118,6 +118,7 @@ fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 fn load(f: &Files) -> anyhow::Result<Scene> {
     let opts = ParseOptions {
         allow_unsupported: f.allow_unsupported,
+        ..Default::default()
     };
     let s = parse_files(&f.files, &opts)?;
     for w in &s.warnings {
@@ -144,6 +145,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Sub::Check(f) => {
             let opts = ParseOptions {
                 allow_unsupported: f.allow_unsupported,
+                ..Default::default()
             };
             let c = check_files(&f.files, &opts);
             for w in &c.scene.warnings {

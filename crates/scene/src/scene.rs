@@ -64,6 +64,9 @@ pub struct ParseOptions {
     /// Demote unsupported types and commands from errors to warnings (the
     /// primitives are kept as records; unsupported commands are skipped).
     pub allow_unsupported: bool,
+    /// Refuse to open any file named by a `!command` (for untrusted
+    /// input, such as the fuzzer's): such commands become errors.
+    pub no_file_access: bool,
 }
 
 /// A loaded scene: records in file order, with the warnings found.
@@ -212,6 +215,16 @@ impl<'o> Loader<'o> {
     /// Reads one file; errors go to `self.errors` (so that a bad include
     /// does not hide the rest of the scene).
     fn read_file(&mut self, path: &Path, from: Option<&Location>) -> Vec<Primitive> {
+        if self.opts.no_file_access && from.is_some() {
+            self.errors.push(SceneError {
+                location: from.cloned(),
+                kind: ErrorKind::BadCommand {
+                    command: "include".into(),
+                    message: format!("file access is off: {}", path.display()),
+                },
+            });
+            return Vec::new();
+        }
         let key = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
         if self.stack.contains(&key) {
             let e = SceneError {
@@ -315,7 +328,11 @@ impl<'o> Loader<'o> {
                 }
                 "genprism" if prims.is_none() => {
                     let proto = prototype(loc);
+                    let no_files = self.opts.no_file_access;
                     let mut read = |f: &str| -> std::result::Result<String, String> {
+                        if no_files {
+                            return Err("file access is off".into());
+                        }
                         std::fs::read_to_string(dir.join(f))
                             .map_err(|e| format!("cannot read {}: {e}", dir.join(f).display()))
                     };

@@ -143,7 +143,13 @@ impl Transform {
                     xfsca *= -1.0;
                 }
                 "-i" => {
-                    let Some(n) = args.get(i + 1).and_then(|s| s.parse::<i64>().ok()) else {
+                    // Counts beyond MAX_REPEAT are taken as malformed (a
+                    // typo or hostile input would otherwise loop for ages).
+                    let Some(n) = args
+                        .get(i + 1)
+                        .and_then(|s| s.parse::<i64>().ok())
+                        .filter(|n| (0..=MAX_REPEAT).contains(n))
+                    else {
                         break;
                     };
                     for _ in 0..icnt.max(0) {
@@ -168,6 +174,9 @@ impl Transform {
         (ret, i)
     }
 }
+
+/// The largest `-i` count and the largest number of `-a` copies accepted.
+pub const MAX_REPEAT: i64 = 100_000;
 
 /// Parses a number as C's `atof` would for well-formed input.
 pub(crate) fn parse_num(s: &str) -> Option<f64> {
@@ -194,6 +203,19 @@ pub(crate) struct XformRun {
 /// Expands `-a` options into one argument list per copy (Radiance's
 /// `doarray`, applied recursively for several `-a`).
 pub(crate) fn expand_arrays(args: &[String]) -> Result<Vec<Vec<String>>, String> {
+    let copies: i64 = args
+        .windows(2)
+        .filter(|w| w[0] == "-a")
+        .map(|w| w[1].parse::<i64>().unwrap_or(1).max(1))
+        .try_fold(1i64, |acc, n| acc.checked_mul(n))
+        .unwrap_or(i64::MAX);
+    if copies > MAX_REPEAT {
+        return Err(format!("-a makes {copies} copies, more than {MAX_REPEAT}"));
+    }
+    expand(args)
+}
+
+fn expand(args: &[String]) -> Result<Vec<Vec<String>>, String> {
     let Some(ai) = args.iter().position(|a| a == "-a") else {
         return Ok(vec![args.to_vec()]);
     };
@@ -225,7 +247,7 @@ pub(crate) fn expand_arrays(args: &[String]) -> Result<Vec<Vec<String>>, String>
         if oldid.is_none() {
             av.splice(0..0, ["-n".to_string(), newid.clone()]);
         }
-        out.extend(expand_arrays(&av)?);
+        out.extend(expand(&av)?);
     }
     Ok(out)
 }
@@ -422,5 +444,8 @@ mod tests {
         assert_eq!(r.prefix.as_deref(), Some("a1.2"));
         assert_eq!(r.files, ["f.rad"]);
         assert!(expand_arrays(&words("-a x f")).is_err());
+        assert!(expand_arrays(&words("-a 1000 -a 1000 f")).is_err());
+        let (t, n) = Transform::parse(&words("-i 10000000000 -t 1 0 0"));
+        assert_eq!((t, n), (Transform::IDENTITY, 0));
     }
 }

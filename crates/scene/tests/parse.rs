@@ -46,6 +46,7 @@ fn xform_genbox_genprism_match_radiance() {
     // brightfunc is a pattern daylight does not simulate: allowed here.
     let allow = ParseOptions {
         allow_unsupported: true,
+        ..Default::default()
     };
     let ours = parse_files(&[fixture("xform/main.rad")], &allow).unwrap();
     let golden = parse_files(&[fixture("xform/golden.rad")], &allow).unwrap();
@@ -189,6 +190,7 @@ fn unsupported_becomes_warning_when_allowed() {
     let dir = fixture("malformed");
     let allow = ParseOptions {
         allow_unsupported: true,
+        ..Default::default()
     };
     for f in ["unsupported_type.rad", "unsupported_command.rad"] {
         let s = parse_files(&[dir.join(f)], &allow).unwrap();
