@@ -152,10 +152,7 @@ impl Transform {
                     else {
                         break;
                     };
-                    for _ in 0..icnt.max(0) {
-                        ret.m = mul(&ret.m, &xfmat);
-                        ret.scale *= xfsca;
-                    }
+                    repeat(&mut ret, &xfmat, xfsca, icnt);
                     icnt = n;
                     xfmat = IDENT;
                     xfsca = 1.0;
@@ -167,16 +164,43 @@ impl Transform {
             xfmat = mul(&xfmat, &m4);
             i += 1;
         }
-        for _ in 0..icnt.max(0) {
-            ret.m = mul(&ret.m, &xfmat);
-            ret.scale *= xfsca;
-        }
+        repeat(&mut ret, &xfmat, xfsca, icnt);
         (ret, i)
     }
 }
 
-/// The largest `-i` count and the largest number of `-a` copies accepted.
+/// Appends `xfmat` (scale `xfsca`) `n` times to `ret`: one by one, as
+/// Radiance does, for counts up to 64 (so results match it bit for bit), and
+/// by repeated squaring beyond (so that `-a` copies times `-i` counts stay
+/// cheap).
+fn repeat(ret: &mut Transform, xfmat: &[[f64; 4]; 4], xfsca: f64, n: i64) {
+    if n <= 64 {
+        for _ in 0..n.max(0) {
+            ret.m = mul(&ret.m, xfmat);
+            ret.scale *= xfsca;
+        }
+        return;
+    }
+    let (mut base, mut bs, mut k) = (*xfmat, xfsca, n);
+    let (mut acc, mut accs) = (IDENT, 1.0);
+    while k > 0 {
+        if k & 1 == 1 {
+            acc = mul(&acc, &base);
+            accs *= bs;
+        }
+        base = mul(&base, &base);
+        bs *= bs;
+        k >>= 1;
+    }
+    ret.m = mul(&ret.m, &acc);
+    ret.scale *= accs;
+}
+
+/// The largest `-i` count accepted.
 pub const MAX_REPEAT: i64 = 100_000;
+
+/// The largest number of copies all `-a` options of one command may make.
+pub const MAX_COPIES: i64 = 10_000;
 
 /// Parses a number as C's `atof` would for well-formed input.
 pub(crate) fn parse_num(s: &str) -> Option<f64> {
@@ -209,8 +233,8 @@ pub(crate) fn expand_arrays(args: &[String]) -> Result<Vec<Vec<String>>, String>
         .map(|w| w[1].parse::<i64>().unwrap_or(1).max(1))
         .try_fold(1i64, |acc, n| acc.checked_mul(n))
         .unwrap_or(i64::MAX);
-    if copies > MAX_REPEAT {
-        return Err(format!("-a makes {copies} copies, more than {MAX_REPEAT}"));
+    if copies > MAX_COPIES {
+        return Err(format!("-a makes {copies} copies, more than {MAX_COPIES}"));
     }
     expand(args)
 }
@@ -445,6 +469,9 @@ mod tests {
         assert_eq!(r.files, ["f.rad"]);
         assert!(expand_arrays(&words("-a x f")).is_err());
         assert!(expand_arrays(&words("-a 1000 -a 1000 f")).is_err());
+        assert!(expand_arrays(&words("-a 100 -a 100 f")).is_ok());
+        let (t, _) = Transform::parse(&words("-t 0 0 1 -i 1000 -t 1 0 0"));
+        assert!(close(t.point([0.0; 3]), [1000.0, 0.0, 1.0]));
         let (t, n) = Transform::parse(&words("-i 10000000000 -t 1 0 0"));
         assert_eq!((t, n), (Transform::IDENTITY, 0));
     }

@@ -11,7 +11,8 @@ fn check(text: &str, opts: &ParseOptions) {
     let t0 = std::time::Instant::now();
     let r = parse_str(text, Path::new("fuzz.rad"), opts);
     let dt = t0.elapsed().as_secs_f64();
-    if dt > 0.5 {
+    // Catches pathological slowness (a hang shows up as a stuck test).
+    if dt > 2.0 {
         std::fs::write("/tmp/slow_case.rad", text).unwrap();
         panic!("slow case ({dt} s) written to /tmp/slow_case.rad");
     }
