@@ -4,7 +4,7 @@
 //! and rays for rtrace; both print the hit count and the sum of hit
 //! distances as the correctness check.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_main, Criterion};
 use daylight_accel::{Accel, Mesh, Quality, Ray, Triangle};
 use std::hint::black_box;
 
@@ -104,5 +104,10 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+// The macro's generated function has no doc comment of its own.
+#[allow(missing_docs)]
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+use group::benches;
 criterion_main!(benches);
