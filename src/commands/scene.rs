@@ -187,8 +187,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 )?;
             }
             if !mesh.triangles.is_empty() {
-                let mut lo = [f32::INFINITY; 3];
-                let mut hi = [f32::NEG_INFINITY; 3];
+                let mut lo = [f64::INFINITY; 3];
+                let mut hi = [f64::NEG_INFINITY; 3];
                 for t in &mesh.triangles {
                     for v in &t.v {
                         for k in 0..3 {
