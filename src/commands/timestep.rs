@@ -12,8 +12,5 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "timestep is not wired yet ({} operands)",
-        args.operands.len()
-    )
+    anyhow::bail!("timestep is not wired yet ({} operands)", args.operands.len())
 }
