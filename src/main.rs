@@ -33,6 +33,8 @@ enum Command {
     Matrix(commands::matrix::Args),
     /// WINDOW XML BSDFs: info, Klems transmission matrix, evaluation.
     Bsdf(commands::bsdf::Args),
+    /// Radiance scenes: check them, summarise them, and make rays.
+    Scene(commands::scene::Args),
 }
 
 fn main() {
@@ -47,6 +49,7 @@ fn main() {
         Command::Sky(a) => commands::sky::run(a),
         Command::Matrix(a) => commands::matrix::run(a),
         Command::Bsdf(a) => commands::bsdf::run(a),
+        Command::Scene(a) => commands::scene::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

@@ -31,10 +31,15 @@ fn rays(n: usize) -> Vec<Ray> {
 
 #[test]
 fn bvh_traversal_on_the_gpu_equals_the_cpu() {
-    let Some(ctx) = GpuContext::for_tests() else { return };
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
     let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room/room.rad");
     let scene = parse_files(&[room], &ParseOptions::default()).unwrap();
-    let accel = Accel::build(&mesh_scene(&scene, &Tessellation::default()), Quality::Medium);
+    let accel = Accel::build(
+        &mesh_scene(&scene, &Tessellation::default()),
+        Quality::Medium,
+    );
     let flat = accel.flatten().unwrap();
     let rays = rays(20_000);
     let gpu_rays: Vec<GpuRay> = rays.iter().map(GpuRay::from_ray).collect();
@@ -59,7 +64,12 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
         match (cpu, gpu) {
             (None, None) => same += 1,
             (Some(a), Some(b)) if a.triangle == b.triangle => {
-                assert!((a.t - b.t).abs() <= 1e-4 * a.t.max(1e-3), "t {} vs {}", a.t, b.t);
+                assert!(
+                    (a.t - b.t).abs() <= 1e-4 * a.t.max(1e-3),
+                    "t {} vs {}",
+                    a.t,
+                    b.t
+                );
                 same += 1;
             }
             // Rays through an edge shared by two triangles may pick either.
@@ -67,6 +77,13 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
             _ => differ += 1,
         }
     }
-    eprintln!("GPU {}: {same} rays agree, {differ} differ", ctx.adapter_name());
-    assert!(differ <= rays.len() / 1000, "{differ} of {} rays differ", rays.len());
+    eprintln!(
+        "GPU {}: {same} rays agree, {differ} differ",
+        ctx.adapter_name()
+    );
+    assert!(
+        differ <= rays.len() / 1000,
+        "{differ} of {} rays differ",
+        rays.len()
+    );
 }

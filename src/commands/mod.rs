@@ -2,8 +2,9 @@
 
 pub mod backend;
 pub mod bench;
+pub mod bsdf;
 pub mod matrix;
 pub mod run;
+pub mod scene;
 pub mod sky;
-pub mod bsdf;
 pub mod timestep;
