@@ -75,7 +75,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 fn dc(a: DcArgs) -> anyhow::Result<()> {
     let format = Format::from_name(&a.format)
         .ok_or_else(|| anyhow::anyhow!("unknown format {:?} (ascii, float or double)", a.format))?;
-    let opts = ParseOptions { allow_unsupported: a.allow_unsupported, ..ParseOptions::default() };
+    let opts = ParseOptions {
+        allow_unsupported: a.allow_unsupported,
+        ..ParseOptions::default()
+    };
     let (scene, tracer) = load_scene(&a.scene, &opts)?;
     for w in &scene.warnings {
         eprintln!("daylight: warning: {w}");

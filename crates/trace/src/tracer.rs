@@ -157,8 +157,7 @@ impl TraceScene {
                 i
             };
             tri_material.push(m);
-            let v =
-                t.v.map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            let v = t.v.map(DVec3::from);
             normals.push((v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero());
         }
         Ok(TraceScene {
