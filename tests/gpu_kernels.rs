@@ -87,3 +87,93 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
         rays.len()
     );
 }
+
+#[test]
+fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
+    use daylight_bsdf::flat::{
+        eval_flat, FlatBsdf, GpuParams, GpuQuery, SHADER_SOURCE, WORKGROUP_SIZE,
+    };
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let kernel = Kernel::new(&ctx, "bsdf_eval.wgsl", SHADER_SOURCE, "eval_main").unwrap();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/bsdf/tests/fixtures");
+    let mut files = 0;
+    for name in [
+        "blinds30.xml",
+        "blinds_20deg_t45_tensortree4.xml",
+        "sawtooth_klems_genBSDF.xml",
+        "simple_tensor_d2_t3_trans.xml",
+        "simple_tensor_spot_trans.xml",
+        "testBSDF_tensortree_t3.xml",
+    ] {
+        let bsdf = daylight_bsdf::Bsdf::load(dir.join(name)).unwrap();
+        let flat = FlatBsdf::new(&bsdf);
+        // Directions on both sides, grazing ones included.
+        let mut s = 0x9E3779B97F4A7C15u64;
+        let mut u = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f32 / (1u64 << 53) as f32
+        };
+        let mut dir3 = |side: f32| {
+            let z = side * (0.001 + 0.999 * u());
+            let phi = std::f32::consts::TAU * u();
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            [r * phi.cos(), r * phi.sin(), z]
+        };
+        let queries: Vec<GpuQuery> = (0..4096)
+            .map(|i| {
+                let a = dir3(if i % 2 == 0 { 1.0 } else { -1.0 });
+                let b = dir3(if i % 3 == 0 { 1.0 } else { -1.0 });
+                GpuQuery {
+                    inc: [a[0], a[1], a[2], 0.0],
+                    out: [b[0], b[1], b[2], 0.0],
+                }
+            })
+            .collect();
+        let params = GpuParams {
+            count: queries.len() as u32,
+            pad: [0; 3],
+        };
+        let out = kernel
+            .run(
+                &[
+                    Binding::Uniform(bytemuck::bytes_of(&params)),
+                    Binding::Input(bytemuck::bytes_of(&flat.header)),
+                    Binding::Input(bytemuck::cast_slice(&flat.nodes)),
+                    Binding::Input(bytemuck::cast_slice(&flat.values)),
+                    Binding::Input(bytemuck::cast_slice(&flat.rings)),
+                    Binding::Input(bytemuck::cast_slice(&queries)),
+                    Binding::Output((queries.len() * 4) as u64),
+                ],
+                [(queries.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1],
+            )
+            .unwrap();
+        let gpu: &[f32] = bytemuck::cast_slice(&out);
+        let nonzero = gpu.iter().filter(|v| **v > 0.0).count();
+        assert!(
+            nonzero > queries.len() / 10,
+            "{name}: only {nonzero} non-zero values"
+        );
+        let mut differ = 0;
+        for (q, g) in queries.iter().zip(gpu) {
+            let inc = [q.inc[0], q.inc[1], q.inc[2]];
+            let outd = [q.out[0], q.out[1], q.out[2]];
+            let c = eval_flat(&flat, inc, outd);
+            if (c - g).abs() > 1e-4 * c.abs().max(1e-6) {
+                differ += 1;
+            }
+        }
+        // Directions within rounding of a cell or patch edge may fall on
+        // either side in the shader's arithmetic.
+        assert!(
+            differ <= queries.len() / 500,
+            "{name}: {differ} of {} values differ",
+            queries.len()
+        );
+        files += 1;
+    }
+    assert_eq!(files, 6);
+}

@@ -62,6 +62,31 @@ fn three_phase_matches_dctimestep() {
 }
 
 #[test]
+fn a_window_xml_file_can_stand_for_t() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = fixture("bsdf/blinds30.xml").to_string_lossy().into_owned();
+    let args = [
+        "timestep",
+        &fx("v145.mtx"),
+        &xml,
+        &fx("d.mtx"),
+        &fx("sky.smx"),
+        "--backend",
+        "cpu",
+    ];
+    let out = daylight(dir.path(), &args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let ours = data_tokens(&String::from_utf8(out.stdout).unwrap());
+    let theirs =
+        data_tokens(&std::fs::read_to_string(fixture("radiance/vtds_xml.dctimestep.mtx")).unwrap());
+    assert_eq!(ours.len(), theirs.len());
+    for (a, b) in ours.iter().zip(&theirs) {
+        let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+        assert!((a - b).abs() <= 2e-6 * b.abs().max(1e-30), "{a} vs {b}");
+    }
+}
+
+#[test]
 fn hour_selection_takes_a_column_range() {
     let dir = tempfile::tempdir().unwrap();
     let out = daylight(

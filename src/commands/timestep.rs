@@ -19,7 +19,8 @@ The result has one row per sensor (or pixel) and one column per time step,
 as dctimestep writes it. All-zero sky columns (night) are skipped and
 written as zeros; the chain is associated the cheapest way.")]
 pub struct Args {
-    /// DC.mtx SKY.smx (two-phase), or V.mtx T.mtx D.mtx SKY.smx (three-phase).
+    /// DC.mtx SKY.smx (two-phase), or V.mtx T.mtx D.mtx SKY.smx (three-phase;
+    /// T may be a WINDOW XML BSDF file).
     #[arg(num_args = 2..=4, required = true, value_name = "MATRIX")]
     operands: Vec<PathBuf>,
 
@@ -56,8 +57,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         n => bail!("timestep takes 2 operands (DC SKY) or 4 (V T D SKY), not {n}"),
     };
     let mut mats: Vec<Matrix> = Vec::new();
-    for p in &args.operands {
-        let (m, _) = io::read(p)?;
+    for (i, p) in args.operands.iter().enumerate() {
+        // As dctimestep: T may be a WINDOW XML file; its Klems
+        // transmission matrix is built as `rmtxop -ff FILE.xml` does.
+        let is_xml = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+        let m = if names[i] == "T" && is_xml {
+            daylight_bsdf::klems_transmission_matrix(p)?
+        } else {
+            io::read(p)?.0
+        };
         mats.push(m);
     }
     let sky = mats.pop().expect("at least two operands");
