@@ -103,7 +103,8 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         "blinds30.xml",
         "blinds_20deg_t45_tensortree4.xml",
         "sawtooth_klems_genBSDF.xml",
-        "simple_tensor_d2_t3_trans.xml",
+        "simple_tensor_d2_trans.xml",
+        "simple_tensor_d3_t3_refl.xml",
         "simple_tensor_spot_trans.xml",
         "testBSDF_tensortree_t3.xml",
     ] {
@@ -175,5 +176,5 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         );
         files += 1;
     }
-    assert_eq!(files, 6);
+    assert_eq!(files, 7);
 }
