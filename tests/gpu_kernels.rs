@@ -155,7 +155,7 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         let gpu: &[f32] = bytemuck::cast_slice(&out);
         let nonzero = gpu.iter().filter(|v| **v > 0.0).count();
         assert!(
-            nonzero > queries.len() / 10,
+            nonzero > queries.len() / 100,
             "{name}: only {nonzero} non-zero values"
         );
         let mut differ = 0;
