@@ -419,14 +419,10 @@ impl<W: Write> RowWriter<W> {
         }
         self.rows_left -= nrows;
         match self.format {
-            // Binary data goes through one byte buffer per call: a
-            // `write_all` per value costs more than the product itself.
-            Format::Float => {
-                self.bytes.clear();
-                self.bytes
-                    .extend(values.iter().flat_map(|v| v.to_ne_bytes()));
-                self.out.write_all(&self.bytes)?;
-            }
+            // Binary data is written whole (a `write_all` per value costs
+            // more than the product itself), native-endian as the header's
+            // BigEndian line says.
+            Format::Float => self.out.write_all(bytemuck::cast_slice(values))?,
             Format::Double => {
                 self.bytes.clear();
                 self.bytes

@@ -218,13 +218,13 @@ pub trait Backend: Send + Sync {
             let ac = compact(a, &plan.rows, &plan.inner);
             let bc = compact(b, &plan.inner, &plan.cols);
             let cw = plan.cols.len() * nc;
-            let mut full = vec![0f32; w];
             self.dense_bands(&ac, &bc, band_rows, &mut |first, values| {
                 for (i, crow) in values.chunks_exact(cw).enumerate() {
+                    // Columns skipped (night) stay zero in the row.
+                    let full = asm.row(plan.rows[first + i])?;
                     for (j, &t) in plan.cols.iter().enumerate() {
                         full[t * nc..(t + 1) * nc].copy_from_slice(&crow[j * nc..(j + 1) * nc]);
                     }
-                    asm.row(plan.rows[first + i], &full)?;
                 }
                 Ok(())
             })?;
@@ -296,13 +296,16 @@ impl<'a> RowAssembler<'a> {
         Ok(())
     }
 
-    fn row(&mut self, row: usize, values: &[f32]) -> Result<(), MatrixError> {
-        self.pad_to(row)?;
-        self.buf.extend_from_slice(values);
+    /// A zeroed row `row` (after any rows before it) for the caller to
+    /// fill. A full band goes to the sink before the next row is given out.
+    fn row(&mut self, row: usize) -> Result<&mut [f32], MatrixError> {
         if self.buf.len() >= self.width * self.band_rows {
             self.flush()?;
         }
-        Ok(())
+        self.pad_to(row)?;
+        let start = self.buf.len();
+        self.buf.resize(start + self.width, 0.0);
+        Ok(&mut self.buf[start..])
     }
 
     fn finish(mut self, rows: usize) -> Result<(), MatrixError> {
