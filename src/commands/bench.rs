@@ -45,6 +45,9 @@ struct TimestepArgs {
     /// Output format for the file-to-file comparison with dctimestep.
     #[arg(long, default_value = "float")]
     format: String,
+    /// Runs of each tool in the comparison with dctimestep (median reported).
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
     /// Skip the dense CPU product in the sun case (it is slow by nature).
     #[arg(long)]
     no_dense_sun: bool,
@@ -109,6 +112,7 @@ fn timestep(a: TimestepArgs) -> anyhow::Result<()> {
                         &[("dc", &dc), ("sky", &sky)],
                         format,
                         "cpu",
+                        a.repeat,
                     )
                     .map_err(anyhow::Error::msg)?;
                     println!("\nfile to file, FORMAT={}:", format.header_name());
@@ -142,6 +146,7 @@ fn timestep(a: TimestepArgs) -> anyhow::Result<()> {
                         &[("cds", &cds), ("sun", &dense)],
                         format,
                         "cpu",
+                        a.repeat,
                     )
                     .map_err(anyhow::Error::msg)?;
                     println!(

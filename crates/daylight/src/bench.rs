@@ -198,13 +198,15 @@ pub fn work(a: &Matrix, b: &Matrix) -> f64 {
 
 /// Runs the same job as a file-to-file command twice: our `daylight
 /// timestep` (the executable `ours`) and Radiance's `dctimestep`, both
-/// writing `format`, in `dir`. Compares their outputs element by element.
+/// writing `format`, in `dir`, each `repeat` times (interleaved; the median
+/// is reported). Compares their outputs element by element.
 pub fn time_against_dctimestep(
     ours: &Path,
     dir: &Path,
     operands: &[(&str, &Matrix)],
     format: Format,
     backend: &str,
+    repeat: usize,
 ) -> Result<Vec<Timing>, String> {
     let mut names = Vec::new();
     for (name, m) in operands {
@@ -226,37 +228,53 @@ pub fn time_against_dctimestep(
     let ours_out = dir.join("ours.mtx");
     let theirs_out = dir.join("dctimestep.mtx");
 
-    let start = Instant::now();
-    let st = Command::new(ours)
-        .arg("timestep")
-        .args(&names)
-        .args([
-            "-o",
-            ours_out.to_str().unwrap(),
-            "--format",
-            format.header_name(),
-            "--backend",
-            backend,
-        ])
-        .status()
-        .map_err(|e| format!("cannot run {}: {e}", ours.display()))?;
-    let t_ours = start.elapsed().as_secs_f64();
-    if !st.success() {
-        return Err("daylight timestep failed".into());
+    // Each tool runs `repeat` times, interleaved, and the median counts:
+    // the first run after the inputs were written pays for the page cache.
+    let repeat = repeat.max(1);
+    let run_ours = || -> Result<f64, String> {
+        let start = Instant::now();
+        let st = Command::new(ours)
+            .arg("timestep")
+            .args(&names)
+            .args([
+                "-o",
+                ours_out.to_str().unwrap(),
+                "--format",
+                format.header_name(),
+                "--backend",
+                backend,
+            ])
+            .status()
+            .map_err(|e| format!("cannot run {}: {e}", ours.display()))?;
+        if !st.success() {
+            return Err("daylight timestep failed".into());
+        }
+        Ok(start.elapsed().as_secs_f64())
+    };
+    let run_theirs = || -> Result<f64, String> {
+        let start = Instant::now();
+        let out = std::fs::File::create(&theirs_out).map_err(|e| e.to_string())?;
+        let st = Command::new("dctimestep")
+            .arg(flag)
+            .args(&names)
+            .stdout(out)
+            .status()
+            .map_err(|e| format!("cannot run dctimestep (is Radiance on PATH?): {e}"))?;
+        if !st.success() {
+            return Err("dctimestep failed".into());
+        }
+        Ok(start.elapsed().as_secs_f64())
+    };
+    let (mut t_ours, mut t_theirs) = (Vec::new(), Vec::new());
+    for _ in 0..repeat {
+        t_ours.push(run_ours()?);
+        t_theirs.push(run_theirs()?);
     }
-
-    let start = Instant::now();
-    let out = std::fs::File::create(&theirs_out).map_err(|e| e.to_string())?;
-    let st = Command::new("dctimestep")
-        .arg(flag)
-        .args(&names)
-        .stdout(out)
-        .status()
-        .map_err(|e| format!("cannot run dctimestep (is Radiance on PATH?): {e}"))?;
-    let t_theirs = start.elapsed().as_secs_f64();
-    if !st.success() {
-        return Err("dctimestep failed".into());
-    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (t_ours, t_theirs) = (median(&mut t_ours), median(&mut t_theirs));
 
     let (a, _) = io::read(&ours_out).map_err(|e| e.to_string())?;
     let (b, _) = io::read(&theirs_out).map_err(|e| e.to_string())?;
@@ -275,13 +293,15 @@ pub fn time_against_dctimestep(
     }
     Ok(vec![
         Timing {
-            who: format!("daylight timestep --backend {backend} (file to file)"),
+            who: format!(
+                "daylight timestep --backend {backend} (file to file, median of {repeat})"
+            ),
             seconds: t_ours,
             checksum: sum(&a),
             max_error: Some(err),
         },
         Timing {
-            who: "dctimestep (Radiance, file to file)".into(),
+            who: format!("dctimestep (Radiance, file to file, median of {repeat})"),
             seconds: t_theirs,
             checksum: sum(&b),
             max_error: None,

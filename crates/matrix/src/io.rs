@@ -284,9 +284,47 @@ fn read_binary(
     format: Format,
     ncomp: usize,
 ) -> Result<Vec<f32>, MatrixError> {
+    let size = if format == Format::Float { 4 } else { 8 };
+    let big = h.big_endian.unwrap_or(cfg!(target_endian = "big"));
+    // Native-endian floats of known size are read straight into the
+    // values (a sun matrix of a year at MF:6 is 545 MB; no second copy).
+    if let (Some(a), Some(b), 4, true) = (h.rows, h.cols, size, big == cfg!(target_endian = "big"))
+    {
+        let mut values = vec![0f32; a * b * ncomp];
+        let buf: &mut [u8] = bytemuck::cast_slice_mut(&mut values);
+        let mut got = 0;
+        while got < buf.len() {
+            match r.read(&mut buf[got..])? {
+                0 => break,
+                n => got += n,
+            }
+        }
+        if got < buf.len() {
+            return Err(MatrixError::new(ErrorKind::Truncated {
+                expected: buf.len(),
+                found: got,
+                unit: "bytes",
+            }));
+        }
+        let mut rest = Vec::new();
+        r.read_to_end(&mut rest)?;
+        if !rest.is_empty() {
+            return Err(MatrixError::new(ErrorKind::TrailingData {
+                expected: buf.len(),
+                found: buf.len() + rest.len(),
+                unit: "bytes",
+            }));
+        }
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(MatrixError::new(ErrorKind::BadValue(format!(
+                "{} (value {i} of the binary data)",
+                values[i]
+            ))));
+        }
+        return Ok(values);
+    }
     let mut bytes = Vec::new();
     r.read_to_end(&mut bytes)?;
-    let size = if format == Format::Float { 4 } else { 8 };
     if let (Some(a), Some(b)) = (h.rows, h.cols) {
         let expected = a * b * ncomp * size;
         if bytes.len() < expected {
@@ -310,7 +348,6 @@ fn read_binary(
             unit: "bytes",
         }));
     }
-    let big = h.big_endian.unwrap_or(cfg!(target_endian = "big"));
     let mut values = Vec::with_capacity(bytes.len() / size);
     for (i, c) in bytes.chunks_exact(size).enumerate() {
         let v = match (size, big) {
@@ -605,6 +642,35 @@ mod tests {
         assert!(matches!(e.kind, ErrorKind::TrailingData { .. }), "{e}");
         let e = parse("1 2 3\n").unwrap_err();
         assert!(e.to_string().contains("not a Radiance matrix"), "{e}");
+    }
+
+    #[test]
+    fn binary_floats_truncated_trailing_and_nan() {
+        let head = b"#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=1\nBigEndian=0\nFORMAT=float\n\n".to_vec();
+        let mut t = head.clone();
+        t.extend_from_slice(&1f32.to_le_bytes());
+        assert!(matches!(
+            read_from(&t[..]).unwrap_err().kind,
+            ErrorKind::Truncated {
+                expected: 8,
+                found: 4,
+                ..
+            }
+        ));
+        t.extend_from_slice(&2f32.to_le_bytes());
+        assert_eq!(read_from(&t[..]).unwrap().0.data(), &[1.0, 2.0]);
+        t.push(0);
+        assert!(matches!(
+            read_from(&t[..]).unwrap_err().kind,
+            ErrorKind::TrailingData { .. }
+        ));
+        let mut n = head;
+        n.extend_from_slice(&1f32.to_le_bytes());
+        n.extend_from_slice(&f32::NAN.to_le_bytes());
+        assert!(read_from(&n[..])
+            .unwrap_err()
+            .to_string()
+            .contains("value 1"));
     }
 
     #[test]
