@@ -508,8 +508,14 @@ impl<W: Write> RowWriter<W> {
 /// A streaming, atomic writer of a matrix file: rows go to a temporary file
 /// beside the target, renamed over it by [`MatrixWriter::finish`]. Dropped
 /// unfinished (an error, a panic), the temporary file is deleted.
+///
+/// Formatting and the write calls run on a thread of their own, so that a
+/// product computing its next band is not kept waiting by the file: bands
+/// travel over a channel of two, in buffers that are sent back for reuse.
 pub struct MatrixWriter {
-    inner: RowWriter<tempfile::NamedTempFile>,
+    to_writer: Option<std::sync::mpsc::SyncSender<Vec<f32>>>,
+    spare: std::sync::mpsc::Receiver<Vec<f32>>,
+    thread: Option<std::thread::JoinHandle<Result<tempfile::NamedTempFile, MatrixError>>>,
     path: PathBuf,
 }
 
@@ -533,25 +539,71 @@ impl MatrixWriter {
             .suffix(".tmp")
             .tempfile_in(&dir)
             .map_err(|e| MatrixError::from(e).in_file(&path))?;
-        let inner =
+        let mut inner =
             RowWriter::new(tmp, rows, cols, ncomp, header, format).map_err(|e| e.in_file(&path))?;
-        Ok(MatrixWriter { inner, path })
+        let (to_writer, bands) = std::sync::mpsc::sync_channel::<Vec<f32>>(2);
+        let (give_back, spare) = std::sync::mpsc::channel::<Vec<f32>>();
+        let thread = std::thread::Builder::new()
+            .name("matrix writer".into())
+            .spawn(move || {
+                for band in bands {
+                    inner.write_rows(&band)?;
+                    let _ = give_back.send(band);
+                }
+                inner.finish()
+            })
+            .map_err(|e| MatrixError::from(e).in_file(&path))?;
+        Ok(MatrixWriter {
+            to_writer: Some(to_writer),
+            spare,
+            thread: Some(thread),
+            path,
+        })
     }
 
     /// Appends whole rows.
     pub fn write_rows(&mut self, values: &[f32]) -> Result<(), MatrixError> {
-        self.inner
-            .write_rows(values)
-            .map_err(|e| e.in_file(&self.path))
+        let mut buf = self.spare.try_recv().unwrap_or_default();
+        buf.clear();
+        buf.extend_from_slice(values);
+        let sent = self.to_writer.as_ref().is_some_and(|t| t.send(buf).is_ok());
+        if !sent {
+            // The writer thread stopped: its error says why.
+            return Err(self.join().err().unwrap_or_else(|| {
+                MatrixError::backend("the matrix writer stopped").in_file(&self.path)
+            }));
+        }
+        Ok(())
+    }
+
+    fn join(&mut self) -> Result<tempfile::NamedTempFile, MatrixError> {
+        self.to_writer = None; // closing the channel ends the thread's loop
+        let thread = self
+            .thread
+            .take()
+            .ok_or_else(|| MatrixError::backend("the matrix writer already ended"))?;
+        match thread.join() {
+            Ok(r) => r.map_err(|e| e.in_file(&self.path)),
+            Err(_) => Err(MatrixError::backend("the matrix writer panicked").in_file(&self.path)),
+        }
     }
 
     /// Completes the file and renames it into place.
-    pub fn finish(self) -> Result<(), MatrixError> {
-        let path = self.path;
-        let tmp = self.inner.finish().map_err(|e| e.in_file(&path))?;
-        tmp.persist(&path)
-            .map_err(|e| MatrixError::from(e.error).in_file(&path))?;
+    pub fn finish(mut self) -> Result<(), MatrixError> {
+        let tmp = self.join()?;
+        tmp.persist(&self.path)
+            .map_err(|e| MatrixError::from(e.error).in_file(&self.path))?;
         Ok(())
+    }
+}
+
+impl Drop for MatrixWriter {
+    fn drop(&mut self) {
+        // Unfinished: stop the thread; the temporary file it owned is
+        // deleted when it is dropped with the thread's result.
+        if self.thread.is_some() {
+            let _ = self.join();
+        }
     }
 }
 
@@ -671,6 +723,40 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("value 1"));
+    }
+
+    #[test]
+    fn the_file_writer_is_atomic_and_reports_short_writes() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.mtx");
+        let m = Matrix::from_fn(5, 4, |r, c| [r as f32, c as f32, 1.0]);
+        let mut w =
+            MatrixWriter::create(&path, 5, 4, 3, &Header::default(), Format::Float).unwrap();
+        w.write_rows(&m.data()[..24]).unwrap();
+        assert!(!path.exists(), "nothing at the target before finish");
+        w.write_rows(&m.data()[24..]).unwrap();
+        w.finish().unwrap();
+        assert_eq!(read(&path).unwrap().0, m);
+        // Too few rows: finish fails and leaves only the earlier file.
+        let mut w =
+            MatrixWriter::create(&path, 5, 4, 3, &Header::default(), Format::Ascii).unwrap();
+        w.write_rows(&m.data()[..12]).unwrap();
+        let e = w.finish().unwrap_err().to_string();
+        assert!(e.contains("rows missing") && e.contains("m.mtx"), "{e}");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // Dropped unfinished: no temporary file stays behind.
+        let mut w = MatrixWriter::create(
+            dir.path().join("n.mtx"),
+            5,
+            4,
+            3,
+            &Header::default(),
+            Format::Float,
+        )
+        .unwrap();
+        w.write_rows(&m.data()[..12]).unwrap();
+        drop(w);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
     #[test]
