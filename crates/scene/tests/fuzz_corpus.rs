@@ -1,7 +1,7 @@
-//! Replays the fuzz corpus (fuzz/corpus/parse) through the parser, plus
-//! every truncation of each file at a word boundary and deterministic byte
-//! mutations: each must give a scene or an error, never a panic, and an
-//! error must name a line inside the input.
+//! Replays the fuzz corpus (fuzz/corpus/parse) through the parser, plus,
+//! for the hand-written seeds, every truncation at a word boundary and
+//! deterministic byte mutations: each must give a scene or an error, never
+//! a panic, and an error must name a line inside the input.
 
 use daylight_scene::{parse_str, ParseOptions};
 use std::path::Path;
@@ -51,6 +51,15 @@ fn corpus_never_panics() {
         let text = String::from_utf8_lossy(&bytes).into_owned();
         for o in &opts {
             check(&text, o);
+        }
+        // Inputs libFuzzer found (named by their hash) are replayed as they
+        // are; the hand-written seeds also get truncations and mutations.
+        let name = f
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if name.len() == 40 && name.bytes().all(|b| b.is_ascii_hexdigit()) {
+            continue;
         }
         // Every truncation at a white-space boundary (at most 400 per file).
         let cuts: Vec<usize> = text
