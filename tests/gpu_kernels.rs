@@ -9,15 +9,20 @@ use daylight_accel::gpu::{GpuHit, GpuRay, BVH_TRAVERSE_WGSL, WORKGROUP_SIZE};
 use daylight_accel::{mesh_scene, Accel, Quality, Ray, Tessellation};
 use daylight_scene::{parse_files, ParseOptions};
 
-/// Deterministic rays from inside and around the demo room.
-fn rays(n: usize) -> Vec<Ray> {
-    let mut s = 0x2545F4914F6CDD1Du64;
-    let mut u = move || {
+/// A deterministic xorshift stream of uniform numbers in [0, 1).
+fn uniform(seed: u64) -> impl FnMut() -> f32 {
+    let mut s = seed;
+    move || {
         s ^= s << 13;
         s ^= s >> 7;
         s ^= s << 17;
         (s >> 11) as f32 / (1u64 << 53) as f32
-    };
+    }
+}
+
+/// Deterministic rays from inside and around the demo room.
+fn rays(n: usize) -> Vec<Ray> {
+    let mut u = uniform(0x2545F4914F6CDD1D);
     (0..n)
         .map(|_| {
             let o = [-1.0 + 6.0 * u(), -1.0 + 7.0 * u(), -0.5 + 4.0 * u()];
@@ -111,13 +116,7 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         let bsdf = daylight_bsdf::Bsdf::load(dir.join(name)).unwrap();
         let flat = FlatBsdf::new(&bsdf);
         // Directions on both sides, grazing ones included.
-        let mut s = 0x9E3779B97F4A7C15u64;
-        let mut u = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f32 / (1u64 << 53) as f32
-        };
+        let mut u = uniform(0x9E3779B97F4A7C15);
         let mut dir3 = |side: f32| {
             let z = side * (0.001 + 0.999 * u());
             let phi = std::f32::consts::TAU * u();

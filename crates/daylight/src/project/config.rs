@@ -99,6 +99,18 @@ pub enum Method {
     FivePhase,
 }
 
+impl Method {
+    /// The name as written in the config file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Auto => "auto",
+            Method::TwoPhase => "two-phase",
+            Method::ThreePhase => "three-phase",
+            Method::FivePhase => "five-phase",
+        }
+    }
+}
+
 /// Accuracy presets.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]

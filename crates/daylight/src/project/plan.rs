@@ -200,14 +200,14 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         &read_bytes(&weather_path)?,
         format!("{sky:?}").as_bytes(),
     ]);
-    let sun_up = weather.records.len();
+    let steps = weather.records.len();
     units.push(Unit {
         kind: UnitKind::Sky,
         cached: cache_dir.join(format!("sky-{sky_key}.mtx")).exists(),
         description: format!(
             "sky matrix: {} ({} time steps), Reinhart MF:{mf}, {} patches",
             c.site.weather,
-            sun_up,
+            steps,
             144 * mf * mf + 2
         ),
         estimate_s: 1.0,
@@ -271,7 +271,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 g.sensors.len(),
                 144 * mf * mf + 2,
                 144 * mf * mf + 2,
-                sun_up
+                steps
             ),
             cached: false,
             estimate_s: 0.1,
@@ -304,7 +304,7 @@ impl Plan {
     pub fn describe(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "plan for {}", self.config_path.display());
-        let _ = writeln!(s, "method: two-phase ({})", self.method.1);
+        let _ = writeln!(s, "method: {} ({})", self.method.0.name(), self.method.1);
         let _ = writeln!(
             s,
             "weather: {} ({} records)",

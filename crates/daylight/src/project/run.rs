@@ -225,7 +225,7 @@ impl Plan {
         }
         let mut summary = Summary {
             config: self.config_path.display().to_string(),
-            method: "two-phase".into(),
+            method: self.method.0.name().into(),
             backend: backend.name(),
             stages,
             outputs,
