@@ -66,7 +66,8 @@ fn quiet_mesa() {
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        let dir = std::env::temp_dir().join(format!("daylight-runtime-{}", std::process::id()));
+        // One folder for every run (a folder per process would pile up).
+        let dir = std::env::temp_dir().join("daylight-xdg-runtime");
         if std::fs::create_dir_all(&dir).is_ok()
             && std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o700)).is_ok()
         {
