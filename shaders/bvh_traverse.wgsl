@@ -93,8 +93,9 @@ fn tri_t(t: Tri, o: vec3<f32>, d: vec3<f32>, tmin: f32, tmax: f32) -> f32 {
     let u = dot3(r, e2) * inv_det;
     let v = dot3(r, e1) * inv_det;
     let w = 1.0 - u - v;
-    let signs = bitcast<u32>(u) | bitcast<u32>(v) | bitcast<u32>(w);
-    if inv_det != 0.0 && (signs & SIGN_BIT) == 0u {
+    // Inclusive edges (a barycentric -0.0 counts as on the triangle), so
+    // a ray through an edge shared by two triangles hits one of them.
+    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
         let tt = dot3(n, c) * inv_det;
         if tt >= tmin && tt <= tmax {
             return tt;

@@ -1,14 +1,19 @@
 //! `daylight matrix`: coefficient matrices by contribution tracing, one
 //! subcommand per matrix so a Radiance user can compare step by step.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+use anyhow::{bail, Context};
 use daylight::matrix::io::{self};
 use daylight::matrix::{Format, Header};
 use daylight_scene::sensors::read_pts;
-use daylight_scene::ParseOptions;
+use daylight_scene::view::View;
+use daylight_scene::{ParseOptions, Scene};
 use daylight_sky::ReinhartSky;
-use daylight_trace::{load_scene, Receivers, Sender, TraceParams};
+use daylight_trace::{
+    bsdf_windows, load_scene, window_of_material, Receivers, Sender, TraceParams, TraceScene,
+    Window,
+};
 
 /// Arguments of `daylight matrix`.
 #[derive(clap::Args)]
@@ -28,53 +33,182 @@ Example (the rcontrib run it replaces):
   rcontrib -I+ -ab 4 -ad 8192 -lw 1e-5 -e MF:1 -f reinhartb.cal -b rbin \\
       -bn Nrbins -m skyglow room.oct < grid.pts > dc.mtx")]
     Dc(DcArgs),
+    /// The view matrix V of the three-phase method: sensors or view pixels
+    /// to the 145 Klems patches of each window group (rfluxmtx with an
+    /// `h=kf` receiver on the window, facing the room).
+    #[command(after_help = "\
+A window group is every polygon of one BSDF material (the default: all of
+them, one group each, 145 columns per group), or of the material --window
+names. Its frame: +Z the polygon's normal, which faces the room; +Y the up
+vector (the BSDF material's, or --up).
+Example:
+  daylight matrix view --sensors grid.pts --ab 4 --ad 8192 -o v.mtx office.rad window.rad
+  rfluxmtx -I+ -ab 4 -ad 8192 - window_receiver.rad -i office.oct < grid.pts > v.mtx")]
+    View(ViewArgs),
+    /// The daylight matrix D: from the outside of each window group's
+    /// Klems patches to the sky (rfluxmtx with an `h=-kf` sender).
+    #[command(after_help = "\
+Rows are the incident Klems patches of the window (the columns of a BSDF's
+transmission matrix), columns the sky patches with the ground first.
+Example:
+  daylight matrix daylight -c 1000 --ab 2 -o d.mtx office.rad window.rad
+  rfluxmtx -c 1000 -ab 2 window_sender.rad sky.rad -i office.oct > d.mtx")]
+    Daylight(DaylightArgs),
+    /// Sun coefficients Cds of the five-phase method: the direct light of
+    /// each Reinhart MF:n patch-centre sun (0.533 degree disk) at each sensor
+    /// or pixel; one column per sky-matrix row, the ground column zero.
+    #[command(after_help = "\
+Multiply by a sun-only sky (gendaymtx -5 .533 -m 6) to get the direct sun.
+Only direct sunlight is traced, as Radiance's five-phase Cds (a black room,
+-ab 1, -dj 0): a sensor gets the beam through glass and the peaks of BSDFs;
+a pixel gets the sunlit surface it sees. Interreflected sunlight is the
+three-phase terms' part.
+Example:
+  daylight matrix sun --sensors grid.pts -m 6 -o cds.mtx office.rad window.rad
+  rcontrib -I+ -ab 1 -dj 0 -e MF:6 -f reinhartb.cal -b rbin -bn Nrbins -m solar \
+      black_office_with_suns.oct < grid.pts > cds.mtx")]
+    Sun(SunArgs),
 }
 
 #[derive(clap::Args)]
-struct DcArgs {
+struct SceneArgs {
     /// Radiance scene and material files (sky glow sources are ignored:
     /// the sky is whatever the paths escape to).
     #[arg(required = true)]
     scene: Vec<PathBuf>,
-    /// Sensor points: x y z dx dy dz per line.
+    /// Demote unsupported scene types to warnings.
     #[arg(long)]
-    sensors: PathBuf,
-    /// Reinhart sky subdivision (MF:n).
-    #[arg(short = 'm', long = "mf", default_value_t = 1)]
-    mf: usize,
+    allow_unsupported: bool,
+    /// Output file (written atomically).
+    #[arg(short = 'o', long)]
+    output: PathBuf,
+    /// Output format.
+    #[arg(long, default_value = "float")]
+    format: String,
+}
+
+#[derive(clap::Args)]
+struct TraceArgs {
     /// Diffuse bounces (-ab).
     #[arg(long, default_value_t = 4)]
     ab: u32,
-    /// Paths per sensor (-ad).
-    #[arg(long, default_value_t = 4096)]
-    ad: u32,
     /// Russian roulette weight limit (-lw).
     #[arg(long, default_value_t = 1e-4)]
     lw: f64,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output file (atomic).
-    #[arg(short = 'o', long)]
-    output: PathBuf,
-    /// Output format.
-    #[arg(long, default_value = "float")]
-    format: String,
-    /// Demote unsupported scene types to warnings.
+    /// Every reflecting surface black (the direct-only Vd and Dd).
     #[arg(long)]
-    allow_unsupported: bool,
+    black: bool,
+}
+
+#[derive(clap::Args)]
+struct Senders {
+    /// Sensor points: x y z dx dy dz per line.
+    #[arg(long, conflicts_with = "view")]
+    sensors: Option<PathBuf>,
+    /// A view file (.vf, rvu options); one row per pixel, scanlines from
+    /// the top as vwrays.
+    #[arg(long)]
+    view: Option<PathBuf>,
+    /// Image size for --view, as XxY.
+    #[arg(long, default_value = "128x128")]
+    res: String,
+}
+
+#[derive(clap::Args)]
+struct DcArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    trace: TraceArgs,
+    /// Sensor points: x y z dx dy dz per line.
+    #[arg(long)]
+    sensors: PathBuf,
+    /// Reinhart sky subdivision (MF:n).
+    #[arg(short = 'm', long = "mf", default_value_t = 1)]
+    mf: usize,
+    /// Paths per sensor (-ad).
+    #[arg(long, default_value_t = 4096)]
+    ad: u32,
+}
+
+#[derive(clap::Args)]
+struct WindowArgs {
+    /// The material of the window polygons (default: every BSDF material,
+    /// one group each).
+    #[arg(long)]
+    window: Option<String>,
+    /// Up vector of the window's Klems frame when --window names a
+    /// material that has none (a BSDF material's own is used otherwise).
+    #[arg(long, num_args = 3, default_values_t = [0.0, 0.0, 1.0], allow_negative_numbers = true)]
+    up: Vec<f64>,
+}
+
+#[derive(clap::Args)]
+struct ViewArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    trace: TraceArgs,
+    #[command(flatten)]
+    senders: Senders,
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Paths per sensor (-ad) or per pixel (-c).
+    #[arg(long, default_value_t = 4096)]
+    ad: u32,
+}
+
+#[derive(clap::Args)]
+struct DaylightArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    trace: TraceArgs,
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Reinhart sky subdivision (MF:n).
+    #[arg(short = 'm', long = "mf", default_value_t = 1)]
+    mf: usize,
+    /// Paths per Klems patch (rfluxmtx -c).
+    #[arg(short = 'c', default_value_t = 1000)]
+    c: u32,
+}
+
+#[derive(clap::Args)]
+struct SunArgs {
+    #[command(flatten)]
+    scene: SceneArgs,
+    #[command(flatten)]
+    senders: Senders,
+    /// Reinhart subdivision of the sun positions (MF:n).
+    #[arg(short = 'm', long = "mf", default_value_t = 6)]
+    mf: usize,
 }
 
 /// Runs the command.
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.what {
         What::Dc(a) => dc(a),
+        What::View(a) => view(a),
+        What::Daylight(a) => daylight(a),
+        What::Sun(a) => sun(a),
     }
 }
 
-fn dc(a: DcArgs) -> anyhow::Result<()> {
-    let format = Format::from_name(&a.format)
-        .ok_or_else(|| anyhow::anyhow!("unknown format {:?} (ascii, float or double)", a.format))?;
+fn params(t: &TraceArgs, samples: u32) -> TraceParams {
+    TraceParams {
+        bounces: t.ab,
+        samples,
+        weight_limit: t.lw,
+        seed: t.seed,
+        black: t.black,
+    }
+}
+
+fn load(a: &SceneArgs) -> anyhow::Result<(Scene, TraceScene)> {
     let opts = ParseOptions {
         allow_unsupported: a.allow_unsupported,
         ..ParseOptions::default()
@@ -83,36 +217,167 @@ fn dc(a: DcArgs) -> anyhow::Result<()> {
     for w in &scene.warnings {
         eprintln!("daylight: warning: {w}");
     }
-    let sensors = read_pts(&a.sensors)?;
-    let senders: Vec<Sender> = sensors
-        .iter()
-        .map(|s| Sender::Sensor {
-            origin: s.pos,
-            normal: s.dir,
-        })
-        .collect();
-    let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
-    let params = TraceParams {
-        bounces: a.ab,
-        samples: a.ad,
-        weight_limit: a.lw,
-        seed: a.seed,
-        black: false,
+    Ok((scene, tracer))
+}
+
+fn senders(s: &Senders) -> anyhow::Result<Vec<Sender>> {
+    if let Some(p) = &s.sensors {
+        return Ok(read_pts(p)?
+            .iter()
+            .map(|s| Sender::Sensor {
+                origin: s.pos,
+                normal: s.dir,
+            })
+            .collect());
+    }
+    let Some(vf) = &s.view else {
+        bail!("give the senders: --sensors FILE or --view FILE");
     };
-    let start = std::time::Instant::now();
-    let m = tracer.trace(&senders, &rec, &params);
-    eprintln!(
-        "daylight: {} sensors x {} bins, {} paths each, in {:.2} s",
-        m.rows(),
-        m.cols(),
-        a.ad,
-        start.elapsed().as_secs_f64()
-    );
+    let (x, y) = s
+        .res
+        .split_once('x')
+        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
+        .filter(|&(x, y)| x > 0 && y > 0)
+        .with_context(|| format!("--res {:?}: expected XxY, e.g. 128x128", s.res))?;
+    let setup = View::from_file(vf)?.setup()?;
+    Ok(setup
+        .pixel_rays(x, y)
+        .into_iter()
+        .map(|r| match r {
+            Some(r) => Sender::Ray {
+                origin: r.origin,
+                dir: r.dir,
+            },
+            // Pixels outside a fisheye's circle: a zero row, as vwrays.
+            None => Sender::Ray {
+                origin: [0.0; 3],
+                dir: [0.0; 3],
+            },
+        })
+        .collect())
+}
+
+fn windows(scene: &Scene, w: &WindowArgs) -> anyhow::Result<Vec<Window>> {
+    let found = match &w.window {
+        Some(name) => window_of_material(scene, name, [w.up[0], w.up[1], w.up[2]])?
+            .into_iter()
+            .collect(),
+        None => bsdf_windows(scene)?,
+    };
+    if found.is_empty() {
+        match &w.window {
+            Some(name) => bail!("no polygon of material {name:?} in the scene"),
+            None => bail!("the scene has no polygon with a BSDF material; name the window's material with --window"),
+        }
+    }
+    Ok(found)
+}
+
+fn write(a: &SceneArgs, m: &daylight::matrix::Matrix) -> anyhow::Result<()> {
+    let format = Format::from_name(&a.format)
+        .ok_or_else(|| anyhow::anyhow!("unknown format {:?} (ascii, float or double)", a.format))?;
     io::write(
         &a.output,
-        &m,
+        m,
         &Header::with_command(super::timestep::command_line()),
         format,
     )?;
     Ok(())
+}
+
+fn report(
+    what: &str,
+    m: &daylight::matrix::Matrix,
+    paths: u64,
+    start: std::time::Instant,
+    out: &Path,
+) {
+    let secs = start.elapsed().as_secs_f64();
+    eprintln!(
+        "daylight: {what} {} x {} from {paths} paths in {secs:.2} s ({:.2} M paths/s) -> {}",
+        m.rows(),
+        m.cols(),
+        paths as f64 / secs.max(1e-9) / 1e6,
+        out.display()
+    );
+}
+
+fn dc(a: DcArgs) -> anyhow::Result<()> {
+    let (_, tracer) = load(&a.scene)?;
+    let senders = senders(&Senders {
+        sensors: Some(a.sensors.clone()),
+        view: None,
+        res: String::new(),
+    })?;
+    let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
+    let start = std::time::Instant::now();
+    let m = tracer.trace(&senders, &rec, &params(&a.trace, a.ad));
+    report(
+        "DC",
+        &m,
+        senders.len() as u64 * a.ad as u64,
+        start,
+        &a.scene.output,
+    );
+    write(&a.scene, &m)
+}
+
+fn view(a: ViewArgs) -> anyhow::Result<()> {
+    let (scene, tracer) = load(&a.scene)?;
+    let senders = senders(&a.senders)?;
+    let mut rec = Receivers::none();
+    for w in windows(&scene, &a.window)? {
+        rec = rec.with_window(w).0;
+    }
+    let start = std::time::Instant::now();
+    let m = tracer.trace(&senders, &rec, &params(&a.trace, a.ad));
+    report(
+        "V",
+        &m,
+        senders.len() as u64 * a.ad as u64,
+        start,
+        &a.scene.output,
+    );
+    write(&a.scene, &m)
+}
+
+fn daylight(a: DaylightArgs) -> anyhow::Result<()> {
+    let (scene, tracer) = load(&a.scene)?;
+    let groups = windows(&scene, &a.window)?;
+    let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
+    let start = std::time::Instant::now();
+    // One block of 145 rows per window group, stacked.
+    let blocks: Vec<_> = groups
+        .iter()
+        .map(|w| tracer.trace_window(w, &rec, &params(&a.trace, a.c)))
+        .collect();
+    let m = daylight::matrix::Matrix::stack_rows(&blocks)?;
+    report(
+        "D",
+        &m,
+        m.rows() as u64 * a.c as u64,
+        start,
+        &a.scene.output,
+    );
+    write(&a.scene, &m)
+}
+
+fn sun(a: SunArgs) -> anyhow::Result<()> {
+    let (_, tracer) = load(&a.scene)?;
+    let senders = senders(&a.senders)?;
+    let sky = ReinhartSky::new(a.mf)?;
+    // Column 0 is the ground: no sun there (a zero direction gives zeros).
+    let suns: Vec<[f64; 3]> = (0..sky.len())
+        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
+        .collect();
+    let start = std::time::Instant::now();
+    let m = tracer.sun_coefficients(&senders, &suns);
+    report(
+        "Cds",
+        &m,
+        (senders.len() * suns.len()) as u64,
+        start,
+        &a.scene.output,
+    );
+    write(&a.scene, &m)
 }

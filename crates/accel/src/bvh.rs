@@ -133,7 +133,7 @@ impl Accel {
         let mut hit = RayHit::none();
         if self
             .bvh
-            .ray_traverse(r, &mut hit, |r, k| self.tris[k].intersect(r))
+            .ray_traverse(r, &mut hit, |r, k| intersect(&self.tris[k], r))
         {
             Some(Hit {
                 t: hit.t,
@@ -149,7 +149,7 @@ impl Accel {
         let r = ray.to_obvhs();
         !self
             .bvh
-            .ray_traverse_miss(r, |r, k| self.tris[k].intersect(r))
+            .ray_traverse_miss(r, |r, k| intersect(&self.tris[k], r))
     }
 
     /// The distance to a hit recomputed in f64 for a ray given in f64: the
@@ -199,4 +199,28 @@ impl Accel {
         }
         best
     }
+}
+
+/// Möller-Trumbore as obvhs's `Triangle::intersect`, with one change: the
+/// edges are inclusive. obvhs tests the barycentric sign bits, so a ray
+/// through an edge shared by two triangles, where a coordinate comes out as
+/// -0.0, misses both (a zenith ray through the diagonal of a square roof
+/// went through it). `>= 0.0` counts -0.0 as on the edge and rejects NaN.
+fn intersect(t: &OTri, ray: &ORay) -> f32 {
+    let e1 = t.v0 - t.v1;
+    let e2 = t.v2 - t.v0;
+    let n = e1.cross(e2);
+    let c = t.v0 - ray.origin;
+    let r = ray.direction.cross(c);
+    let inv_det = 1.0 / n.dot(ray.direction);
+    let u = r.dot(e2) * inv_det;
+    let v = r.dot(e1) * inv_det;
+    let w = 1.0 - u - v;
+    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
+        let t = n.dot(c) * inv_det;
+        if t >= ray.tmin && t <= ray.tmax {
+            return t;
+        }
+    }
+    f32::INFINITY
 }

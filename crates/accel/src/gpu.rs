@@ -255,8 +255,7 @@ fn tri_t(t: &GpuTriangle, o: [f32; 3], d: [f32; 3], tmin: f32, tmax: f32) -> f32
     let u = dot(r, e2) * inv_det;
     let v = dot(r, e1) * inv_det;
     let w = 1.0 - u - v;
-    let signs = u.to_bits() | v.to_bits() | w.to_bits();
-    if inv_det != 0.0 && signs & 0x8000_0000 == 0 {
+    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
         let tt = dot(n, c) * inv_det;
         if tt >= tmin && tt <= tmax {
             return tt;

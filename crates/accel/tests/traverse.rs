@@ -185,3 +185,49 @@ fn wgsl_validates_with_naga() {
         assert_eq!(layouter[handle].size, want, "{:?}", ty.name);
     }
 }
+
+/// A ray through the edge two triangles share hits one of them, on the
+/// CPU and in the shader's emulation (obvhs's own test misses both when a
+/// barycentric coordinate comes out as -0.0).
+#[test]
+fn rays_through_a_shared_edge_hit() {
+    let quad = |z: f64| {
+        let (a, b, c, d) = (
+            [-50.0, -50.0, z],
+            [50.0, -50.0, z],
+            [50.0, 50.0, z],
+            [-50.0, 50.0, z],
+        );
+        [
+            Triangle {
+                v: [a, b, c],
+                primitive: 0,
+                material: 0,
+            },
+            Triangle {
+                v: [a, c, d],
+                primitive: 0,
+                material: 0,
+            },
+        ]
+    };
+    let mesh = Mesh {
+        triangles: quad(1.0).to_vec(),
+        ..Mesh::default()
+    };
+    let accel = Accel::build(&mesh, Quality::Medium);
+    let flat = accel.flatten().unwrap();
+    for (o, d) in [
+        ([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]),
+        ([10.0, 10.0, 0.0], [0.0, 0.0, 1.0]),
+        ([-3.0, -3.0, 2.0], [0.0, 0.0, -1.0]),
+        ([-49.0, -49.0, 0.0], [0.0, 0.0, 1.0]),
+    ] {
+        let ray = Ray::new(o, d, 1e-4);
+        let hit = accel.closest_hit(&ray);
+        assert!(hit.is_some(), "CPU missed {o:?} {d:?}");
+        assert!((hit.unwrap().t - 1.0).abs() < 1e-6);
+        let g = emulate(&flat, &GpuRay::from_ray(&ray), false);
+        assert_ne!(g.triangle, MISS, "emulated shader missed {o:?} {d:?}");
+    }
+}

@@ -196,6 +196,33 @@ impl Matrix {
         self.row(r).iter().all(|&v| v == 0.0)
     }
 
+    /// The rows of `blocks` one after another (every block with the same
+    /// columns and components); an empty list gives a 0 x 0 matrix.
+    pub fn stack_rows(blocks: &[Matrix]) -> Result<Matrix, MatrixError> {
+        let Some(first) = blocks.first() else {
+            return Ok(Matrix::zeros(0, 0, 3));
+        };
+        let mut data = Vec::new();
+        let mut rows = 0;
+        for (i, b) in blocks.iter().enumerate() {
+            if b.cols != first.cols || b.ncomp != first.ncomp {
+                return Err(MatrixError::dimensions(format!(
+                    "block {i} is {} but block 0 is {}",
+                    b.shape(),
+                    first.shape()
+                )));
+            }
+            data.extend_from_slice(&b.data);
+            rows += b.rows;
+        }
+        Ok(Matrix {
+            rows,
+            cols: first.cols,
+            ncomp: first.ncomp,
+            data,
+        })
+    }
+
     /// The columns `cols` of this matrix, in that order.
     pub fn select_columns(&self, cols: &[usize]) -> Matrix {
         let nc = self.ncomp;

@@ -21,11 +21,15 @@
 
 mod material;
 mod rng;
+mod sun;
 mod tracer;
+mod window;
 
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
+pub use sun::{sun_solid_angle, SUN_DIAMETER_DEG};
 pub use tracer::{Receivers, Sender, TraceParams, TraceScene};
+pub use window::{bsdf_windows, window_of_material, Window, WindowError};
 
 mod load;
 pub use load::{load_scene, LoadError};

@@ -14,8 +14,18 @@
 //! - `glow`, `light`, `spotlight`: emitters; a path that reaches one ends
 //!   there, in a receiver bin if the surface is one;
 //! - `illum` and `void`: invisible to these paths (Radiance uses illum only
-//!   for its direct-source sampling).
+//!   for its direct-source sampling);
+//! - `BSDF 6 thick file.xml ux uy uz funcfile`: WINDOW XML data (Klems or
+//!   tensor tree, daylight_bsdf) in the surface's frame, +Z the surface
+//!   normal (Radiance's front, the interior), +Y the up vector made
+//!   perpendicular to it. The file is found relative to the folder of the
+//!   scene file that names it. Scattering through it is importance-sampled
+//!   and does not use up a diffuse bounce.
 
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use daylight_bsdf::Bsdf;
 use daylight_scene::Primitive;
 
 /// What a surface does to a path.
@@ -59,6 +69,15 @@ pub enum Material {
     Invisible,
     /// Absorbs everything (the direct-only override of reflecting surfaces).
     Black,
+    /// Measured data (Radiance's `BSDF`).
+    Bsdf {
+        /// The loaded BSDF.
+        bsdf: Arc<Bsdf>,
+        /// The up vector (the BSDF frame's +Y before orthogonalising).
+        up: [f64; 3],
+        /// The XML file it came from.
+        file: PathBuf,
+    },
 }
 
 /// A material record the tracer cannot use.
@@ -138,6 +157,44 @@ impl Material {
             },
             "glow" | "light" | "spotlight" => Material::Emitter,
             "illum" => Material::Invisible,
+            "BSDF" => {
+                if p.strings.len() < 5 {
+                    return Err(err(format!(
+                        "needs at least 5 string arguments (thickness, file, up vector), has {}",
+                        p.strings.len()
+                    )));
+                }
+                let thick: f64 = p.strings[0]
+                    .parse()
+                    .map_err(|_| err(format!("thickness {:?} is not a number", p.strings[0])))?;
+                if thick != 0.0 {
+                    return Err(err(format!(
+                        "thickness {thick} is not supported yet (only 0, a thin proxy)"
+                    )));
+                }
+                let mut up = [0.0; 3];
+                for (k, u) in up.iter_mut().enumerate() {
+                    *u = p.strings[2 + k].parse().map_err(|_| {
+                        err(format!(
+                            "up vector component {:?} is not a number (a function name \
+                             is not supported)",
+                            p.strings[2 + k]
+                        ))
+                    })?;
+                }
+                let file = p
+                    .location
+                    .file
+                    .parent()
+                    .map(|d| d.join(&p.strings[1]))
+                    .unwrap_or_else(|| PathBuf::from(&p.strings[1]));
+                let bsdf = Bsdf::load(&file).map_err(|e| err(e.to_string()))?;
+                Material::Bsdf {
+                    bsdf: Arc::new(bsdf),
+                    up,
+                    file,
+                }
+            }
             other => {
                 return Err(err(format!(
                     "material type {other:?} is not supported by the tracer yet"

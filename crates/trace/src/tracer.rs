@@ -11,6 +11,8 @@ use rayon::prelude::*;
 
 use crate::material::{Material, MaterialError};
 use crate::rng::Sampler;
+use crate::window::Window;
+use daylight_accel::klems::FULL_BASIS_PATCHES;
 
 /// Where paths start.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,13 +63,18 @@ impl Default for TraceParams {
     }
 }
 
-/// What collects the paths: the sky patches (paths that escape) and
-/// receiver surfaces (by material), each owning a range of bins.
+/// What collects the paths: the sky patches (paths that escape),
+/// receiver surfaces (by material) and windows (Klems patches), each
+/// owning a range of bins.
 #[derive(Clone, Debug)]
 pub struct Receivers {
     sky: Option<ReinhartSky>,
     /// (material index in the scene, bin) of single-bin receiver surfaces.
     surfaces: Vec<(u32, usize)>,
+    /// Windows collecting paths by Klems patch, with their first bin.
+    windows: Vec<(Window, usize)>,
+    /// Scene primitives that paths pass straight through.
+    passing: Vec<u32>,
     bins: usize,
 }
 
@@ -79,6 +86,8 @@ impl Receivers {
         Receivers {
             sky: Some(sky),
             surfaces: Vec::new(),
+            windows: Vec::new(),
+            passing: Vec::new(),
             bins,
         }
     }
@@ -88,6 +97,8 @@ impl Receivers {
         Receivers {
             sky: None,
             surfaces: Vec::new(),
+            windows: Vec::new(),
+            passing: Vec::new(),
             bins: 0,
         }
     }
@@ -101,9 +112,43 @@ impl Receivers {
         (self, bin)
     }
 
+    /// Adds a window as 145 bins, one per Klems full-basis patch, as
+    /// rfluxmtx bins a receiver with `h=kf`: a path that reaches the
+    /// window from its interior side (+Z of its frame) lands in the patch
+    /// of the direction back toward where it came from (the BSDF's
+    /// outgoing direction); one that reaches it from behind is absorbed.
+    /// Returns the first bin.
+    pub fn with_window(mut self, window: Window) -> (Receivers, usize) {
+        let bin = self.bins;
+        self.bins += FULL_BASIS_PATCHES;
+        self.windows.push((window, bin));
+        (self, bin)
+    }
+
+    /// Makes the surfaces of `primitives` invisible to the paths (a
+    /// window's own surfaces when it sends the paths).
+    pub fn passing(mut self, primitives: &[u32]) -> Receivers {
+        self.passing.extend_from_slice(primitives);
+        self.passing.sort_unstable();
+        self.passing.dedup();
+        self
+    }
+
     /// Number of bins (matrix columns).
     pub fn bins(&self) -> usize {
         self.bins
+    }
+
+    fn passes(&self, primitive: u32) -> bool {
+        self.passing.binary_search(&primitive).is_ok()
+    }
+
+    /// The window bin of a path reaching surface `primitive` along `dir`:
+    /// `Some(Some(bin))` collected, `Some(None)` absorbed (from behind),
+    /// `None` not a window.
+    fn window_bin(&self, primitive: u32, dir: DVec3) -> Option<Option<usize>> {
+        let (w, first) = self.windows.iter().find(|(w, _)| w.contains(primitive))?;
+        Some(w.patch_of_outgoing(-dir).map(|p| first + p))
     }
 
     fn sky_bin(&self, d: DVec3) -> Option<usize> {
@@ -121,20 +166,22 @@ impl Receivers {
 /// The scene as the tracer sees it: a BVH, each triangle's plane normal
 /// and material.
 pub struct TraceScene {
-    accel: Accel,
-    normals: Vec<DVec3>,
+    pub(crate) accel: Accel,
+    pub(crate) normals: Vec<DVec3>,
     /// Material of each triangle (index into `materials`).
-    tri_material: Vec<u32>,
+    pub(crate) tri_material: Vec<u32>,
     /// The scene's material index of each triangle (for receivers).
-    tri_scene_material: Vec<u32>,
-    materials: Vec<Material>,
+    pub(crate) tri_scene_material: Vec<u32>,
+    /// The scene's surface (primitive) index of each triangle.
+    pub(crate) tri_primitive: Vec<u32>,
+    pub(crate) materials: Vec<Material>,
 }
 
 /// Paths end after this many scattering events of any kind, a guard
 /// against mirror cavities (Radiance's `-lr`).
-const MAX_DEPTH: u32 = 256;
+pub(crate) const MAX_DEPTH: u32 = 256;
 /// Distance a new ray starts from the surface it leaves (scene units).
-const RAY_EPSILON: f32 = 1e-4;
+pub(crate) const RAY_EPSILON: f32 = 1e-4;
 
 impl TraceScene {
     /// Builds the tracer's scene from parsed records and their triangles.
@@ -165,6 +212,7 @@ impl TraceScene {
             normals,
             tri_material,
             tri_scene_material: mesh.triangles.iter().map(|t| t.material).collect(),
+            tri_primitive: mesh.triangles.iter().map(|t| t.primitive).collect(),
             materials,
         })
     }
@@ -186,19 +234,12 @@ impl TraceScene {
         receivers: &Receivers,
         params: &TraceParams,
     ) -> Matrix {
-        let bins = receivers.bins();
         let rows: Vec<Vec<f64>> = senders
             .par_iter()
             .enumerate()
             .map(|(i, s)| self.trace_sender((first + i) as u64, s, receivers, params))
             .collect();
-        let mut m = Matrix::zeros(senders.len(), bins, 3);
-        for (r, row) in rows.iter().enumerate() {
-            for (dst, &v) in m.row_mut(r).iter_mut().zip(row) {
-                *dst = v as f32;
-            }
-        }
-        m
+        rows_to_matrix(&rows, receivers.bins())
     }
 
     fn trace_sender(&self, index: u64, s: &Sender, rec: &Receivers, p: &TraceParams) -> Vec<f64> {
@@ -256,7 +297,7 @@ impl TraceScene {
 
     /// Follows one path, adding its throughput to the bin where it ends.
     #[allow(clippy::too_many_arguments)]
-    fn path(
+    pub(crate) fn path(
         &self,
         mut origin: DVec3,
         mut dir: DVec3,
@@ -282,12 +323,24 @@ impl TraceScene {
             };
             let tri = hit.triangle as usize;
             let pos = origin + dir * hit.t as f64;
+            let prim = self.tri_primitive[tri];
+            if rec.passes(prim) {
+                origin = pos;
+                continue;
+            }
+            if let Some(bin) = rec.window_bin(prim, dir) {
+                if let Some(b) = bin {
+                    add(acc, b, w);
+                }
+                return;
+            }
             let scene_mat = self.tri_scene_material[tri];
             if let Some(b) = rec.surface_bin(scene_mat) {
                 add(acc, b, w);
                 return;
             }
-            let mut n = self.normals[tri];
+            let geometric = self.normals[tri];
+            let mut n = geometric;
             if n.dot(dir) > 0.0 {
                 n = -n; // face the incoming path
             }
@@ -340,6 +393,29 @@ impl TraceScene {
                         },
                         None => return,
                     }
+                }
+                Material::Bsdf { bsdf, up, .. } => {
+                    let Some(f) = BsdfFrame::new(geometric, DVec3::from(*up)) else {
+                        return;
+                    };
+                    // The path arrives from the viewer's side; the light
+                    // comes from the side it goes on to. Sampling uses the
+                    // viewer direction as Radiance's m_bsdf.c does, but
+                    // the weight evaluates f(light, viewer) in the physical
+                    // order, so data that are not reciprocal (front and
+                    // back transmission measured apart) are used as given.
+                    let view = f.to_local(-dir);
+                    let u = [rng.uniform(), rng.uniform(), rng.uniform()];
+                    let Some(s) = bsdf.sample(view.to_array(), u) else {
+                        return;
+                    };
+                    let light = DVec3::from(s.dir);
+                    // Under the black override only transmission passes.
+                    if s.pdf <= 0.0 || (black && light.z * view.z > 0.0) {
+                        return;
+                    }
+                    let g = bsdf.eval(s.dir, view.to_array()) * light.z.abs() / s.pdf;
+                    (f.to_world(light), DVec3::splat(g), false)
                 }
                 Material::Trans {
                     diffuse,
@@ -394,7 +470,51 @@ impl TraceScene {
     }
 }
 
-fn add(acc: &mut [f64], bin: usize, w: DVec3) {
+/// A BSDF surface's frame: +Z its normal, +Y the up vector made
+/// perpendicular, +X = Y x Z (Radiance's BSDF material).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BsdfFrame {
+    x: DVec3,
+    y: DVec3,
+    z: DVec3,
+}
+
+impl BsdfFrame {
+    /// `None` when the up vector is parallel to the normal.
+    pub(crate) fn new(normal: DVec3, up: DVec3) -> Option<BsdfFrame> {
+        let z = normal.normalize_or_zero();
+        let y = (up - z * up.dot(z)).normalize_or_zero();
+        if z == DVec3::ZERO || y == DVec3::ZERO {
+            return None;
+        }
+        Some(BsdfFrame {
+            x: y.cross(z),
+            y,
+            z,
+        })
+    }
+
+    pub(crate) fn to_local(self, v: DVec3) -> DVec3 {
+        DVec3::new(v.dot(self.x), v.dot(self.y), v.dot(self.z))
+    }
+
+    pub(crate) fn to_world(self, v: DVec3) -> DVec3 {
+        self.x * v.x + self.y * v.y + self.z * v.z
+    }
+}
+
+/// Rows of f64 sums into an f32 matrix of `bins` columns, RGB.
+pub(crate) fn rows_to_matrix(rows: &[Vec<f64>], bins: usize) -> Matrix {
+    let mut m = Matrix::zeros(rows.len(), bins, 3);
+    for (r, row) in rows.iter().enumerate() {
+        for (dst, &v) in m.row_mut(r).iter_mut().zip(row) {
+            *dst = v as f32;
+        }
+    }
+    m
+}
+
+pub(crate) fn add(acc: &mut [f64], bin: usize, w: DVec3) {
     acc[bin * 3] += w.x;
     acc[bin * 3 + 1] += w.y;
     acc[bin * 3 + 2] += w.z;

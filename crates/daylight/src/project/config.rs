@@ -15,6 +15,12 @@ pub struct Config {
     /// Sensor grids.
     #[serde(default)]
     pub sensors: Vec<SensorGrid>,
+    /// Window groups with their BSDF data and shading states.
+    #[serde(default)]
+    pub windows: Vec<WindowGroup>,
+    /// Views whose luminance images are written for chosen hours.
+    #[serde(default)]
+    pub views: Vec<ViewSpec>,
     /// Method, accuracy, backend.
     #[serde(default)]
     pub simulation: Simulation,
@@ -57,6 +63,75 @@ pub struct SensorGrid {
     pub name: String,
     /// A .pts file: x y z dx dy dz per line.
     pub file: String,
+}
+
+/// A window group: the polygons of one scene material, the BSDF data used
+/// as T in the products, and optional shading states chosen per hour.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowGroup {
+    /// The group's name.
+    pub name: String,
+    /// The scene material of its polygons.
+    pub material: String,
+    /// WINDOW XML for T (default: the material's own file, for a BSDF
+    /// material).
+    pub bsdf: Option<String>,
+    /// Up vector of the Klems frame (default: the BSDF material's, or +Z).
+    pub up: Option<[f64; 3]>,
+    /// Shading states, each with its own BSDF; `schedule` picks one per
+    /// time step.
+    #[serde(default)]
+    pub states: Vec<ShadingState>,
+    /// A file with one state name per weather time step.
+    pub schedule: Option<String>,
+}
+
+/// One shading state of a window group.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShadingState {
+    /// Its name, as the schedule writes it.
+    pub name: String,
+    /// Its WINDOW XML.
+    pub bsdf: String,
+}
+
+/// A view: images of chosen hours.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSpec {
+    /// The view's name (images are named after it).
+    pub name: String,
+    /// A Radiance view file (.vf).
+    pub file: String,
+    /// Image size in pixels, x and y.
+    #[serde(default = "default_resolution")]
+    pub resolution: [usize; 2],
+    /// Hours to write as images, "month/day hour" (hour as in the
+    /// weather file, e.g. "6/21 12").
+    #[serde(default)]
+    pub hours: Vec<String>,
+    /// Image format: hdr or exr.
+    #[serde(default)]
+    pub format: ImageFormat,
+    /// Paths per pixel (default: the preset's samples / 256, at least 4).
+    pub samples: Option<u32>,
+}
+
+fn default_resolution() -> [usize; 2] {
+    [128, 128]
+}
+
+/// Image file formats.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum ImageFormat {
+    /// Radiance RGBE (.hdr).
+    #[default]
+    Hdr,
+    /// OpenEXR (.exr), 32-bit float.
+    Exr,
 }
 
 /// `[simulation]`.
@@ -144,11 +219,17 @@ pub struct Output {
     /// Results folder (relative to the config file).
     #[serde(default = "default_dir")]
     pub dir: String,
+    /// Resolve the direct sun (five-phase): for ASE, glare and sun patches.
+    #[serde(default)]
+    pub direct_sun: bool,
 }
 
 impl Default for Output {
     fn default() -> Self {
-        Output { dir: default_dir() }
+        Output {
+            dir: default_dir(),
+            direct_sun: false,
+        }
     }
 }
 

@@ -1,40 +1,98 @@
 //! Stage two of the configuration: the resolved plan, a list of
 //! independent, content-addressed work units.
+//!
+//! What is simulated follows from the scene and the outputs
+//! (DESIGN.md section 5):
+//! - no window group (no BSDF material, none configured): two-phase, one
+//!   daylight-coefficient matrix per grid;
+//! - window groups: three-phase, V per grid (all windows at once, 145
+//!   columns each) and D per window, T from the window's BSDF (one per
+//!   shading state);
+//! - an output that needs the direct sun resolved (`output.direct_sun`, or
+//!   method = "five-phase"): five-phase, adding Vd and Dd (black room) and
+//!   Cds for only the suns that occur in the weather and face a window;
+//! - night hours are skipped by the products; every traced matrix is
+//!   cached under the hash of what it depends on. T is not traced: a new
+//!   BSDF re-runs only the products.
 
+use std::collections::BTreeSet;
 use std::fmt::Write as _;
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use daylight_scene::sensors::{read_pts, Sensor};
-use daylight_scene::ParseOptions;
+use daylight_scene::sensors::read_pts;
+use daylight_scene::view::View;
+use daylight_scene::{ParseOptions, Scene};
 use daylight_sky::weather::{self, Weather};
-use daylight_sky::SkyOptions;
-use daylight_trace::{load_scene, Sender, TraceParams, TraceScene};
+use daylight_sky::{sun_compact, ReinhartSky, SkyOptions, SunEntry};
+use daylight_trace::{
+    bsdf_windows, load_scene, window_of_material, Sender, TraceParams, TraceScene, Window,
+    SUN_DIAMETER_DEG,
+};
 
-use super::config::{BackendName, Method, Preset};
+use super::config::{BackendName, ImageFormat, Method, Preset};
 use super::{Project, ProjectError};
 use crate::backend::Choice;
 
 /// Sensors per tracing unit: units are independent, so a scheduler may
 /// spread them over machines.
 const SENSORS_PER_UNIT: usize = 256;
+/// Pixels per tracing unit of a view (a tile of scanlines).
+const PIXELS_PER_UNIT: usize = 4096;
 /// Paths per second on two cores at four bounces, measured on the demo
 /// room; only used to print an estimate.
 const PATHS_PER_SECOND: f64 = 6e5;
+/// Shadow rays per second for sun coefficients (estimate only).
+const SUN_RAYS_PER_SECOND: f64 = 4e6;
+/// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
+const SUN_SUBDIVISION: usize = 6;
+
+/// Which sky a sky unit makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyKind {
+    /// Sky, ground and sun (gendaymtx).
+    Full,
+    /// The sun alone, spread over patches (gendaymtx -d): five-phase Sd.
+    Direct,
+}
 
 /// What a unit computes.
 #[derive(Clone, Debug, PartialEq)]
 pub enum UnitKind {
-    /// The sky matrix of the weather file.
-    Sky,
-    /// Daylight coefficients of a range of one grid's sensors.
+    /// A sky matrix of the weather file.
+    Sky(SkyKind),
+    /// Daylight coefficients of a range of one grid's senders.
     Dc {
         /// Index of the grid.
         grid: usize,
-        /// The sensors of the grid this unit traces.
-        sensors: Range<usize>,
+        /// The senders of the grid this unit traces.
+        senders: Range<usize>,
     },
-    /// Annual illuminance of a grid: DC . S.
+    /// The view matrix V (or Vd, `direct`) of a range of senders to every
+    /// window group.
+    View {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders.
+        senders: Range<usize>,
+        /// The direct-only Vd (black room, one bounce).
+        direct: bool,
+    },
+    /// The daylight matrix D (or Dd) of a window group.
+    Daylight {
+        /// Index of the window group.
+        window: usize,
+        /// The direct-only Dd (black outside).
+        direct: bool,
+    },
+    /// Sun coefficients Cds of a range of senders, for the plan's suns.
+    Sun {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders.
+        senders: Range<usize>,
+    },
+    /// The hourly values of a grid: illuminance, or a view's images.
     Product {
         /// Index of the grid.
         grid: usize,
@@ -56,12 +114,65 @@ pub struct Unit {
     pub estimate_s: f64,
 }
 
-/// A sensor grid, read.
+impl Unit {
+    /// The cache file of a traced or sky unit.
+    pub(crate) fn cache_file(&self, dir: &Path) -> PathBuf {
+        let stem = match &self.kind {
+            UnitKind::Sky(SkyKind::Full) => "sky",
+            UnitKind::Sky(SkyKind::Direct) => "skyd",
+            UnitKind::Dc { .. } => "dc",
+            UnitKind::View { direct: false, .. } => "v",
+            UnitKind::View { direct: true, .. } => "vd",
+            UnitKind::Daylight { direct: false, .. } => "d",
+            UnitKind::Daylight { direct: true, .. } => "dd",
+            UnitKind::Sun { .. } => "cds",
+            UnitKind::Product { .. } => "product",
+        };
+        dir.join(format!("{stem}-{}.mtx", self.key))
+    }
+}
+
+/// What a grid's senders are.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GridKind {
+    /// Illuminance sensors.
+    Sensors,
+    /// View pixels, scanlines from the top.
+    View {
+        /// Width in pixels.
+        xres: usize,
+        /// Height in pixels.
+        yres: usize,
+        /// Weather records written as images.
+        hours: Vec<usize>,
+        /// Image format.
+        format: ImageFormat,
+        /// The view as rvu options, for the images' VIEW= line.
+        view_args: String,
+    },
+}
+
+/// A sensor grid or a view, read.
 pub struct Grid {
     /// Its name (output files are named after it).
     pub name: String,
-    /// Its sensors.
-    pub sensors: Vec<Sensor>,
+    /// Sensors or pixels.
+    pub kind: GridKind,
+    /// One sender per sensor or pixel.
+    pub senders: Vec<Sender>,
+    /// Tracing parameters for this grid.
+    pub params: TraceParams,
+}
+
+/// A window group of the plan.
+pub struct PlanWindow {
+    /// Its geometry and Klems frame.
+    pub window: Window,
+    /// Shading states: name and WINDOW XML for T. One state without a
+    /// schedule is always used.
+    pub states: Vec<(String, PathBuf)>,
+    /// The state of each weather record (index into `states`).
+    pub schedule: Vec<usize>,
 }
 
 /// The resolved plan of a project.
@@ -73,9 +184,15 @@ pub struct Plan {
     pub(crate) weather: Weather,
     pub(crate) sky: SkyOptions,
     pub(crate) tracer: TraceScene,
-    /// The sensor grids.
+    /// The sensor grids and views.
     pub grids: Vec<Grid>,
-    /// Tracing parameters.
+    /// The window groups (none for two-phase).
+    pub windows: Vec<PlanWindow>,
+    /// The five-phase suns traced: MF:6 patch of each.
+    pub suns: Vec<usize>,
+    /// Each hour's sun (five-phase only).
+    pub(crate) sun_hours: Vec<SunEntry>,
+    /// Tracing parameters of the sensor grids.
     pub params: TraceParams,
     pub(crate) backend: Choice,
     /// Results folder.
@@ -84,8 +201,10 @@ pub struct Plan {
     pub cache_dir: PathBuf,
     /// The work, in an order that respects dependencies.
     pub units: Vec<Unit>,
-    /// Weather-file warnings (suspicious data).
+    /// Warnings (suspicious weather data, culling).
     pub warnings: Vec<String>,
+    /// Notes on what was left out and why.
+    pub notes: Vec<String>,
 }
 
 fn hash(parts: &[&[u8]]) -> String {
@@ -97,11 +216,201 @@ fn hash(parts: &[&[u8]]) -> String {
     h.finalize().to_hex()[..24].to_string()
 }
 
-fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>, ProjectError> {
+fn read_bytes(path: &Path) -> Result<Vec<u8>, ProjectError> {
     std::fs::read(path).map_err(|e| ProjectError::Io {
         path: path.to_path_buf(),
         source: e,
     })
+}
+
+/// The window groups: the configured ones, or one per BSDF material.
+fn plan_windows(
+    p: &Project,
+    scene: &Scene,
+    weather: &Weather,
+) -> Result<Vec<PlanWindow>, ProjectError> {
+    let c = &p.config;
+    let werr = |e: daylight_trace::WindowError| ProjectError::Config {
+        path: p.path.clone(),
+        message: e.to_string(),
+    };
+    if c.windows.is_empty() {
+        let mut out = Vec::new();
+        for w in bsdf_windows(scene).map_err(werr)? {
+            let file = bsdf_file_of(scene, w.name()).ok_or_else(|| ProjectError::Config {
+                path: p.path.clone(),
+                message: format!("BSDF material {:?} names no file", w.name()),
+            })?;
+            out.push(PlanWindow {
+                window: w,
+                states: vec![("default".into(), file)],
+                schedule: vec![0; weather.records.len()],
+            });
+        }
+        return Ok(out);
+    }
+    let mut out = Vec::new();
+    for (i, g) in c.windows.iter().enumerate() {
+        let key = |k: &str| format!("windows[{i}].{k}");
+        let up =
+            g.up.or_else(|| bsdf_up_of(scene, &g.material))
+                .unwrap_or([0.0, 0.0, 1.0]);
+        let w = window_of_material(scene, &g.material, up)
+            .map_err(werr)?
+            .ok_or_else(|| ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "{} = {:?}: no polygon of that material in the scene",
+                    key("material"),
+                    g.material
+                ),
+            })?;
+        let mut states = Vec::new();
+        if g.states.is_empty() {
+            let file = match &g.bsdf {
+                Some(f) => p.existing(&key("bsdf"), f)?,
+                None => bsdf_file_of(scene, &g.material).ok_or_else(|| ProjectError::Config {
+                    path: p.path.clone(),
+                    message: format!(
+                        "{}: material {:?} is not a BSDF; give the window's bsdf = \"FILE.xml\"",
+                        key("bsdf"),
+                        g.material
+                    ),
+                })?,
+            };
+            states.push(("default".to_string(), file));
+        } else {
+            for (j, s) in g.states.iter().enumerate() {
+                states.push((
+                    s.name.clone(),
+                    p.existing(&key(&format!("states[{j}].bsdf")), &s.bsdf)?,
+                ));
+            }
+        }
+        let n = weather.records.len();
+        let schedule = match &g.schedule {
+            None if states.len() > 1 => {
+                return Err(ProjectError::Config {
+                    path: p.path.clone(),
+                    message: format!(
+                        "{}: {} shading states need a schedule (one state name per time step)",
+                        key("schedule"),
+                        states.len()
+                    ),
+                })
+            }
+            None => vec![0; n],
+            Some(f) => {
+                let path = p.existing(&key("schedule"), f)?;
+                read_schedule(&path, &states, n)?
+            }
+        };
+        out.push(PlanWindow {
+            window: w.renamed(&g.name),
+            states,
+            schedule,
+        });
+    }
+    Ok(out)
+}
+
+/// One state name per non-empty line (a CSV's first field), one line per
+/// weather time step.
+fn read_schedule(
+    path: &Path,
+    states: &[(String, PathBuf)],
+    steps: usize,
+) -> Result<Vec<usize>, ProjectError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ProjectError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    let mut out = Vec::with_capacity(steps);
+    for (i, line) in text.lines().enumerate() {
+        let name = line.split(',').next().unwrap_or("").trim();
+        if name.is_empty() || name.starts_with('#') {
+            continue;
+        }
+        let Some(k) = states.iter().position(|(s, _)| s == name) else {
+            return Err(ProjectError::Config {
+                path: path.to_path_buf(),
+                message: format!(
+                    "line {}: unknown shading state {name:?} (states: {})",
+                    i + 1,
+                    states
+                        .iter()
+                        .map(|s| s.0.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            });
+        };
+        out.push(k);
+    }
+    if out.len() != steps {
+        return Err(ProjectError::Config {
+            path: path.to_path_buf(),
+            message: format!(
+                "{} states for {steps} weather time steps (one per line)",
+                out.len()
+            ),
+        });
+    }
+    Ok(out)
+}
+
+fn bsdf_material<'a>(scene: &'a Scene, name: &str) -> Option<&'a daylight_scene::Primitive> {
+    scene
+        .primitives
+        .iter()
+        .rev()
+        .find(|m| m.name == name && matches!(m.kind.as_str(), "BSDF" | "aBSDF"))
+}
+
+fn bsdf_file_of(scene: &Scene, name: &str) -> Option<PathBuf> {
+    let m = bsdf_material(scene, name)?;
+    let f = m.strings.get(1)?;
+    Some(
+        m.location
+            .file
+            .parent()
+            .map(|d| d.join(f))
+            .unwrap_or_else(|| PathBuf::from(f)),
+    )
+}
+
+fn bsdf_up_of(scene: &Scene, name: &str) -> Option<[f64; 3]> {
+    let m = bsdf_material(scene, name)?;
+    let v: Vec<f64> = m
+        .strings
+        .get(2..5)?
+        .iter()
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    (v.len() == 3).then(|| [v[0], v[1], v[2]])
+}
+
+/// The view options of a .vf file (its first line without the program
+/// name), for an image header's VIEW= line.
+fn view_args(path: &Path) -> Result<String, ProjectError> {
+    let text = String::from_utf8_lossy(&read_bytes(path)?).to_string();
+    let line = text.lines().find(|l| l.contains("-v")).unwrap_or("");
+    Ok(line
+        .split_whitespace()
+        .skip_while(|w| !w.starts_with('-'))
+        .collect::<Vec<_>>()
+        .join(" "))
+}
+
+/// The weather record of "month/day hour".
+fn record_of(weather: &Weather, text: &str) -> Option<usize> {
+    let (md, h) = text.trim().split_once(' ')?;
+    let (m, d) = md.split_once('/')?;
+    let (m, d, h): (u32, u32, f64) = (m.parse().ok()?, d.parse().ok()?, h.trim().parse().ok()?);
+    weather
+        .records
+        .iter()
+        .position(|r| r.month == m && r.day == d && r.hour.floor() == h.floor())
 }
 
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
@@ -125,7 +434,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
 
     let weather_path = p.existing("site.weather", &c.site.weather)?;
     let weather = weather::read(&weather_path)?;
-    let warnings = weather
+    let mut warnings: Vec<String> = weather
         .warnings
         .iter()
         .map(|w| {
@@ -135,6 +444,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             )
         })
         .collect();
+    let mut notes = Vec::new();
     let sky = SkyOptions {
         subdivision: mf,
         rotation_deg: c.site.rotation,
@@ -147,135 +457,403 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         scene_paths.push(p.existing(&format!("scene.files[{i}]"), f)?);
     }
     let (scene, tracer) = load_scene(&scene_paths, &ParseOptions::default())?;
-    let bsdf = scene
-        .primitives
-        .iter()
-        .find(|q| matches!(q.kind.as_str(), "BSDF" | "aBSDF"));
-    let method = match (sim.method, bsdf) {
-        (Method::Auto, None) | (Method::TwoPhase, None) => {
-            (Method::TwoPhase, "no window has a BSDF material: daylight coefficients (DC . S)".to_string())
+    let windows = plan_windows(p, &scene, &weather)?;
+
+    let method = match (sim.method, windows.is_empty(), c.output.direct_sun) {
+        (Method::Auto, true, sun) | (Method::TwoPhase, true, sun) => {
+            if sun {
+                notes.push(
+                    "output.direct_sun: without window groups the daylight coefficients \
+                     already hold the sun (spread over its four nearest patches)"
+                        .into(),
+                );
+            }
+            (
+                Method::TwoPhase,
+                "no window has a BSDF material: daylight coefficients (DC . S)".to_string(),
+            )
         }
-        (m, Some(b)) => {
-            return Err(ProjectError::Unsupported {
-                config: p.path.clone(),
+        (Method::TwoPhase, false, _) => (
+            Method::TwoPhase,
+            "method = \"two-phase\": daylight coefficients traced through the BSDF materials"
+                .to_string(),
+        ),
+        (Method::Auto, false, false) | (Method::ThreePhase, false, _) => (
+            Method::ThreePhase,
+            format!(
+                "{} window group(s) with BSDF data and no output needing the direct sun: V . T . D . S",
+                windows.len()
+            ),
+        ),
+        (Method::Auto, false, true) | (Method::FivePhase, false, _) => (
+            Method::FivePhase,
+            "window groups with BSDF data and the direct sun resolved: \
+             V T D S - Vd T Dd Sd + Cds Ssun"
+                .to_string(),
+        ),
+        (m, true, _) => {
+            return Err(ProjectError::Config {
+                path: p.path.clone(),
                 message: format!(
-                    "{}: BSDF material {:?} needs the three-phase method, which `daylight run` does not do yet (method = {m:?})",
-                    b.location, b.name
+                    "method = \"{}\" needs window groups (a BSDF material on window polygons, or [[windows]]); the scene has none",
+                    m.name()
                 ),
             })
         }
-        (m, None) => {
-            return Err(ProjectError::Unsupported {
-                config: p.path.clone(),
-                message: format!("method = {m:?} needs window groups with BSDF data, which `daylight run` does not do yet; use \"auto\" or \"two-phase\""),
-            })
-        }
     };
+    let two_phase = method.0 == Method::TwoPhase;
+    let five = method.0 == Method::FivePhase;
+    let windows = if two_phase { Vec::new() } else { windows };
 
+    // Grids: sensors, then views.
     let mut grids = Vec::new();
     for (i, g) in c.sensors.iter().enumerate() {
         let path = p.existing(&format!("sensors[{i}].file"), &g.file)?;
+        let senders = read_pts(&path)?
+            .iter()
+            .map(|s| Sender::Sensor {
+                origin: s.pos,
+                normal: s.dir,
+            })
+            .collect();
         grids.push((
             Grid {
                 name: g.name.clone(),
-                sensors: read_pts(&path)?,
+                kind: GridKind::Sensors,
+                senders,
+                params,
             },
             read_bytes(&path)?,
+        ));
+    }
+    for (i, v) in c.views.iter().enumerate() {
+        let path = p.existing(&format!("views[{i}].file"), &v.file)?;
+        let view = View::from_file(&path)?;
+        let setup = view.setup()?;
+        let [x, y] = v.resolution;
+        if x == 0 || y == 0 || x * y > 4096 * 4096 {
+            return Err(ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "views[{i}].resolution = [{x}, {y}]: expected 1..4096 pixels each way"
+                ),
+            });
+        }
+        let mut hours = Vec::new();
+        for (j, h) in v.hours.iter().enumerate() {
+            hours.push(record_of(&weather, h).ok_or_else(|| ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "views[{i}].hours[{j}] = {h:?}: no such time step in {} (expected \"month/day hour\", e.g. \"6/21 12\")",
+                    c.site.weather
+                ),
+            })?);
+        }
+        let senders = setup
+            .pixel_rays(x, y)
+            .into_iter()
+            .map(|r| match r {
+                Some(r) => Sender::Ray {
+                    origin: r.origin,
+                    dir: r.dir,
+                },
+                None => Sender::Ray {
+                    origin: [0.0; 3],
+                    dir: [0.0; 3],
+                },
+            })
+            .collect();
+        let samples = v.samples.unwrap_or((params.samples / 256).max(4));
+        grids.push((
+            Grid {
+                name: v.name.clone(),
+                kind: GridKind::View {
+                    xres: x,
+                    yres: y,
+                    hours,
+                    format: v.format,
+                    view_args: view_args(&path)?,
+                },
+                senders,
+                params: TraceParams { samples, ..params },
+            },
+            format!("{:?} {x}x{y}", read_bytes(&path)?).into_bytes(),
         ));
     }
     if grids.is_empty() {
         return Err(ProjectError::Config {
             path: p.path.clone(),
-            message: "no [[sensors]] grid: nothing to compute".into(),
+            message: "no [[sensors]] grid and no [[views]]: nothing to compute".into(),
         });
     }
 
     let out_dir = p.dir.join(&c.output.dir);
     let cache_dir = out_dir.join("cache");
     let mut units = Vec::new();
-
-    // The sky depends on the weather file and the sky options only.
-    let sky_key = hash(&[
-        b"sky v1",
-        &read_bytes(&weather_path)?,
-        format!("{sky:?}").as_bytes(),
-    ]);
     let steps = weather.records.len();
-    units.push(Unit {
-        kind: UnitKind::Sky,
-        cached: cache_dir.join(format!("sky-{sky_key}.mtx")).exists(),
-        description: format!(
-            "sky matrix: {} ({} time steps), Reinhart MF:{mf}, {} patches",
-            c.site.weather,
-            steps,
-            144 * mf * mf + 2
-        ),
-        estimate_s: 1.0,
-        key: sky_key.clone(),
-    });
+    let patches = 144 * mf * mf + 2;
 
-    // Daylight coefficients depend on every scene file read (includes too),
-    // the sensors and the tracing parameters; not on the weather.
+    // Skies depend on the weather file and the sky options only.
+    let weather_bytes = read_bytes(&weather_path)?;
+    let sky_unit = |kind: SkyKind, opts: &SkyOptions, what: String| {
+        let key = hash(&[
+            format!("sky v1 {kind:?}").as_bytes(),
+            &weather_bytes,
+            format!("{opts:?}").as_bytes(),
+        ]);
+        let mut u = Unit {
+            kind: UnitKind::Sky(kind),
+            key,
+            description: what,
+            cached: false,
+            estimate_s: 1.0,
+        };
+        u.cached = u.cache_file(&cache_dir).exists();
+        u
+    };
+    units.push(sky_unit(
+        SkyKind::Full,
+        &sky,
+        format!(
+            "sky matrix: {} ({steps} time steps), Reinhart MF:{mf}, {patches} patches",
+            c.site.weather
+        ),
+    ));
+
+    // The five-phase suns: those that occur, then those that face a window.
+    let mut suns = Vec::new();
+    let mut sun_hours = Vec::new();
+    if five {
+        units.push(sky_unit(
+            SkyKind::Direct,
+            &sky.clone().sun_only(),
+            "direct-only sky Sd (the sun spread over its patches)".into(),
+        ));
+        let sun_opts = SkyOptions {
+            subdivision: SUN_SUBDIVISION,
+            ..sky.clone()
+        }
+        .five_phase(SUN_DIAMETER_DEG)?;
+        sun_hours = sun_compact(&weather, &sun_opts)?;
+        let occurring: BTreeSet<usize> = sun_hours
+            .iter()
+            .filter(|e| e.rgb.iter().any(|&v| v > 0.0))
+            .map(|e| e.patch)
+            .collect();
+        let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
+        let facing: Vec<usize> = occurring
+            .iter()
+            .copied()
+            .filter(|&pt| {
+                let d = layout.direction(pt);
+                windows.iter().any(|w| {
+                    let z = w.window.frame()[2];
+                    // Light from the sun travels into the room: -d . z > 0.
+                    -(d[0] * z[0] + d[1] * z[1] + d[2] * z[2]) > 0.0
+                })
+            })
+            .collect();
+        notes.push(format!(
+            "suns: {} of {} MF:{SUN_SUBDIVISION} positions occur in the weather ({} sun hours); {} face a window, {} culled as behind every window",
+            occurring.len(),
+            layout.len() - 1,
+            sun_hours.len(),
+            facing.len(),
+            occurring.len() - facing.len()
+        ));
+        suns = facing;
+    }
+
+    // Traced matrices depend on every scene file read (includes too), the
+    // senders and the tracing parameters; not on the weather nor on the T
+    // of the products. Sun coefficients also see the BSDF files the
+    // scene's materials name (the direct sun is traced through them).
     let mut scene_bytes = Vec::new();
     for f in &scene.files {
         scene_bytes.extend_from_slice(f.display().to_string().as_bytes());
         scene_bytes.extend_from_slice(&read_bytes(f)?);
     }
-    let param_text = format!("{params:?} mf {mf}");
-    let mut grid_keys = Vec::new();
-    for (gi, (g, pts)) in grids.iter().enumerate() {
-        let mut keys = Vec::new();
-        for start in (0..g.sensors.len()).step_by(SENSORS_PER_UNIT) {
-            let end = (start + SENSORS_PER_UNIT).min(g.sensors.len());
-            let key = hash(&[
-                b"dc v1",
-                &scene_bytes,
-                pts,
-                format!("{start}..{end}").as_bytes(),
-                param_text.as_bytes(),
-            ]);
-            let cached = cache_dir.join(format!("dc-{key}.mtx")).exists();
-            let paths = (end - start) as f64 * params.samples as f64;
-            units.push(Unit {
-                kind: UnitKind::Dc {
-                    grid: gi,
-                    sensors: start..end,
-                },
-                description: format!(
-                    "DC {} sensors {start}..{end}: {} paths each, -ab {} -lw {}",
-                    g.name, params.samples, params.bounces, params.weight_limit
-                ),
-                cached,
-                estimate_s: if cached {
-                    0.0
-                } else {
-                    paths / PATHS_PER_SECOND
-                },
-                key: key.clone(),
-            });
-            keys.push(key);
+    let mut material_bytes = Vec::new();
+    for m in scene.primitives.iter().filter(|m| m.kind == "BSDF") {
+        if let Some(f) = bsdf_file_of(&scene, &m.name) {
+            material_bytes.extend_from_slice(&read_bytes(&f)?);
         }
-        grid_keys.push(keys);
+    }
+    let window_text: String = windows
+        .iter()
+        .map(|w| format!("{:?} {:?};", w.window.primitives(), w.window.frame()))
+        .collect();
+    let sun_text = format!("{suns:?}");
+    let mut push_traced = |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64| {
+        let key = hash(key_parts);
+        let mut u = Unit {
+            kind,
+            key,
+            description,
+            cached: false,
+            estimate_s: cost,
+        };
+        u.cached = u.cache_file(&cache_dir).exists();
+        if u.cached {
+            u.estimate_s = 0.0;
+        }
+        units.push(u);
+    };
+    for (gi, (g, bytes)) in grids.iter().enumerate() {
+        let per_unit = match g.kind {
+            GridKind::Sensors => SENSORS_PER_UNIT,
+            GridKind::View { .. } => PIXELS_PER_UNIT,
+        };
+        let gp = g.params;
+        let param_text = format!("{gp:?} mf {mf}");
+        for start in (0..g.senders.len()).step_by(per_unit) {
+            let end = (start + per_unit).min(g.senders.len());
+            let range = format!("{start}..{end}");
+            let paths = (end - start) as f64 * gp.samples as f64;
+            let what = |m: &str| {
+                format!(
+                    "{m} {} {start}..{end}: {} paths each, -ab {} -lw {}",
+                    g.name, gp.samples, gp.bounces, gp.weight_limit
+                )
+            };
+            if two_phase {
+                push_traced(
+                    UnitKind::Dc {
+                        grid: gi,
+                        senders: start..end,
+                    },
+                    &[
+                        b"dc v1",
+                        &scene_bytes,
+                        bytes,
+                        range.as_bytes(),
+                        param_text.as_bytes(),
+                    ],
+                    what("DC"),
+                    paths / PATHS_PER_SECOND,
+                );
+                continue;
+            }
+            push_traced(
+                UnitKind::View {
+                    grid: gi,
+                    senders: start..end,
+                    direct: false,
+                },
+                &[
+                    b"v v1",
+                    &scene_bytes,
+                    bytes,
+                    range.as_bytes(),
+                    param_text.as_bytes(),
+                    window_text.as_bytes(),
+                ],
+                what("V"),
+                paths / PATHS_PER_SECOND,
+            );
+            if five {
+                push_traced(
+                    UnitKind::View {
+                        grid: gi,
+                        senders: start..end,
+                        direct: true,
+                    },
+                    &[
+                        b"vd v1",
+                        &scene_bytes,
+                        bytes,
+                        range.as_bytes(),
+                        param_text.as_bytes(),
+                        window_text.as_bytes(),
+                    ],
+                    format!("Vd {} {start}..{end}: black room, one bounce", g.name),
+                    paths / PATHS_PER_SECOND / 4.0,
+                );
+                push_traced(
+                    UnitKind::Sun {
+                        grid: gi,
+                        senders: start..end,
+                    },
+                    &[
+                        b"cds v1",
+                        &scene_bytes,
+                        &material_bytes,
+                        bytes,
+                        range.as_bytes(),
+                        param_text.as_bytes(),
+                        sun_text.as_bytes(),
+                    ],
+                    format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
+                    (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,
+                );
+            }
+        }
+    }
+    let dparams = TraceParams {
+        bounces: params.bounces.min(2),
+        samples: (params.samples / 8).clamp(256, 4000),
+        ..params
+    };
+    for (wi, w) in windows.iter().enumerate() {
+        let text = format!("{dparams:?} mf {mf} {wi} {window_text}");
+        push_traced(
+            UnitKind::Daylight {
+                window: wi,
+                direct: false,
+            },
+            &[b"d v1", &scene_bytes, text.as_bytes()],
+            format!(
+                "D {}: 145 patches x {} paths, -ab {}",
+                w.window.name(),
+                dparams.samples,
+                dparams.bounces
+            ),
+            145.0 * dparams.samples as f64 / PATHS_PER_SECOND,
+        );
+        if five {
+            push_traced(
+                UnitKind::Daylight {
+                    window: wi,
+                    direct: true,
+                },
+                &[b"dd v1", &scene_bytes, text.as_bytes()],
+                format!("Dd {}: black outside", w.window.name()),
+                145.0 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+            );
+        }
     }
     for (gi, (g, _)) in grids.iter().enumerate() {
+        let what = match &g.kind {
+            GridKind::Sensors => format!("annual illuminance {}", g.name),
+            GridKind::View { hours, .. } => format!("{} images of view {}", hours.len(), g.name),
+        };
+        let formula = match method.0 {
+            Method::TwoPhase => format!(
+                "DC({} x {patches}) . S({patches} x {steps})",
+                g.senders.len()
+            ),
+            Method::ThreePhase => format!("V T D S over {} window(s)", windows.len()),
+            _ => "V T D S - Vd T Dd Sd + Cds Ssun".to_string(),
+        };
         units.push(Unit {
             kind: UnitKind::Product { grid: gi },
-            key: hash(&[
-                b"product v1",
-                sky_key.as_bytes(),
-                grid_keys[gi].join(",").as_bytes(),
-            ]),
-            description: format!(
-                "annual illuminance {}: DC({} x {}) . S({} x {}), night hours skipped",
-                g.name,
-                g.sensors.len(),
-                144 * mf * mf + 2,
-                144 * mf * mf + 2,
-                steps
-            ),
+            key: hash(&[b"product v1", g.name.as_bytes()]),
+            description: format!("{what}: {formula}, night hours skipped"),
             cached: false,
             estimate_s: 0.1,
         });
+    }
+    for w in &windows {
+        if w.states.len() > 1 {
+            notes.push(format!(
+                "window {}: {} shading states, chosen per hour by its schedule",
+                w.window.name(),
+                w.states.len()
+            ));
+        }
+    }
+    if suns.is_empty() && five {
+        warnings.push("no sun faces a window: the five-phase sun term is zero".into());
     }
     let backend = match sim.backend {
         BackendName::Auto => Choice::Auto,
@@ -290,12 +868,16 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         sky,
         tracer,
         grids: grids.into_iter().map(|(g, _)| g).collect(),
+        windows,
+        suns,
+        sun_hours,
         params,
         backend,
         out_dir,
         cache_dir,
         units,
         warnings,
+        notes,
     })
 }
 
@@ -311,6 +893,22 @@ impl Plan {
             self.weather_path.display(),
             self.weather.records.len()
         );
+        for w in &self.windows {
+            let _ = writeln!(
+                s,
+                "window {}: {:.2} m2, T from {}",
+                w.window.name(),
+                w.window.area(),
+                w.states
+                    .iter()
+                    .map(|(n, f)| format!("{n} = {}", f.display()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        for n in &self.notes {
+            let _ = writeln!(s, "  {n}");
+        }
         for w in &self.warnings {
             let _ = writeln!(s, "  warning: {w}");
         }
@@ -332,23 +930,29 @@ impl Plan {
         }
         let _ = writeln!(s, "outputs in {}:", self.out_dir.display());
         for g in &self.grids {
-            let _ = writeln!(
-                s,
-                "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux)",
-                g.name
-            );
+            match &g.kind {
+                GridKind::Sensors => {
+                    let _ = writeln!(
+                        s,
+                        "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux)",
+                        g.name
+                    );
+                }
+                GridKind::View { hours, format, .. } => {
+                    let _ = writeln!(
+                        s,
+                        "  {} {} images of {}",
+                        hours.len(),
+                        match format {
+                            ImageFormat::Hdr => ".hdr",
+                            ImageFormat::Exr => ".exr",
+                        },
+                        g.name
+                    );
+                }
+            }
         }
         let _ = writeln!(s, "  summary.json, summary.txt");
         s
-    }
-
-    pub(crate) fn senders(&self, grid: usize, range: Range<usize>) -> Vec<Sender> {
-        self.grids[grid].sensors[range]
-            .iter()
-            .map(|s| Sender::Sensor {
-                origin: s.pos,
-                normal: s.dir,
-            })
-            .collect()
     }
 }

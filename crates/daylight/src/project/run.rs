@@ -6,12 +6,19 @@ use std::path::Path;
 use std::time::Instant;
 
 use daylight_matrix::io;
+use daylight_matrix::product::Backend;
 use daylight_matrix::{Format, Header, Matrix};
 use daylight_sky::{sky_matrix, ReinhartSky};
-use daylight_trace::Receivers;
+use daylight_trace::{Receivers, TraceParams};
 
-use super::plan::{Plan, UnitKind};
+use super::config::{ImageFormat, Method};
+use super::plan::{GridKind, Plan, SkyKind, UnitKind};
 use super::ProjectError;
+
+/// Klems full-basis patches per window group.
+const FULL_BASIS_PATCHES: usize = 145;
+/// Reinhart subdivision of the five-phase suns.
+const SUN_SUBDIVISION: usize = 6;
 
 /// Progress reports of a run; every method has a default that ignores it.
 pub trait Observer {
@@ -103,117 +110,95 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     Ok(())
 }
 
+/// The matrices the units made, by kind.
+#[derive(Default)]
+struct Results {
+    sky: Option<Matrix>,
+    sky_direct: Option<Matrix>,
+    /// Per grid: row blocks of DC, V, Vd and Cds, in sender order.
+    dc: Vec<Vec<Matrix>>,
+    v: Vec<Vec<Matrix>>,
+    vd: Vec<Vec<Matrix>>,
+    cds: Vec<Vec<Matrix>>,
+    /// Per window: D and Dd.
+    d: Vec<Option<Matrix>>,
+    dd: Vec<Option<Matrix>>,
+}
+
+fn stack(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
+    Ok(Matrix::stack_rows(blocks)?)
+}
+
+/// `dst[:, cols[j]] += sign * src[:, j]`.
+fn scatter_add(dst: &mut Matrix, src: &Matrix, cols: &[usize], sign: f32) {
+    let nc = dst.ncomp();
+    for r in 0..dst.rows() {
+        for (j, &c) in cols.iter().enumerate() {
+            let s = src.element(r, j).to_vec();
+            for (d, v) in dst.element_mut(r, c).iter_mut().zip(s) {
+                *d += sign * v;
+            }
+        }
+        debug_assert_eq!(nc, src.ncomp());
+    }
+}
+
 impl Plan {
     /// Runs every unit (from the cache where it can) and writes the outputs.
     pub fn run(&self, obs: &mut dyn Observer) -> Result<Summary, ProjectError> {
         let t0 = Instant::now();
         std::fs::create_dir_all(&self.cache_dir).map_err(io_err(&self.cache_dir))?;
-        let header = |what: &str| {
-            Header::with_command(format!(
-                "daylight run {} ({what})",
-                self.config_path.display()
-            ))
-        };
         let mut stages = Vec::new();
-        let mut sky: Option<Matrix> = None;
-        let mut dcs: Vec<Vec<Matrix>> = vec![Vec::new(); self.grids.len()];
+        let mut res = Results {
+            dc: vec![Vec::new(); self.grids.len()],
+            v: vec![Vec::new(); self.grids.len()],
+            vd: vec![Vec::new(); self.grids.len()],
+            cds: vec![Vec::new(); self.grids.len()],
+            d: vec![None; self.windows.len()],
+            dd: vec![None; self.windows.len()],
+            ..Results::default()
+        };
         let mut outputs = Vec::new();
         let (backend, notice) = crate::backend::select(self.backend)?;
         if let Some(n) = notice {
             obs.start(&n, 0);
         }
-        let mut hours: Vec<usize> = Vec::new();
         for u in &self.units {
             let start = Instant::now();
             obs.start(&u.description, 1);
-            let mut cached = u.cached;
-            match &u.kind {
-                UnitKind::Sky => {
-                    let path = self.cache_dir.join(format!("sky-{}.mtx", u.key));
-                    // A cached sky is used when it has one column per
-                    // weather record, which is what the options here make.
-                    let n = self.weather.records.len();
-                    let m = if cached {
-                        io::read(&path)
-                            .map(|(m, _)| m)
-                            .ok()
-                            .filter(|m| m.cols() == n)
-                    } else {
-                        None
-                    };
-                    let m = match m {
-                        Some(m) => m,
-                        None => {
-                            cached = false;
-                            let s = sky_matrix(&self.weather, &self.sky)?;
-                            hours = s.records.clone();
-                            let m = s.into_matrix();
-                            io::write(&path, &m, &header("sky"), Format::Float)?;
-                            m
-                        }
-                    };
-                    if hours.is_empty() {
-                        hours = (0..n).collect();
-                    }
-                    sky = Some(m);
-                }
-                UnitKind::Dc { grid, sensors } => {
-                    let path = self.cache_dir.join(format!("dc-{}.mtx", u.key));
-                    let m = if cached {
-                        io::read(&path).map(|(m, _)| m).ok()
-                    } else {
-                        None
-                    };
-                    let m = match m {
-                        Some(m) => m,
-                        None => {
-                            cached = false;
-                            let rec = Receivers::sky(ReinhartSky::new(self.sky.subdivision)?);
-                            let senders = self.senders(*grid, sensors.clone());
-                            // Pieces of 8 sensors, for progress; the rows do
-                            // not depend on the piece size.
-                            let mut m = Matrix::zeros(senders.len(), rec.bins(), 3);
-                            obs.start(&u.description, senders.len() as u64);
-                            for (i, chunk) in senders.chunks(8).enumerate() {
-                                let first = sensors.start + i * 8;
-                                let part = self.tracer.trace_from(first, chunk, &rec, &self.params);
-                                for r in 0..part.rows() {
-                                    m.row_mut(i * 8 + r).copy_from_slice(part.row(r));
-                                }
-                                obs.progress((i * 8 + chunk.len()) as u64);
-                            }
-                            io::write(&path, &m, &header("daylight coefficients"), Format::Float)?;
-                            m
-                        }
-                    };
-                    dcs[*grid].push(m);
-                }
+            let cached = match &u.kind {
                 UnitKind::Product { grid } => {
-                    let s = sky.as_ref().expect("the sky unit comes first");
-                    let parts = &dcs[*grid];
-                    let rows: usize = parts.iter().map(Matrix::rows).sum();
-                    let mut data = Vec::with_capacity(rows * s.rows() * 3);
-                    for p in parts {
-                        data.extend_from_slice(p.data());
-                    }
-                    let dc = Matrix::from_vec(rows, s.rows(), 3, data)?;
-                    let e = backend.multiply(&dc, s)?.to_photometric()?;
-                    let ill = e.transpose(); // hours x sensors, as .ill files
-                    let name = &self.grids[*grid].name;
-                    std::fs::create_dir_all(&self.out_dir).map_err(io_err(&self.out_dir))?;
-                    let mtx = self.out_dir.join(format!("{name}.ill.mtx"));
-                    io::write(
-                        &mtx,
-                        &ill,
-                        &header("illuminance in lux, hours x sensors"),
-                        Format::Float,
-                    )?;
-                    let csv = self.out_dir.join(format!("{name}.ill.csv"));
-                    write_atomic(&csv, self.csv(&ill, &hours).as_bytes())?;
-                    outputs.push(mtx.display().to_string());
-                    outputs.push(csv.display().to_string());
+                    outputs.extend(self.product(*grid, &res, backend.as_ref())?);
+                    false
                 }
-            }
+                _ => {
+                    let (m, cached) = self.matrix_unit(u, obs)?;
+                    match u.kind {
+                        UnitKind::Sky(SkyKind::Full) => res.sky = Some(m),
+                        UnitKind::Sky(SkyKind::Direct) => res.sky_direct = Some(m),
+                        UnitKind::Dc { grid, .. } => res.dc[grid].push(m),
+                        UnitKind::View {
+                            grid,
+                            direct: false,
+                            ..
+                        } => res.v[grid].push(m),
+                        UnitKind::View {
+                            grid, direct: true, ..
+                        } => res.vd[grid].push(m),
+                        UnitKind::Daylight {
+                            window,
+                            direct: false,
+                        } => res.d[window] = Some(m),
+                        UnitKind::Daylight {
+                            window,
+                            direct: true,
+                        } => res.dd[window] = Some(m),
+                        UnitKind::Sun { grid, .. } => res.cds[grid].push(m),
+                        UnitKind::Product { .. } => unreachable!("handled above"),
+                    }
+                    cached
+                }
+            };
             let report = StageReport {
                 stage: u.description.clone(),
                 key: u.key.clone(),
@@ -241,6 +226,305 @@ impl Plan {
         Ok(summary)
     }
 
+    fn header(&self, what: &str) -> Header {
+        Header::with_command(format!(
+            "daylight run {} ({what})",
+            self.config_path.display()
+        ))
+    }
+
+    /// A sky or traced unit: read from the cache if it is there and has
+    /// the expected shape, else computed and cached (atomically, so an
+    /// interrupted run resumes from the units it finished).
+    fn matrix_unit(
+        &self,
+        u: &super::plan::Unit,
+        obs: &mut dyn Observer,
+    ) -> Result<(Matrix, bool), ProjectError> {
+        let path = u.cache_file(&self.cache_dir);
+        let shape = self.expected_shape(&u.kind);
+        if u.cached || path.exists() {
+            if let Ok((m, _)) = io::read(&path) {
+                if (m.rows(), m.cols()) == shape {
+                    return Ok((m, true));
+                }
+            }
+        }
+        let m = self.compute(u, obs)?;
+        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        Ok((m, false))
+    }
+
+    fn expected_shape(&self, kind: &UnitKind) -> (usize, usize) {
+        let patches = ReinhartSky::new(self.sky.subdivision)
+            .map(|s| s.len())
+            .unwrap_or(0);
+        let steps = self.weather.records.len();
+        match kind {
+            UnitKind::Sky(_) => (patches, steps),
+            UnitKind::Dc { senders, .. } => (senders.len(), patches),
+            UnitKind::View { senders, .. } => {
+                (senders.len(), FULL_BASIS_PATCHES * self.windows.len())
+            }
+            UnitKind::Daylight { .. } => (FULL_BASIS_PATCHES, patches),
+            UnitKind::Sun { senders, .. } => (senders.len(), self.suns.len()),
+            UnitKind::Product { .. } => (0, 0),
+        }
+    }
+
+    fn compute(
+        &self,
+        u: &super::plan::Unit,
+        obs: &mut dyn Observer,
+    ) -> Result<Matrix, ProjectError> {
+        let sky_rec = || -> Result<Receivers, ProjectError> {
+            Ok(Receivers::sky(ReinhartSky::new(self.sky.subdivision)?))
+        };
+        let windows_rec = || {
+            let mut r = Receivers::none();
+            for w in &self.windows {
+                r = r.with_window(w.window.clone()).0;
+            }
+            r
+        };
+        Ok(match &u.kind {
+            UnitKind::Sky(SkyKind::Full) => sky_matrix(&self.weather, &self.sky)?.into_matrix(),
+            UnitKind::Sky(SkyKind::Direct) => {
+                sky_matrix(&self.weather, &self.sky.clone().sun_only())?.into_matrix()
+            }
+            UnitKind::Dc { grid, senders } => {
+                let p = self.grids[*grid].params;
+                self.trace_rows(*grid, senders.clone(), &sky_rec()?, &p, &u.description, obs)
+            }
+            UnitKind::View {
+                grid,
+                senders,
+                direct,
+            } => {
+                let mut p = self.grids[*grid].params;
+                if *direct {
+                    p.black = true;
+                    p.bounces = 1;
+                }
+                self.trace_rows(
+                    *grid,
+                    senders.clone(),
+                    &windows_rec(),
+                    &p,
+                    &u.description,
+                    obs,
+                )
+            }
+            UnitKind::Daylight { window, direct } => {
+                let mut p = TraceParams {
+                    bounces: self.params.bounces.min(2),
+                    samples: (self.params.samples / 8).clamp(256, 4000),
+                    ..self.params
+                };
+                if *direct {
+                    p.black = true;
+                }
+                self.tracer
+                    .trace_window(&self.windows[*window].window, &sky_rec()?, &p)
+            }
+            UnitKind::Sun { grid, senders } => {
+                let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
+                let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
+                let s = &self.grids[*grid].senders[senders.clone()];
+                let p = self.grids[*grid].params;
+                self.tracer.sun_coefficients_through(s, &dirs, &p)
+            }
+            UnitKind::Product { .. } => unreachable!("products are not cached"),
+        })
+    }
+
+    /// Rows of a grid's senders, traced in pieces for progress (the rows
+    /// do not depend on the piece size).
+    fn trace_rows(
+        &self,
+        grid: usize,
+        range: std::ops::Range<usize>,
+        rec: &Receivers,
+        params: &TraceParams,
+        what: &str,
+        obs: &mut dyn Observer,
+    ) -> Matrix {
+        let senders = &self.grids[grid].senders[range.clone()];
+        let piece = 16;
+        let mut m = Matrix::zeros(senders.len(), rec.bins(), 3);
+        obs.start(what, senders.len() as u64);
+        for (i, chunk) in senders.chunks(piece).enumerate() {
+            let part = self
+                .tracer
+                .trace_from(range.start + i * piece, chunk, rec, params);
+            for r in 0..part.rows() {
+                m.row_mut(i * piece + r).copy_from_slice(part.row(r));
+            }
+            obs.progress((i * piece + chunk.len()) as u64);
+        }
+        m
+    }
+
+    /// E = V T D S summed over windows and shading states, for the sky
+    /// columns `cols` (record indices).
+    fn three_phase(
+        &self,
+        v: &Matrix,
+        d: &[Option<Matrix>],
+        sky: &Matrix,
+        cols: &[usize],
+        backend: &dyn Backend,
+    ) -> Result<Matrix, ProjectError> {
+        let mut e = Matrix::zeros(v.rows(), cols.len(), 3);
+        for (wi, w) in self.windows.iter().enumerate() {
+            let vw = v.select_columns(
+                &(wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect::<Vec<_>>(),
+            );
+            let dw = d[wi].as_ref().expect("D units come before the products");
+            for (si, (_, xml)) in w.states.iter().enumerate() {
+                // The columns of this state's hours.
+                let mine: Vec<usize> = (0..cols.len())
+                    .filter(|&j| w.schedule[cols[j]] == si)
+                    .collect();
+                if mine.is_empty() {
+                    continue;
+                }
+                let t = daylight_bsdf::klems_transmission_matrix(xml).map_err(|e| {
+                    ProjectError::Config {
+                        path: self.config_path.clone(),
+                        message: format!("window {}: {e}", w.window.name()),
+                    }
+                })?;
+                let vtd = backend.multiply(&vw, &backend.multiply(&t, dw)?)?;
+                let s = sky.select_columns(&mine.iter().map(|&j| cols[j]).collect::<Vec<_>>());
+                scatter_add(&mut e, &backend.multiply(&vtd, &s)?, &mine, 1.0);
+            }
+        }
+        Ok(e)
+    }
+
+    /// Cds . Ssun for the sky columns `cols`: a gather, each hour's one sun.
+    fn sun_term(&self, cds: &Matrix, cols: &[usize]) -> Matrix {
+        let mut e = Matrix::zeros(cds.rows(), cols.len(), 3);
+        let col_of: std::collections::HashMap<usize, usize> =
+            self.suns.iter().enumerate().map(|(i, &p)| (p, i)).collect();
+        let by_record: std::collections::HashMap<usize, &daylight_sky::SunEntry> =
+            self.sun_hours.iter().map(|s| (s.record, s)).collect();
+        for (j, &rec) in cols.iter().enumerate() {
+            let Some(sun) = by_record.get(&rec) else {
+                continue;
+            };
+            let Some(&c) = col_of.get(&sun.patch) else {
+                continue; // culled: behind every window
+            };
+            for r in 0..cds.rows() {
+                let k = cds.element(r, c);
+                let out = e.element_mut(r, j);
+                for ch in 0..3 {
+                    out[ch] = k[ch] * sun.rgb[ch];
+                }
+            }
+        }
+        e
+    }
+
+    /// The hourly values of a grid (RGB radiance or irradiance) for the
+    /// sky columns `cols`.
+    fn hourly(
+        &self,
+        grid: usize,
+        res: &Results,
+        cols: &[usize],
+        backend: &dyn Backend,
+    ) -> Result<Matrix, ProjectError> {
+        let sky = res.sky.as_ref().expect("the sky unit comes first");
+        Ok(match self.method.0 {
+            Method::TwoPhase => {
+                let dc = stack(&res.dc[grid])?;
+                backend.multiply(&dc, &sky.select_columns(cols))?
+            }
+            Method::ThreePhase => {
+                self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?
+            }
+            _ => {
+                let e3 = self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?;
+                let sd = res.sky_direct.as_ref().expect("the direct sky comes first");
+                let e3d = self.three_phase(&stack(&res.vd[grid])?, &res.dd, sd, cols, backend)?;
+                let esun = self.sun_term(&stack(&res.cds[grid])?, cols);
+                Matrix::five_phase(&e3, &e3d, &esun)?
+            }
+        })
+    }
+
+    /// The outputs of one grid: annual illuminance, or a view's images.
+    fn product(
+        &self,
+        grid: usize,
+        res: &Results,
+        backend: &dyn Backend,
+    ) -> Result<Vec<String>, ProjectError> {
+        let g = &self.grids[grid];
+        std::fs::create_dir_all(&self.out_dir).map_err(io_err(&self.out_dir))?;
+        let mut written = Vec::new();
+        match &g.kind {
+            GridKind::Sensors => {
+                let steps: Vec<usize> = (0..self.weather.records.len()).collect();
+                let e = self.hourly(grid, res, &steps, backend)?.to_photometric()?;
+                let ill = e.transpose(); // hours x sensors, as .ill files
+                let mtx = self.out_dir.join(format!("{}.ill.mtx", g.name));
+                io::write(
+                    &mtx,
+                    &ill,
+                    &self.header("illuminance in lux, hours x sensors"),
+                    Format::Float,
+                )?;
+                let csv = self.out_dir.join(format!("{}.ill.csv", g.name));
+                write_atomic(&csv, self.csv(&ill, &steps).as_bytes())?;
+                written.push(mtx.display().to_string());
+                written.push(csv.display().to_string());
+            }
+            GridKind::View {
+                xres,
+                yres,
+                hours,
+                format,
+                view_args,
+            } => {
+                if hours.is_empty() {
+                    return Ok(written);
+                }
+                let e = self.hourly(grid, res, hours, backend)?;
+                for (j, &rec) in hours.iter().enumerate() {
+                    let r = &self.weather.records[rec];
+                    let ext = match format {
+                        ImageFormat::Hdr => "hdr",
+                        ImageFormat::Exr => "exr",
+                    };
+                    let path = self.out_dir.join(format!(
+                        "{}_{:02}{:02}_{:02}{:02}.{ext}",
+                        g.name,
+                        r.month,
+                        r.day,
+                        r.hour.floor() as u32,
+                        ((r.hour.fract()) * 60.0).round() as u32
+                    ));
+                    let pixels: Vec<f32> = (0..e.rows())
+                        .flat_map(|p| e.element(p, j).to_vec())
+                        .collect();
+                    let bytes = encode_image(&pixels, *xres, *yres, *format, view_args).map_err(
+                        |message| ProjectError::Config {
+                            path: path.clone(),
+                            message,
+                        },
+                    )?;
+                    write_atomic(&path, &bytes)?;
+                    written.push(path.display().to_string());
+                }
+            }
+        }
+        Ok(written)
+    }
+
     /// `month,day,hour,<sensor 0>,...` with one line per time step, lux.
     fn csv(&self, ill: &Matrix, hours: &[usize]) -> String {
         let mut s = String::from("month,day,hour");
@@ -261,4 +545,43 @@ impl Plan {
         }
         s
     }
+}
+
+/// RGB radiance pixels (scanlines from the top) as an image file: Radiance
+/// RGBE with the view in its header (so evalglare and pcomb know the
+/// projection), or 32-bit float OpenEXR.
+fn encode_image(
+    pixels: &[f32],
+    xres: usize,
+    yres: usize,
+    format: ImageFormat,
+    view_args: &str,
+) -> Result<Vec<u8>, String> {
+    let img = image::Rgb32FImage::from_raw(xres as u32, yres as u32, pixels.to_vec()).ok_or_else(
+        || {
+            format!(
+                "{} values do not make a {xres}x{yres} RGB image",
+                pixels.len()
+            )
+        },
+    )?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    let fmt = match format {
+        ImageFormat::Hdr => image::ImageFormat::Hdr,
+        ImageFormat::Exr => image::ImageFormat::OpenExr,
+    };
+    image::DynamicImage::ImageRgb32F(img)
+        .write_to(&mut out, fmt)
+        .map_err(|e| e.to_string())?;
+    let bytes = out.into_inner();
+    if format == ImageFormat::Hdr && !view_args.is_empty() {
+        // Insert VIEW= after the first header line.
+        if let Some(nl) = bytes.iter().position(|&b| b == b'\n') {
+            let mut v = bytes[..=nl].to_vec();
+            v.extend_from_slice(format!("VIEW= {view_args}\n").as_bytes());
+            v.extend_from_slice(&bytes[nl + 1..]);
+            return Ok(v);
+        }
+    }
+    Ok(bytes)
 }
