@@ -126,3 +126,228 @@ fn broken_configs_name_the_problem_and_write_nothing() {
         assert_eq!(files_in(dir.path()), before, "nothing is written");
     }
 }
+
+/// A copy of the office (blinds as a Klems BSDF) in `dir`, with the
+/// three-day test weather and `extra` appended to the config.
+fn office(dir: &Path, extra: &str) -> std::path::PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let src = root.join("scenes/office");
+    for f in [
+        "office.rad",
+        "materials.mat",
+        "room.rad",
+        "desks.rad",
+        "exterior.rad",
+        "window_blinds_bsdf.rad",
+        "blinds30.xml",
+        "sensors.pts",
+        "occupant.vf",
+    ] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    std::fs::copy(root.join("scenes/demo-room/test.wea"), dir.join("test.wea")).unwrap();
+    std::fs::copy(
+        root.join("tests/fixtures/bsdf/simple_klems_through_trans.xml"),
+        dir.join("clear.xml"),
+    )
+    .unwrap();
+    let cfg = dir.join("daylight.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "[site]\nweather = \"test.wea\"\n[scene]\nfiles = [\"office.rad\", \"window_blinds_bsdf.rad\"]\n\
+             [[sensors]]\nname = \"desks\"\nfile = \"sensors.pts\"\n{extra}\n"
+        ),
+    )
+    .unwrap();
+    cfg
+}
+
+const FAST: &str = "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 256\n";
+
+#[test]
+fn the_plan_picks_three_or_five_phase_from_the_scene_and_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(dir.path(), FAST);
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let text = plan.describe();
+    assert!(text.contains("method: three-phase"), "{text}");
+    assert!(text.contains("window blinds30"), "{text}");
+    assert!(
+        !text.contains("Cds"),
+        "no sun terms without an output that needs them: {text}"
+    );
+
+    let cfg = office(dir.path(), &format!("{FAST}[output]\ndirect_sun = true\n"));
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let text = plan.describe();
+    assert!(text.contains("method: five-phase"), "{text}");
+    for unit in ["Vd desks", "Cds desks", "Dd blinds30"] {
+        assert!(text.contains(unit), "{unit} in {text}");
+    }
+    let south = plan.suns.len();
+    assert!(south > 0, "{text}");
+
+    // Turn the site so the window faces north: most suns are culled.
+    let cfg = office(
+        dir.path(),
+        &format!("{FAST}[output]\ndirect_sun = true\n").replace("[simulation]", "[simulation]"),
+    );
+    let text = std::fs::read_to_string(&cfg).unwrap().replace(
+        "weather = \"test.wea\"",
+        "weather = \"test.wea\"\nrotation = 180",
+    );
+    std::fs::write(&cfg, text).unwrap();
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let text = plan.describe();
+    let culled = text
+        .lines()
+        .find(|l| l.contains("culled"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(plan.suns.len() < south / 4, "{culled}");
+    assert!(!culled.contains(" 0 culled"), "{culled}");
+}
+
+#[test]
+fn changing_only_the_bsdf_reuses_every_traced_matrix() {
+    let dir = tempfile::tempdir().unwrap();
+    let windows =
+        "[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\nbsdf = \"blinds30.xml\"\n";
+    let cfg = office(
+        dir.path(),
+        &format!("{windows}{FAST}[output]\ndirect_sun = true\n"),
+    );
+    let first = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    assert!(first.stages.iter().all(|s| !s.cached), "{}", first.text());
+    let (blinds, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+
+    let text = std::fs::read_to_string(&cfg)
+        .unwrap()
+        .replace("bsdf = \"blinds30.xml\"", "bsdf = \"clear.xml\"");
+    std::fs::write(&cfg, text).unwrap();
+    let second = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    for s in &second.stages {
+        let product = s.stage.starts_with("annual illuminance");
+        assert_eq!(s.cached, !product, "{}", second.text());
+    }
+    assert!(
+        second
+            .stages
+            .iter()
+            .any(|s| s.stage.starts_with("Cds") && s.cached),
+        "{}",
+        second.text()
+    );
+    let (clear, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let sum = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
+    // Clear glass lets far more light in than closed-ish blinds.
+    assert!(
+        sum(&clear) > 1.5 * sum(&blinds),
+        "{} vs {}",
+        sum(&clear),
+        sum(&blinds)
+    );
+}
+
+#[test]
+fn five_phase_agrees_with_three_phase_on_the_annual_total() {
+    // With a Klems BSDF both carry the same light: the five-phase swaps the
+    // sun spread over sky patches for the sun itself. Annual totals agree
+    // within a few percent; hours differ.
+    let dir = tempfile::tempdir().unwrap();
+    let fast = "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 2048\n";
+    let cfg = office(dir.path(), fast);
+    Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    let (three, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let cfg = office(dir.path(), &format!("{fast}[output]\ndirect_sun = true\n"));
+    Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    let (five, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    assert!(five.data().iter().all(|v| v.is_finite()));
+    let sum = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
+    let (a, b) = (sum(&three), sum(&five));
+    assert!(
+        (a - b).abs() < 0.1 * a,
+        "three-phase {a:.0} vs five-phase {b:.0}"
+    );
+}
+
+#[test]
+fn views_write_the_chosen_hours_as_images() {
+    let dir = tempfile::tempdir().unwrap();
+    let views = "[[views]]\nname = \"eye\"\nfile = \"occupant.vf\"\nresolution = [32, 24]\n\
+                 hours = [\"3/21 12\", \"6/21 9\"]\nsamples = 8\n";
+    let cfg = office(dir.path(), &format!("{views}{FAST}"));
+    let summary = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    let images: Vec<&String> = summary
+        .outputs
+        .iter()
+        .filter(|o| o.ends_with(".hdr"))
+        .collect();
+    assert_eq!(images.len(), 2, "{}", summary.text());
+    for path in images {
+        let img = image::open(path).unwrap().to_rgb32f();
+        assert_eq!(img.dimensions(), (32, 24));
+        let px: Vec<f32> = img.pixels().flat_map(|p| p.0).collect();
+        assert!(px.iter().all(|v| v.is_finite() && *v >= 0.0));
+        // A fisheye at noon sees the lit room: well above black.
+        let mean = px.iter().map(|&v| v as f64).sum::<f64>() / px.len() as f64;
+        assert!(mean * 179.0 > 1.0, "{path}: mean {mean}");
+        let header = std::fs::read(path).unwrap();
+        assert!(String::from_utf8_lossy(&header[..200]).contains("VIEW= -vta"));
+    }
+}
+
+#[test]
+fn a_non_planar_window_is_refused_with_its_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(
+        dir.path(),
+        "[[windows]]\nname = \"bent\"\nmaterial = \"bent_glass\"\nbsdf = \"blinds30.xml\"\n",
+    );
+    std::fs::write(
+        dir.path().join("bent.rad"),
+        "void glass bent_glass 0 0 3 .9 .9 .9\n\
+         bent_glass polygon bent_pane 0 0 12  0.5 0 0.9  0.5 0 2.7  5.5 0.4 2.7  5.5 0 0.9\n",
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&cfg).unwrap().replace(
+        "\"window_blinds_bsdf.rad\"]",
+        "\"window_blinds_bsdf.rad\", \"bent.rad\"]",
+    );
+    std::fs::write(&cfg, text).unwrap();
+    let before = files_in(dir.path());
+    let out = daylight(dir.path(), &["run", "daylight.toml"]);
+    assert!(!out.status.success());
+    let err = stderr(&out);
+    assert!(err.contains("daylight.toml"), "{err}");
+    assert!(
+        err.contains("bent_pane") && err.contains("not planar"),
+        "{err}"
+    );
+    assert_eq!(files_in(dir.path()), before, "nothing is written");
+}
