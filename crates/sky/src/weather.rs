@@ -196,7 +196,38 @@ fn field_err(
     .at_line(line)
 }
 
-fn num<T: std::str::FromStr>(
+/// A number a weather field may hold; floats must be finite (the text
+/// "nan", "inf" or "1e39" read as an `f32` would poison every sky built
+/// from the record, far from the line that caused it).
+trait Field: std::str::FromStr {
+    fn finite(&self) -> bool;
+}
+
+impl Field for f32 {
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Field for f64 {
+    fn finite(&self) -> bool {
+        // irradiances and angles are stored as f32 later
+        self.is_finite() && (*self as f32).is_finite()
+    }
+}
+
+macro_rules! integer_field {
+    ($($t:ty),*) => {$(
+        impl Field for $t {
+            fn finite(&self) -> bool {
+                true
+            }
+        }
+    )*};
+}
+integer_field!(u32, i32);
+
+fn num<T: Field>(
     line: usize,
     fields: &[&str],
     index: usize,
@@ -209,8 +240,13 @@ fn num<T: std::str::FromStr>(
         })
         .at_line(line)
     })?;
-    s.parse::<T>()
-        .map_err(|_| field_err(line, index + 1, name, "not a number", s))
+    let v = s
+        .parse::<T>()
+        .map_err(|_| field_err(line, index + 1, name, "not a number", s))?;
+    if !v.finite() {
+        return Err(field_err(line, index + 1, name, "not a finite number", s));
+    }
+    Ok(v)
 }
 
 fn check_date(line: usize, month: u32, day: u32, month_field: usize) -> Result<(), SkyError> {
@@ -267,7 +303,9 @@ pub fn parse_wea(text: &str) -> Result<Weather, SkyError> {
             .next()
             .unwrap_or("")
             .parse::<f64>()
-            .map_err(|_| field_err(n + 1, 2, key, "not a number", v))
+            .ok()
+            .filter(|x| x.is_finite() && (*x as f32).is_finite())
+            .ok_or_else(|| field_err(n + 1, 2, key, "not a finite number", v))
     };
     let latitude = hnum(1, "latitude")?;
     let longitude_west = hnum(2, "longitude")?;

@@ -10,7 +10,7 @@ use crate::hard_cases::wea;
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
-    fn hemispherical_integral_is_the_diffuse(
+    fn property_sky_integral_is_the_diffuse(
         lat in -66.0f64..66.0,
         month in 1u32..=12,
         day in 1u32..=28,

@@ -8,5 +8,9 @@ mod gendaymtx;
 mod hard_cases;
 // Hemispherical integral of the diffuse sky vs the weather's diffuse.
 mod integral;
+// Property tests: the sun's energy and the ground (`property_*`).
+mod property;
+// Numerical stability suite of issue 9 (`stability_*`).
+mod stability;
 // Weather readers: formats, errors with locations, warnings with counts.
 mod readers;
