@@ -10,10 +10,20 @@
 // lavapipe a simple kernel without workgroup memory ran about 5x faster
 // than a 16x16 shared-memory tiled one.
 //
-// Summation is blocked: partial sums of BLOCK terms are added into the
-// total, so the rounding error grows as (BLOCK + inner / BLOCK) ulps rather
-// than inner ulps (K = 5186 sky patches). Kahan summation is avoided on
-// purpose: shader compilers may simplify (t - s) - y to zero.
+// Summation is pairwise over blocks: the BLOCK terms of a block are summed
+// in order, and the block sums are added as a balanced binary tree (a
+// binary counter: block j merges one level per trailing zero bit of j,
+// kept on a small stack of subtree sums; what is left is added smallest
+// first). Any term's rounding passes through at most
+// BLOCK + ceil(log2(ceil(inner / BLOCK))) + 1 roundings, so
+//   |c - exact| <= (BLOCK + ceil(log2(ceil(inner / BLOCK))) + 1) u sum |a b|
+// with u = 2^-24 (first order): 26 u = 1.6e-6 of sum |a b| for the 5186
+// sky patches or suns, 27 u for 8760 hours (crates/gpu/src/product.rs
+// states it, tests/stability.rs asserts it). The earlier two-level sum
+// (blocks of 64 added in order) had 146 u and lost 13% of the sky (measured)
+// next to a sun 1e5 times brighter. Kahan summation is avoided on
+// purpose: shader compilers may simplify (t - s) - y to zero; a tree of
+// additions has no identity to simplify.
 
 struct Params {
     rows: u32,
@@ -22,7 +32,9 @@ struct Params {
     ncomp: u32,
 }
 
-const BLOCK: u32 = 64u;
+const BLOCK: u32 = 16u;
+// Levels of the tree of block sums: enough for 2^32 terms.
+const LEVELS: u32 = 32u;
 
 @group(0) @binding(0) var<uniform> p: Params;
 @group(0) @binding(1) var<storage, read> a: array<f32>;
@@ -37,7 +49,9 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     for (var comp = 0u; comp < p.ncomp; comp++) {
-        var total = 0.0;
+        var stack: array<f32, LEVELS>;
+        var depth = 0u;
+        var blocks = 0u;
         var k0 = 0u;
         while (k0 < p.inner) {
             let k1 = min(k0 + BLOCK, p.inner);
@@ -45,8 +59,22 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             for (var k = k0; k < k1; k++) {
                 part += a[(r * p.inner + k) * p.ncomp + comp] * b[(k * p.cols + t) * p.ncomp + comp];
             }
-            total += part;
+            // merge with the subtrees of the same size below it
+            blocks += 1u;
+            var m = blocks;
+            while ((m & 1u) == 0u) {
+                depth -= 1u;
+                part = stack[depth] + part;
+                m = m >> 1u;
+            }
+            stack[depth] = part;
+            depth += 1u;
             k0 = k1;
+        }
+        var total = 0.0;
+        while (depth > 0u) {
+            depth -= 1u;
+            total += stack[depth];
         }
         c[(r * p.cols + t) * p.ncomp + comp] = total;
     }

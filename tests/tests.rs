@@ -14,3 +14,5 @@ mod run;
 mod gpu_kernels;
 // `daylight bsdf info | klems | eval` against the fixtures.
 mod bsdf_cli;
+// Numerical stability suite of issue 9, cross-crate cases (`stability_*`).
+mod stability;

@@ -1,6 +1,19 @@
 //! The batched product on the GPU, streamed over bands of rows and chunks
 //! of hours so that no buffer exceeds the device's storage-binding limit
 //! (128 MiB on lavapipe) whatever `N x 8760` is.
+//!
+//! # Accuracy
+//!
+//! The kernel computes in `f32` (the CPU reference accumulates in `f64`).
+//! Each element's `K` terms are summed pairwise over blocks of 16 (see
+//! `shaders/matmul.wgsl`), so its error is at most
+//! [`GpuBackend::relative_error_bound`]`(K)` times `sum |a_k b_k|`:
+//! `(16 + ceil(log2(ceil(K / 16))) + 1) u`, `u = 2^-24`, which is 26 u =
+//! 1.6e-6 for `K = 5186` (MF:6 patches or suns) and 27 u for `K = 8760`.
+//! Sky and coefficient matrices are non-negative, so `sum |a_k b_k|` is the
+//! result itself: the bound is relative to each element, whatever the
+//! spread of its terms (1e-3 .. 1e8 in `tests/stability.rs`, which asserts
+//! it; measured on lavapipe: at most 8 u, typically 2 u).
 
 use bytemuck::{Pod, Zeroable};
 use daylight_matrix::product::BandFn;
@@ -36,6 +49,17 @@ pub struct GpuBackend {
 }
 
 impl GpuBackend {
+    /// The bound on `|c - exact| / sum_k |a_k b_k|` of one element of a
+    /// product with inner dimension `inner` (first order in `u = 2^-24`):
+    /// the products, 15 additions within a block of 16, and the levels of
+    /// the tree of block sums.
+    pub fn relative_error_bound(inner: usize) -> f64 {
+        const BLOCK: usize = 16; // BLOCK in shaders/matmul.wgsl
+        let blocks = inner.div_ceil(BLOCK).max(1);
+        let levels = blocks.next_power_of_two().trailing_zeros() as usize;
+        (BLOCK + levels + 1) as f64 / (1u64 << 24) as f64
+    }
+
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend, GpuError> {
         let module = ctx
