@@ -337,7 +337,8 @@ impl KlemsMatrix {
                     ErrorKind::BadNumber(tok.chars().take(40).collect()),
                 )
             })?;
-            if !v.is_finite() {
+            // the values are kept as f32: 1e39 would become infinite
+            if !v.is_finite() || !(v as f32).is_finite() {
                 return Err(BsdfError::new(
                     file,
                     "ScatteringData",

@@ -453,7 +453,8 @@ impl TreeParser<'_> {
                 let v: f64 = tok
                     .parse()
                     .ok()
-                    .filter(|v: &f64| v.is_finite())
+                    // the values are kept as f32: 1e39 would become infinite
+                    .filter(|v: &f64| v.is_finite() && (*v as f32).is_finite())
                     .ok_or_else(|| {
                         BsdfError::new(
                             self.file,

@@ -39,7 +39,7 @@ fn reflectance_plus_transmittance_at_most_one_or_reported() {
 
 // simple_klems_spot_trans: 1.002 for exterior incidence (synthetic spot);
 // testBSDF_tensortree_t3: Radiance's own test tree, values up to 32/sr.
-const KNOWN_NON_PHYSICAL: &[&str] = &["simple_klems_spot_trans", "testBSDF_tensortree_t3"];
+pub const KNOWN_NON_PHYSICAL: &[&str] = &["simple_klems_spot_trans", "testBSDF_tensortree_t3"];
 
 #[test]
 fn clear_transmission_peak_is_found_in_the_blinds_tree() {

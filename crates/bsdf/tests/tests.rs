@@ -18,3 +18,7 @@ mod physics;
 mod flat;
 // the cargo-fuzz corpus through the parser
 mod fuzz_corpus;
+// numerical stability suite of issue 9: grazing, near-specular, NaN (`stability_*`)
+mod stability;
+// property tests: bounds, totals, reciprocity (`property_*`)
+mod property;
