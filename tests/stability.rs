@@ -133,3 +133,258 @@ fn stability_gpu_product_of_long_sums_spanning_1e_3_to_1e8() {
         );
     }
 }
+
+mod scenes {
+    //! Degenerate geometry, sensors on surfaces and rays from inside
+    //! geometry, through parse -> mesh -> BVH -> trace. References: a
+    //! uniform sky of unit radiance over an unobstructed sensor gives
+    //! E = pi; a closed box lets no sky in; a ray that escapes at once
+    //! holds exactly 1 in its sky patch.
+
+    use std::f64::consts::PI;
+    use std::path::Path;
+
+    use daylight::matrix::Matrix;
+    use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
+    use daylight_scene::{parse_str, ParseOptions};
+    use daylight_sky::ReinhartSky;
+    use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
+
+    fn scene(text: &str) -> (usize, TraceScene) {
+        let s = parse_str(text, Path::new("stability.rad"), &ParseOptions::default()).unwrap();
+        let mesh = mesh_scene(&s, &Tessellation::default());
+        let accel = Accel::build(&mesh, Quality::Medium);
+        (
+            mesh.triangles.len(),
+            TraceScene::new(&s, &mesh, accel).unwrap(),
+        )
+    }
+
+    fn trace(t: &TraceScene, senders: &[Sender], samples: u32) -> Matrix {
+        let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+        let params = TraceParams {
+            samples,
+            bounces: 2,
+            ..TraceParams::default()
+        };
+        let m = t.trace(senders, &rec, &params);
+        for (i, v) in m.data().iter().enumerate() {
+            assert!(v.is_finite() && *v >= 0.0, "value {v} at {i}");
+        }
+        m
+    }
+
+    /// Irradiance under a uniform sky of unit radiance (the ground black).
+    fn sky_irradiance(m: &Matrix, row: usize) -> f64 {
+        (1..m.cols()).map(|p| m.element(row, p)[1] as f64).sum()
+    }
+
+    const UP: Sender = Sender::Sensor {
+        origin: [0.0, 0.0, 0.0],
+        normal: [0.0, 0.0, 1.0],
+    };
+
+    const WHITE: &str = "void plastic white 0 0 5 .7 .7 .7 0 0\n";
+
+    #[test]
+    fn stability_degenerate_polygons_block_nothing() {
+        // above the sensor: zero area, collinear, all vertices equal,
+        // a needle, and a quad with duplicate vertices folding to a line
+        let text = format!(
+            "{WHITE}\
+             white polygon zero 0 0 9 0 0 1  0 0 1  0 0 1\n\
+             white polygon line 0 0 12 -1 0 1  0 0 1  1 0 1  2 0 1\n\
+             white polygon needle 0 0 9 -1 -1 2  1 1 2  1.0000001 1.0000001 2\n\
+             white polygon dup 0 0 12 -1 1 3  -1 1 3  1 -1 3  1 -1 3\n\
+             white polygon tiny 0 0 9 0 0 0.5  1e-12 0 0.5  0 1e-12 0.5\n\
+             white polygon far 0 0 9 1e39 0 -1  0 1e39 -1  -1e39 -1e39 -1\n"
+        );
+        let (_, t) = scene(&text);
+        let m = trace(&t, &[UP], 4096);
+        let e = sky_irradiance(&m, 0);
+        // what is left may block at most its (zero) solid angle
+        assert!((e - PI).abs() < 2e-3 * PI, "E = {e}, not pi");
+    }
+
+    #[test]
+    fn stability_coincident_faces_trace_as_one() {
+        // a 2 x 2 roof 1 above the sensor, once and twice (the second
+        // copy with the opposite winding and another material)
+        let roof = "white polygon roof 0 0 12 -1 -1 1  1 -1 1  1 1 1  -1 1 1\n";
+        let twin = "void plastic grey 0 0 5 .3 .3 .3 0 0\n\
+                    grey polygon roof2 0 0 12 -1 1 1  1 1 1  1 -1 1  -1 -1 1\n";
+        let (_, one) = scene(&format!("{WHITE}{roof}"));
+        let (n, two) = scene(&format!("{WHITE}{roof}{twin}"));
+        assert_eq!(n, 4, "both copies are meshed");
+        let (a, b) = (trace(&one, &[UP], 8192), trace(&two, &[UP], 8192));
+        // the roof blocks its projected solid angle: a square of side 2 at
+        // height 1 seen from below (the form factor of a 1 x 1 corner
+        // patch, 4 times), with only the sky around it; the ground is
+        // black, so nothing comes back from the roof
+        let x = 1.0f64 / (1.0f64 + 1.0).sqrt();
+        let corner = (x * (1.0f64).atan2(1.0 / x) * 2.0) / (2.0 * PI); // F of a 1x1 rectangle at distance 1, Hottel
+        let blocked = 4.0 * corner * PI;
+        for m in [&a, &b] {
+            let e = sky_irradiance(m, 0);
+            assert!(
+                (e - (PI - blocked)).abs() < 0.02 * PI,
+                "E = {e}, want {}",
+                PI - blocked
+            );
+        }
+        let (ea, eb) = (sky_irradiance(&a, 0), sky_irradiance(&b, 0));
+        assert!(
+            (ea - eb).abs() < 0.01 * ea,
+            "one roof {ea}, two coincident {eb}"
+        );
+    }
+
+    #[test]
+    fn stability_sensor_exactly_on_a_surface() {
+        // a sensor on the floor plane z = 0, facing up and facing down,
+        // and on the inside of a wall of a closed box
+        let floor = "white polygon floor 0 0 12 -5 -5 0  5 -5 0  5 5 0  -5 5 0\n";
+        let (_, t) = scene(&format!("{WHITE}{floor}"));
+        let down = Sender::Sensor {
+            origin: [0.3, 0.2, 0.0],
+            normal: [0.0, 0.0, -1.0],
+        };
+        let m = trace(&t, &[UP, down], 4096);
+        // facing up: the floor does not hide the sky from a sensor on it
+        let e = sky_irradiance(&m, 0);
+        assert!(
+            (e - PI).abs() < 2e-3 * PI,
+            "on the floor facing up: E = {e}"
+        );
+        // facing down into the floor: finite (checked) and at most pi
+        assert!(sky_irradiance(&m, 1) <= PI * (1.0 + 1e-3));
+    }
+
+    /// A closed box [0, 4] x [0, 3] x [0, 2.7] of white plastic (genbox).
+    const BOX: &str = "void plastic white 0 0 5 .7 .7 .7 0 0\n!genbox white room 4 3 2.7\n";
+
+    #[test]
+    fn stability_inside_closed_geometry_sees_no_sky() {
+        let (_, t) = scene(BOX);
+        let senders = [
+            // a sensor on the floor, one on a wall, a view ray from the
+            // middle, a ray starting exactly on the ceiling going up
+            Sender::Sensor {
+                origin: [2.0, 1.5, 0.0],
+                normal: [0.0, 0.0, 1.0],
+            },
+            Sender::Sensor {
+                origin: [0.0, 1.5, 1.2],
+                normal: [1.0, 0.0, 0.0],
+            },
+            Sender::Ray {
+                origin: [2.0, 1.5, 1.35],
+                dir: [0.3, -0.2, 1.0],
+            },
+            Sender::Ray {
+                origin: [2.0, 1.5, 2.7],
+                dir: [0.0, 0.0, 1.0],
+            },
+        ];
+        let m = trace(&t, &senders, 512);
+        for r in 0..3 {
+            assert!(
+                m.row(r).iter().all(|&v| v == 0.0),
+                "sender {r}: sky light inside a closed box"
+            );
+        }
+        // from the ceiling up: outside at once, straight into the zenith
+        let zenith = m.cols() - 1;
+        assert!(
+            (m.element(3, zenith)[1] - 1.0).abs() < 1e-6,
+            "{:?}",
+            m.element(3, zenith)
+        );
+    }
+
+    #[test]
+    fn stability_view_ray_from_inside_a_solid() {
+        // rays from the centre of a sphere, from inside a box's wall
+        // (between two parallel faces 1e-4 apart) and from a shared corner
+        let text = "void plastic white 0 0 5 .7 .7 .7 0 0\n\
+                    white sphere ball 0 0 4 0 0 5 1\n\
+                    white polygon a 0 0 12 -1 -1 10  1 -1 10  1 1 10  -1 1 10\n\
+                    white polygon b 0 0 12 -1 -1 10.0001  1 -1 10.0001  1 1 10.0001  -1 1 10.0001\n";
+        let (_, t) = scene(text);
+        let senders = [
+            Sender::Ray {
+                origin: [0.0, 0.0, 5.0],
+                dir: [0.1, 0.2, 1.0],
+            },
+            Sender::Ray {
+                origin: [0.0, 0.0, 10.00005],
+                dir: [0.0, 0.0, 1.0],
+            },
+            Sender::Ray {
+                origin: [1.0, 1.0, 10.0],
+                dir: [1.0, 1.0, 1.0],
+            },
+            Sender::Sensor {
+                origin: [0.0, 0.0, 5.0],
+                normal: [0.0, 0.0, 1.0],
+            },
+        ];
+        let m = trace(&t, &senders, 256);
+        // inside the sphere nothing of the sky arrives
+        assert!(m.row(0).iter().all(|&v| v == 0.0));
+        assert!(m.row(3).iter().all(|&v| v == 0.0));
+        // every row is at most what a white enclosure could pass on
+        for r in 0..4 {
+            let total: f64 = m.row(r).iter().map(|&v| v as f64).sum();
+            assert!(total <= 3.0 * PI + 3.0, "row {r}: {total}");
+        }
+    }
+
+    #[test]
+    fn stability_non_finite_scene_input_is_reported_with_file_and_line() {
+        let opts = ParseOptions::default();
+        for (text, line) in [
+            ("# colour\nvoid plastic m 0 0 5 nan .5 .5 0 0\n", 2),
+            (
+                "void plastic m 0 0 5 .5 .5 .5 0 0\n\nm polygon p 0 0 9 0 0 0 1 0 0 0 inf 0\n",
+                3,
+            ),
+            (
+                "void plastic m 0 0 5 .5 .5 .5 0 0\nm sphere s 0 0 4 0 0 0 -NaN\n",
+                2,
+            ),
+        ] {
+            let e = parse_str(text, Path::new("bad.rad"), &opts)
+                .expect_err(text)
+                .to_string();
+            assert!(e.starts_with(&format!("bad.rad:{line}:")), "{e}");
+        }
+        // a transform by NaN, read from a file through !xform
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("box.rad"),
+            "void plastic m 0 0 5 .5 .5 .5 0 0\n!genbox m b 1 1 1\n",
+        )
+        .unwrap();
+        for bad in ["-t nan 0 0", "-rz inf", "-s nan", "-t 0 1e999 0"] {
+            let main = dir.path().join("main.rad");
+            std::fs::write(&main, format!("# scene\n!xform {bad} box.rad\n")).unwrap();
+            let e = daylight_scene::parse_files(&[&main], &opts)
+                .expect_err(bad)
+                .to_string();
+            assert!(e.contains("main.rad:2:"), "{bad}: {e}");
+        }
+        // sensors and views
+        let pts = "0 0 0.8 0 0 1\n1 nan 0.8 0 0 1\n";
+        let e = daylight_scene::sensors::parse_pts(pts, Path::new("grid.pts"))
+            .expect_err("nan sensor")
+            .to_string();
+        assert!(e.starts_with("grid.pts:2:") && e.contains("nan"), "{e}");
+        for args in ["-vp nan 0 0", "-vd 0 inf 1", "-vh NaN"] {
+            let e = daylight_scene::view::View::from_args(args)
+                .expect_err(args)
+                .to_string();
+            assert!(e.contains("not a number"), "{args}: {e}");
+        }
+    }
+}

@@ -234,7 +234,7 @@ pub(crate) fn genprism(
         let text = read(&args[2])?;
         let vals: Vec<f64> = text
             .split_whitespace()
-            .map_while(|w| w.parse::<f64>().ok())
+            .map_while(|w| w.parse::<f64>().ok().filter(|v| v.is_finite()))
             .collect();
         for c in vals.chunks_exact(2) {
             v.push([c[0], c[1]]);

@@ -202,9 +202,11 @@ pub const MAX_REPEAT: i64 = 100_000;
 /// The largest number of copies all `-a` options of one command may make.
 pub const MAX_COPIES: i64 = 10_000;
 
-/// Parses a number as C's `atof` would for well-formed input.
+/// Parses a number as C's `atof` would for well-formed input; NaN and
+/// infinities are not numbers here (a transform by them would make every
+/// vertex NaN, far from the command that caused it).
 pub(crate) fn parse_num(s: &str) -> Option<f64> {
-    s.parse::<f64>().ok()
+    s.parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
 /// The per-object options of one `xform` run (after `-a` expansion).
