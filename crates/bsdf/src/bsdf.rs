@@ -251,12 +251,17 @@ fn spin_z(v: [f64; 3], angle: f64) -> [f64; 3] {
 impl Bsdf {
     /// Reads, parses and builds a BSDF from a WINDOW XML file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, BsdfError> {
-        Self::from_document(Document::load(path)?)
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| {
+            BsdfError::new(path, "", 0, ErrorKind::Io(e.to_string().to_lowercase()))
+        })?;
+        Self::from_bytes(path, &bytes)
     }
 
     /// Parses and builds from file contents; `path` names it in errors.
     pub fn from_bytes(path: impl AsRef<Path>, bytes: &[u8]) -> Result<Self, BsdfError> {
-        Self::from_document(Document::from_bytes(path, bytes)?)
+        Self::from_document(Document::from_bytes(path.as_ref(), bytes)?)
+            .map_err(|e| e.locate(bytes))
     }
 
     /// Builds the components from a parsed document.

@@ -293,7 +293,7 @@ impl Document {
         let path = path.as_ref();
         let src = std::str::from_utf8(bytes)
             .map_err(|e| BsdfError::new(path, "", e.valid_up_to() as u64, ErrorKind::NotUtf8))?;
-        Self::from_str(path, src)
+        Self::from_str(path, src).map_err(|e| e.locate(bytes))
     }
 
     /// Parses XML text; `path` is only used in error messages.

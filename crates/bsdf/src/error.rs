@@ -69,6 +69,10 @@ pub struct BsdfError {
     pub element: String,
     /// Byte offset in the file where the problem was found.
     pub offset: u64,
+    /// The 1-based line of `offset`, or 0 when the text is not at hand
+    /// (errors from [`crate::Bsdf::load`] and the `from_bytes` readers
+    /// always have it).
+    pub line: usize,
     /// What went wrong.
     pub kind: ErrorKind,
 }
@@ -80,14 +84,28 @@ impl BsdfError {
             file: file.into(),
             element: element.to_string(),
             offset,
+            line: 0,
             kind,
         }
+    }
+
+    /// This error with the line of its offset in `src`, the text it was
+    /// read from (unless it has one already).
+    pub fn locate(mut self, src: &[u8]) -> Self {
+        if self.line == 0 {
+            let end = (self.offset as usize).min(src.len());
+            self.line = 1 + src[..end].iter().filter(|&&b| b == b'\n').count();
+        }
+        self
     }
 }
 
 impl fmt::Display for BsdfError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}", self.file.display())?;
+        if self.line > 0 {
+            write!(f, ":{}", self.line)?;
+        }
         if !self.element.is_empty() {
             write!(f, ": in <{}>", self.element)?;
         }

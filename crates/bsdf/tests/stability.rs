@@ -302,8 +302,14 @@ fn stability_non_finite_bsdf_values_are_reported_where_they_are() {
             );
             assert_eq!(e.offset, at, "{file} {bad}: {e}");
             assert_eq!(e.file.to_str(), Some(file));
+            // file and line first, as compilers print them
+            let line = 1 + text[..at as usize].matches('\n').count();
+            assert_eq!(e.line, line);
             let msg = e.to_string();
-            assert!(msg.contains(file) && msg.contains(bad), "{msg}");
+            assert!(
+                msg.starts_with(&format!("{file}:{line}:")) && msg.contains(bad),
+                "{msg}"
+            );
         }
         // large but representable values are kept
         let (text, _) = with_bad_value(file, "3e38");
