@@ -227,6 +227,31 @@ macro_rules! integer_field {
 }
 integer_field!(u32, i32);
 
+/// Irradiances above this (W/m2, 700 times the solar constant) are not
+/// data but garbage; near `f32::MAX` they would overflow the sky to
+/// infinity, so they are errors at their line.
+pub const MAX_IRRADIANCE: f64 = 1e6;
+
+/// An irradiance field: a finite number of at most [`MAX_IRRADIANCE`].
+fn irradiance<T: Field + Into<f64> + Copy>(
+    line: usize,
+    fields: &[&str],
+    index: usize,
+    name: &'static str,
+) -> Result<T, SkyError> {
+    let v: T = num(line, fields, index, name)?;
+    if v.into() > MAX_IRRADIANCE {
+        return Err(field_err(
+            line,
+            index + 1,
+            name,
+            "above 1e6 W/m2, not an irradiance",
+            fields[index].trim(),
+        ));
+    }
+    Ok(v)
+}
+
 fn num<T: Field>(
     line: usize,
     fields: &[&str],
@@ -363,8 +388,8 @@ pub fn parse_wea(text: &str) -> Result<Weather, SkyError> {
         check_date(line, month, day, 1)?;
         let hour = num::<f32>(line, &f, 2, "hour")? as f64;
         check_hour(line, hour, 3)?;
-        let mut direct = num::<f32>(line, &f, 3, "direct irradiance")?;
-        let diffuse = num::<f32>(line, &f, 4, "diffuse horizontal irradiance")?;
+        let mut direct = irradiance::<f32>(line, &f, 3, "direct irradiance")?;
+        let diffuse = irradiance::<f32>(line, &f, 4, "diffuse horizontal irradiance")?;
         if direct_kind == DirectKind::Horizontal {
             // Radiance's loader makes global = direct + diffuse, then direct = global - diffuse.
             direct = (direct + diffuse) - diffuse;
@@ -633,7 +658,7 @@ pub fn parse_tmy3(text: &str) -> Result<Weather, SkyError> {
         // hour-ending stamps: the interval is the hour before
         let hour = hh as f64 - 1. + mm as f64 / 60. + 0.5;
         let mut irr = |index: usize, name: &'static str| -> Result<f64, SkyError> {
-            let v: f64 = num(line, &f, index, name)?;
+            let v: f64 = irradiance(line, &f, index, name)?;
             if v <= -9900. {
                 warnings.add(WarningKind::MissingIrradiance, line);
                 return Ok(0.);

@@ -389,12 +389,27 @@ fn stability_non_finite_weather_is_reported_with_its_line() {
         ("6 21 13.5 500 -inf", "field 5"),
         ("6 21 13.5 1e39 100", "field 4"), // finite text, infinite as f32
         ("6 21 nan 500 100", "field 3"),
+        // finite, but the sky of 3e38 W/m2 overflows f32
+        ("6 21 13.5 3e38 100", "field 4"),
+        ("6 21 13.5 500 2e6", "field 5"),
     ] {
         let e = weather::parse(&wea_text(line), None)
             .expect_err(line)
             .to_string();
         assert!(e.contains("line 8"), "{line}: {e}");
         assert!(e.contains(field), "{line}: {e}");
+    }
+    // up to 1e6 W/m2 is read (and warned about), and the sky stays finite
+    let w = weather::parse(&wea_text("6 21 13.5 1e6 1e6"), None).unwrap();
+    assert!(w
+        .warnings
+        .iter()
+        .any(|x| x.kind == daylight_sky::WarningKind::AboveExtraterrestrial));
+    for o in [
+        SkyOptions::default(),
+        SkyOptions::default().sun_only().five_phase(0.533).unwrap(),
+    ] {
+        assert_clean(&sky_matrix(&w, &o).unwrap());
     }
     // .wea header: longitude, time zone, elevation
     for (k, bad) in [
@@ -437,7 +452,7 @@ fn stability_non_finite_epw_and_tmy3_fields_are_reported() {
         .iter()
         .position(|n| n.starts_with("DNI (W/m^2)"))
         .unwrap();
-    for value in ["nan", "1e39"] {
+    for value in ["nan", "1e39", "3e38"] {
         let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
         let mut f: Vec<String> = l[12].split(',').map(String::from).collect();
         f[dni] = value.to_string();
