@@ -134,6 +134,77 @@ fn stability_gpu_product_of_long_sums_spanning_1e_3_to_1e8() {
     }
 }
 
+mod gpu_property {
+    //! The GPU product is associative within its stated bound (the property
+    //! `property_gpu_product_is_associative`): (A.B).C and A.(B.C) are both
+    //! within (bound(k1) + bound(k2)) |A| |B| |C| of the exact f64 chain.
+
+    use std::sync::OnceLock;
+
+    use daylight::gpu::{GpuBackend, GpuContext};
+    use daylight::matrix::{Backend, Matrix};
+    use proptest::prelude::*;
+
+    fn gpu() -> Option<&'static GpuBackend> {
+        static GPU: OnceLock<Option<GpuBackend>> = OnceLock::new();
+        GPU.get_or_init(|| GpuContext::for_tests().map(|c| GpuBackend::new(c).unwrap()))
+            .as_ref()
+    }
+
+    fn matrix(rows: usize, cols: usize) -> impl Strategy<Value = Matrix> {
+        let value = prop_oneof![
+            1 => Just(0.0f32),
+            6 => (-3.0f64..3.0).prop_map(|e| 10f64.powf(e) as f32),
+        ];
+        proptest::collection::vec(value, rows * cols * 3)
+            .prop_map(move |v| Matrix::from_vec(rows, cols, 3, v).unwrap())
+    }
+
+    /// The exact (A.B).C in f64; all values are non-negative, so it is
+    /// also |A| |B| |C|.
+    fn exact(a: &Matrix, b: &Matrix, c: &Matrix) -> Vec<f64> {
+        let ab = daylight::matrix::product::multiply_naive_f64(a, b).unwrap();
+        let (m, k, n) = (a.rows(), b.cols(), c.cols());
+        let mut out = vec![0f64; m * n * 3];
+        for r in 0..m {
+            for kk in 0..k {
+                for t in 0..n {
+                    for ch in 0..3 {
+                        out[(r * n + t) * 3 + ch] +=
+                            ab[(r * k + kk) * 3 + ch] * c.element(kk, t)[ch] as f64;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn property_gpu_product_is_associative(
+            (a, b, c) in (1usize..5, 1usize..300, 1usize..40, 1usize..70)
+                .prop_flat_map(|(m, k1, k2, n)| (matrix(m, k1), matrix(k1, k2), matrix(k2, n)))
+        ) {
+            let Some(gpu) = gpu() else {
+                return Ok(());
+            };
+            let want = exact(&a, &b, &c);
+            let tol = GpuBackend::relative_error_bound(a.cols()) + GpuBackend::relative_error_bound(b.cols());
+            let left = gpu.multiply(&gpu.multiply(&a, &b).unwrap(), &c).unwrap();
+            let right = gpu.multiply(&a, &gpu.multiply(&b, &c).unwrap()).unwrap();
+            for (name, got) in [("(A.B).C", &left), ("A.(B.C)", &right)] {
+                for (i, (&g, &w)) in got.data().iter().zip(&want).enumerate() {
+                    prop_assert!(
+                        (g as f64 - w).abs() <= tol * w + f32::MIN_POSITIVE as f64,
+                        "{}: element {}: {} vs {}", name, i, g, w
+                    );
+                }
+            }
+        }
+    }
+}
+
 mod scenes {
     //! Degenerate geometry, sensors on surfaces and rays from inside
     //! geometry, through parse -> mesh -> BVH -> trace. References: a
