@@ -18,7 +18,7 @@
 // BLOCK + ceil(log2(ceil(inner / BLOCK))) + 1 roundings, so
 //   |c - exact| <= (BLOCK + ceil(log2(ceil(inner / BLOCK))) + 1) u sum |a b|
 // with u = 2^-24 (first order): 26 u = 1.6e-6 of sum |a b| for the 5186
-// sky patches or suns, 27 u for 8760 hours (crates/gpu/src/product.rs
+// sky patches or suns, 27 u for 8760 hours (crates/gpu/src/lib.rs
 // states it, tests/stability.rs asserts it). The earlier two-level sum
 // (blocks of 64 added in order) had 146 u and lost 13% of the sky (measured)
 // next to a sun 1e5 times brighter. Kahan summation is avoided on

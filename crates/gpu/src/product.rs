@@ -2,18 +2,7 @@
 //! of hours so that no buffer exceeds the device's storage-binding limit
 //! (128 MiB on lavapipe) whatever `N x 8760` is.
 //!
-//! # Accuracy
-//!
-//! The kernel computes in `f32` (the CPU reference accumulates in `f64`).
-//! Each element's `K` terms are summed pairwise over blocks of 16 (see
-//! `shaders/matmul.wgsl`), so its error is at most
-//! [`GpuBackend::relative_error_bound`]`(K)` times `sum |a_k b_k|`:
-//! `(16 + ceil(log2(ceil(K / 16))) + 1) u`, `u = 2^-24`, which is 26 u =
-//! 1.6e-6 for `K = 5186` (MF:6 patches or suns) and 27 u for `K = 8760`.
-//! Sky and coefficient matrices are non-negative, so `sum |a_k b_k|` is the
-//! result itself: the bound is relative to each element, whatever the
-//! spread of its terms (1e-3 .. 1e8 in `tests/stability.rs`, which asserts
-//! it; measured on lavapipe: at most 8 u, typically 2 u).
+//! Its accuracy is stated in the crate doc (`# Accuracy`).
 
 use bytemuck::{Pod, Zeroable};
 use daylight_matrix::product::BandFn;
