@@ -451,6 +451,15 @@ mod scenes {
             .expect_err("nan sensor")
             .to_string();
         assert!(e.starts_with("grid.pts:2:") && e.contains("nan"), "{e}");
+        let mut v = daylight_scene::view::View::default();
+        let e = v
+            .apply_file_text(
+                "# desk view\nrvu -vtv -vp 1 2 1.2 -vd 0 1 nan\n",
+                Path::new("desk.vf"),
+            )
+            .expect_err("nan view")
+            .to_string();
+        assert!(e.starts_with("desk.vf:2:") && e.contains("nan"), "{e}");
         for args in ["-vp nan 0 0", "-vd 0 inf 1", "-vh NaN"] {
             let e = daylight_scene::view::View::from_args(args)
                 .expect_err(args)
