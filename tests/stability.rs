@@ -467,4 +467,60 @@ mod scenes {
             assert!(e.contains("not a number"), "{args}: {e}");
         }
     }
+
+    /// A coordinate from a small set, so that random polygons are often
+    /// coincident, collinear, zero-area or share vertices and edges.
+    fn coord() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(-1.0),
+            Just(0.0),
+            Just(0.5),
+            Just(1.0),
+            Just(1.0 + 1e-7),
+            -2.0f64..2.0
+        ]
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        /// Random polygons of white plastic, glass and mirror, many of them
+        /// degenerate or coincident, seen by sensors and rays from random
+        /// places (on vertices too): every value finite and non-negative.
+        #[test]
+        fn property_trace_is_finite_on_random_degenerate_scenes(
+            polys in proptest::collection::vec(
+                proptest::collection::vec([coord(), coord(), coord()], 3..6), 1..12),
+            origin in [coord(), coord(), coord()],
+            dir in [coord(), coord(), coord()],
+        ) {
+            let mut text = String::from(WHITE);
+            text.push_str("void glass clear 0 0 3 .9 .9 .9\nvoid mirror shiny 0 0 3 .8 .8 .8\n");
+            for (i, p) in polys.iter().enumerate() {
+                let m = ["white", "clear", "shiny"][i % 3];
+                text.push_str(&format!("{m} polygon p{i} 0 0 {}", 3 * p.len()));
+                for v in p {
+                    text.push_str(&format!(" {} {} {}", v[0], v[1], v[2]));
+                }
+                text.push('\n');
+            }
+            let (_, t) = scene(&text);
+            let senders = [
+                Sender::Sensor { origin, normal: [0.0, 0.0, 1.0] },
+                Sender::Sensor { origin: polys[0][0], normal: dir },
+                Sender::Ray { origin, dir },
+                Sender::Ray { origin: polys[0][1], dir: [0.0, 0.0, 1.0] },
+            ];
+            // a zero direction is no sender at all
+            let senders: Vec<Sender> = senders
+                .into_iter()
+                .filter(|s| !matches!(s, Sender::Sensor { normal: [0.0, 0.0, 0.0], .. } | Sender::Ray { dir: [0.0, 0.0, 0.0], .. }))
+                .collect();
+            let m = trace(&t, &senders, 64); // finite and non-negative, checked
+            for r in 0..m.rows() {
+                let total: f64 = m.row(r).iter().map(|&v| v as f64).sum();
+                proptest::prop_assert!(total <= 30.0 * PI, "row {}: {}", r, total);
+            }
+        }
+    }
 }
