@@ -1,0 +1,137 @@
+//! Glare evaluation against evalglare 3.06 (pyradiance 1.3.1): its own test
+//! image, and renderings of the example office (tests/fixtures/glare, with
+//! the script that made them and evalglare's outputs).
+
+use std::path::PathBuf;
+
+use daylight_metrics::glare::{evaluate_image, GlareOptions, Zones};
+use daylight_metrics::hdr::HdrImage;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/glare")
+        .join(name)
+}
+
+fn close(what: &str, ours: f64, theirs: f64, rel: f64) {
+    let err = (ours - theirs).abs() / theirs.abs().max(1e-12);
+    assert!(
+        err <= rel,
+        "{what}: ours {ours}, evalglare {theirs} ({:.3}% off)",
+        err * 100.0
+    );
+}
+
+#[test]
+fn evalglare_test_image_band_line_and_dgp() {
+    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    let opts = GlareOptions {
+        threshold: 2500.0,
+        band: Some(0.4),
+        zones: Some(Zones {
+            x: 400,
+            y: 500,
+            inner: 0.6,
+            outer: Some(1.2),
+        }),
+        ..Default::default()
+    };
+    let r = evaluate_image(&img, None, &opts).unwrap();
+    // `evalglare -L 400 500 0.6 1.2 -B 0.4 -b 2500 -d -c out.hdr testimage.hdr`
+    // band line: omega, average, median, std, p75, p95, min, max.
+    let b = r.band.as_ref().expect("band requested");
+    let band = [
+        b.omega, b.average, b.median, b.std_dev, b.p75, b.p95, b.min, b.max,
+    ];
+    let want = [
+        2.423399,
+        2353.496003,
+        1339.703125,
+        2218.441248,
+        3993.937463,
+        5750.375098,
+        68.348633,
+        37142.499489,
+    ];
+    let names = [
+        "band_omega",
+        "band_av_lum",
+        "median",
+        "std",
+        "p75",
+        "p95",
+        "min",
+        "max",
+    ];
+    for ((n, o), t) in names.iter().zip(band).zip(want) {
+        close(n, o, t, 1e-3);
+    }
+    // The same run's summary line: dgp, av_lum, E_v, lum_backg, E_v_dir, ...,
+    // lum_sources, omega_sources.
+    close("dgp", r.dgp, 0.531073, 0.01);
+    close("av_lum", r.average_luminance, 1729.700668, 1e-4);
+    close("E_v", r.ev, 6124.936725, 1e-4);
+    close("lum_backg", r.background_luminance, 660.495335, 1e-3);
+    close("E_v_dir", r.ev_direct, 4049.929404, 1e-3);
+    close("lum_sources", r.source_luminance, 4271.794187, 0.01);
+    close("omega_sources", r.source_omega, 1.484850, 0.01);
+    // Its zones: z1 omega, average, median, min, max; z2 the same.
+    let z1 = r.zone1.as_ref().unwrap();
+    close("z1_omega", z1.omega, 0.280601, 1e-3);
+    close("z1_av_lum", z1.average, 2955.698354, 1e-3);
+    close("z1_median", z1.median, 3054.187530, 1e-3);
+    let z2 = r.zone2.as_ref().unwrap();
+    close("z2_omega", z2.omega, 0.816834, 1e-3);
+    close("z2_av_lum", z2.average, 2642.136631, 1e-3);
+    // Its three sources (the zone-split pieces of one): pixels, L, omega.
+    let want_sources = [
+        (73278, 4334.921176, 0.9765659964, 0u8),
+        (21548, 4296.165652, 0.3364290646, 2),
+        (10883, 3865.365596, 0.1718553787, 1),
+    ];
+    assert_eq!(r.sources.len(), 3);
+    for (s, (px, l, om, zone)) in r.sources.iter().zip(want_sources) {
+        assert_eq!((s.pixels, s.zone), (px, zone));
+        close("L_s", s.luminance, l, 1e-3);
+        close("Omega_s", s.omega, om, 1e-3);
+    }
+}
+
+#[test]
+fn evalglare_test_image_fixed_threshold_and_default() {
+    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    // `evalglare -d -b 2500 testimage.hdr`: one source.
+    let opts = GlareOptions {
+        threshold: 2500.0,
+        ..Default::default()
+    };
+    let r = evaluate_image(&img, None, &opts).unwrap();
+    close("dgp", r.dgp, 0.531982, 1e-3);
+    assert_eq!(r.sources.len(), 1);
+    let s = &r.sources[0];
+    assert_eq!(s.pixels, 105709);
+    close("x-pos", s.x, 224.682412, 1e-3);
+    close("y-pos", s.y, 346.104534, 1e-3);
+    close("Posindx", s.position_index, 2.368080, 1e-3);
+    close("lum_backg", r.background_luminance, 660.495335, 1e-3);
+    // `evalglare -d testimage.hdr` (default threshold 2000 cd/m2).
+    let r = evaluate_image(&img, None, &GlareOptions::default()).unwrap();
+    close("dgp", r.dgp, 0.530615, 1e-3);
+    close("E_v_dir", r.ev_direct, 4393.017207, 1e-3);
+    close("lum_sources", r.source_luminance, 3901.079700, 1e-3);
+    close("omega_sources", r.source_omega, 1.815145, 1e-3);
+    let px: Vec<usize> = r.sources.iter().map(|s| s.pixels).collect();
+    assert_eq!(px, [130941, 3, 6]);
+    // Below the line of sight evalglare 3.06 prints larger position indices
+    // than its 2.02 source's Iwata formula gives (5.99 and 4.67 for the two
+    // small sources, ours 2.62 and 2.58): a known difference, and these two
+    // sources add nothing to DGP at this precision.
+    close("Posindx 1", r.sources[0].position_index, 2.545465, 1e-3);
+}
+
+#[test]
+fn a_picture_without_view_is_an_error() {
+    let img = HdrImage::new(8, 8, None);
+    let e = evaluate_image(&img, None, &GlareOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("VIEW="), "{e}");
+}
