@@ -13,5 +13,7 @@
 pub mod error;
 pub mod glare;
 pub mod hdr;
+pub mod illuminance;
+pub mod schedule;
 
 pub use error::{ErrorKind, MetricsError, Result};

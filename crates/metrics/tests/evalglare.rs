@@ -135,3 +135,49 @@ fn a_picture_without_view_is_an_error() {
     let e = evaluate_image(&img, None, &GlareOptions::default()).unwrap_err();
     assert!(e.to_string().contains("VIEW="), "{e}");
 }
+
+#[test]
+fn office_renderings_match_evalglare_dgp_within_0_01() {
+    let text = std::fs::read_to_string(fixture("office_evalglare.txt")).unwrap();
+    let mut n = 0;
+    let mut worst: f64 = 0.0;
+    for line in text.lines() {
+        // name month day hour sky, then evalglare's -d summary values:
+        // dgp av_lum E_v lum_backg E_v_dir dgi ugr vcp cgi lum_sources omega_sources ...
+        let w: Vec<&str> = line.split_whitespace().collect();
+        let v: Vec<f64> = w[5..].iter().map(|s| s.parse().unwrap()).collect();
+        let img = HdrImage::read(fixture(&format!("{}.hdr", w[0]))).unwrap();
+        // evalglare 3.06 prints DGP without the low-light correction.
+        let opts = GlareOptions {
+            low_light_correction: false,
+            ..Default::default()
+        };
+        let r = evaluate_image(&img, None, &opts).unwrap();
+        let corrected = evaluate_image(&img, None, &GlareOptions::default()).unwrap();
+        let factor = daylight_metrics::glare::low_light_correction(r.ev);
+        assert!((corrected.dgp - factor * r.dgp).abs() < 1e-12);
+        eprintln!(
+            "{} dgp {:.6} / {:.6}  Ev {:.2} / {:.2}  Ls {:.1} / {:.1}  ws {:.6} / {:.6}",
+            w[0], r.dgp, v[0], r.ev, v[2], r.source_luminance, v[9], r.source_omega, v[10]
+        );
+        assert!(
+            (r.dgp - v[0]).abs() < 0.01,
+            "{}: dgp {} vs evalglare {}",
+            w[0],
+            r.dgp,
+            v[0]
+        );
+        close("E_v", r.ev, v[2], 0.01);
+        close("av_lum", r.average_luminance, v[1], 0.01);
+        if v[10] > 0.0 {
+            close("lum_sources", r.source_luminance, v[9], 0.01);
+            close("omega_sources", r.source_omega, v[10], 0.01);
+        } else {
+            assert!(r.sources.is_empty(), "{}: no sources in evalglare", w[0]);
+        }
+        worst = worst.max((r.dgp - v[0]).abs());
+        n += 1;
+    }
+    assert_eq!(n, 20);
+    eprintln!("worst DGP difference {worst:.6}");
+}

@@ -10,7 +10,8 @@
 //! DGP = 5.87e-5 Ev + 0.092 log10(1 + sum L_s^2 omega_s / (Ev^1.87 P_s^2)) + 0.159,
 //!
 //! capped at 1 and multiplied, when Ev < 1000 lux, by the low-light
-//! correction exp(0.024 Ev - 4) / (1 + exp(0.024 Ev - 4)). Also the
+//! correction exp(0.024 Ev - 4) / (1 + exp(0.024 Ev - 4)) (DESIGN.md; an
+//! option, on by default: evalglare 3.06 no longer applies it). Also the
 //! band statistics (`-B`), zones (`-l`, `-L`), UGR and DGI.
 //!
 //! The threshold follows evalglare's `-b`: a value above 100 is a
@@ -22,7 +23,8 @@
 //! from, the behaviour of 3.06 (what pyradiance ships) is followed, found
 //! by comparing outputs: the default threshold is 2000 cd/m2, a source's
 //! centroid is weighted by solid angle times luminance, and the background
-//! luminance is (Ev - Ev_direct) / pi.
+//! luminance is (Ev - Ev_direct) / pi, and DGP is printed without the
+//! low-light correction (see [`GlareOptions::low_light_correction`]).
 //!
 //! Checked against evalglare 3.06 (pyradiance 1.3.1) on its own test
 //! image and on renderings of the example office: see the crate's tests.
@@ -73,6 +75,11 @@ pub struct GlareOptions {
     pub band: Option<f64>,
     /// `-l` / `-L`: zones.
     pub zones: Option<Zones>,
+    /// Multiply DGP by the low-light correction when Ev < 1000 lux
+    /// (DESIGN.md section 4, evalglare 1.03 to 2.x). Default on.
+    /// evalglare 3.06 (pyradiance 1.3.1) prints DGP without it: turn it off
+    /// to compare with that version.
+    pub low_light_correction: bool,
 }
 
 impl Default for GlareOptions {
@@ -85,6 +92,7 @@ impl Default for GlareOptions {
             task: None,
             band: None,
             zones: None,
+            low_light_correction: true,
         }
     }
 }
@@ -206,21 +214,32 @@ pub struct GlareResult {
 /// DGP from Ev and the sources' `(L, omega, P)`, with the low-light
 /// correction (DESIGN.md section 4; evalglare's `get_dgp`).
 pub fn dgp(ev: f64, sources: impl IntoIterator<Item = (f64, f64, f64)>) -> f64 {
+    low_light_correction(ev) * dgp_uncorrected(ev, sources)
+}
+
+/// The low-light factor exp(0.024 Ev - 4) / (1 + exp(0.024 Ev - 4)) below
+/// 1000 lux, else 1.
+pub fn low_light_correction(ev: f64) -> f64 {
+    if ev < 1000.0 {
+        let a = (0.024 * ev - 4.0).exp();
+        a / (1.0 + a)
+    } else {
+        1.0
+    }
+}
+
+/// DGP without the low-light correction, capped at 1 (what evalglare 3.06 prints).
+pub fn dgp_uncorrected(ev: f64, sources: impl IntoIterator<Item = (f64, f64, f64)>) -> f64 {
     let sum: f64 = sources
         .into_iter()
         .map(|(l, om, p)| l * l / (p * p) * om)
         .sum();
-    let mut d = if ev > 0.0 {
+    let d = if ev > 0.0 {
         5.87e-5 * ev + 0.159 + 0.092 * (1.0 + sum / ev.powf(1.87)).log10()
     } else {
         0.159
     };
-    d = d.min(1.0);
-    if ev < 1000.0 {
-        let a = (0.024 * ev - 4.0).exp();
-        d *= a / (1.0 + a);
-    }
-    d
+    d.min(1.0)
 }
 
 /// Evaluates a picture of `lum` (cd/m2 per pixel, top scanline first, as
@@ -356,10 +375,13 @@ pub fn evaluate(g: &Geometry, lum_picture: &[f64], opts: &GlareOptions) -> Resul
             zone: if s.z1 < 0 { (-s.z1) as u8 } else { 0 },
         })
         .collect();
-    let d = dgp(
+    let mut d = dgp_uncorrected(
         ev,
         out.iter().map(|s| (s.luminance, s.omega, s.position_index)),
     );
+    if opts.low_light_correction {
+        d *= low_light_correction(ev);
+    }
     let (mut ugr, mut dgi) = (0.0, 0.0);
     if !out.is_empty() {
         let sum: f64 = out
