@@ -10,6 +10,7 @@
 //!   pictures with legends, and a one-page HTML report.
 #![warn(missing_docs)]
 
+pub mod annual;
 pub mod error;
 pub mod glare;
 pub mod hdr;

@@ -1,0 +1,107 @@
+//! Annual glare from products: the chunked product path against pictures
+//! made by a naive f64 product and evaluated one by one, on the CPU and
+//! (when an adapter exists; DAYLIGHT_REQUIRE_GPU=1 makes it required) on
+//! the GPU.
+
+use daylight_gpu::{GpuBackend, GpuContext};
+use daylight_matrix::{Backend, CpuBackend, Matrix};
+use daylight_metrics::annual::{annual_glare, AnnualOptions};
+use daylight_metrics::glare::{evaluate, Geometry, GlareOptions};
+use daylight_metrics::hdr::luminance;
+use daylight_scene::view::View;
+
+const W: usize = 32;
+const PATCHES: usize = 6;
+const HOURS: usize = 40;
+
+/// A view matrix: dim everywhere, bright towards patch `p % PATCHES` in a
+/// "window" block of pixels (so some hours have glare sources).
+fn view_matrix() -> Matrix {
+    Matrix::from_fn(W * W, PATCHES, |p, k| {
+        let (row, col) = (p / W, p % W);
+        let window = (8..20).contains(&row) && (6..26).contains(&col);
+        let v = if window && k == p % PATCHES {
+            0.05
+        } else {
+            0.002
+        };
+        [v, v * 0.9, v * 0.8]
+    })
+}
+
+/// A sky: night hours (all zero) every fifth hour, bright hours between.
+fn sky() -> Matrix {
+    Matrix::from_fn(PATCHES, HOURS, |k, t| {
+        if t % 5 == 0 {
+            return [0.0; 3];
+        }
+        let v = 5.0 + 120.0 * ((t * 7 + k * 3) % 11) as f32;
+        [v, v, v * 1.1]
+    })
+}
+
+fn geometry() -> Geometry {
+    let v = View::from_args("-vta -vp 0 0 1.2 -vd 0 -1 0 -vu 0 0 1 -vh 180 -vv 180").unwrap();
+    Geometry::new(&v, W, W).unwrap()
+}
+
+/// The reference: each hour's picture by a naive f64 product, evaluated alone.
+fn reference(opts: &GlareOptions) -> Vec<f64> {
+    let (vm, s, g) = (view_matrix(), sky(), geometry());
+    (0..HOURS)
+        .map(|t| {
+            let lum: Vec<f64> = (0..W * W)
+                .map(|p| {
+                    let mut rgb = [0f64; 3];
+                    for k in 0..PATCHES {
+                        for (c, v) in rgb.iter_mut().enumerate() {
+                            *v += vm.element(p, k)[c] as f64 * s.element(k, t)[c] as f64;
+                        }
+                    }
+                    luminance(rgb.map(|v| v as f32))
+                })
+                .collect();
+            evaluate(&g, &lum, opts).unwrap().dgp
+        })
+        .collect()
+}
+
+fn check(backend: &dyn Backend, tol: f64) {
+    let opts = AnnualOptions {
+        chunk_hours: 7, // several chunks, one partly filled
+        ..Default::default()
+    };
+    let got = annual_glare(backend, &view_matrix(), &sky(), &geometry(), &opts).unwrap();
+    let want = reference(&opts.glare);
+    assert_eq!(got.hours.len(), HOURS);
+    assert_eq!(got.evaluated, HOURS - HOURS / 5);
+    let mut with_sources = 0;
+    for (t, (h, w)) in got.hours.iter().zip(&want).enumerate() {
+        assert!(
+            (h.dgp - w).abs() <= tol,
+            "{}: hour {t}: {} vs {w}",
+            backend.name(),
+            h.dgp
+        );
+        if h.sources > 0 {
+            with_sources += 1;
+        }
+    }
+    // The case exercises hours with and without sources.
+    assert!(with_sources > 5 && with_sources < HOURS, "{with_sources}");
+}
+
+#[test]
+fn annual_glare_on_the_cpu_equals_pictures_one_by_one() {
+    check(&CpuBackend::new(), 1e-9);
+}
+
+#[test]
+fn annual_glare_on_the_gpu_equals_the_cpu() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let gpu = GpuBackend::new(ctx).unwrap();
+    // f32 products: a pixel can land on either side of the threshold.
+    check(&gpu, 1e-4);
+}
