@@ -15,6 +15,8 @@ pub mod error;
 pub mod glare;
 pub mod hdr;
 pub mod illuminance;
+pub mod plot;
+pub mod report;
 pub mod schedule;
 
 pub use error::{ErrorKind, MetricsError, Result};
