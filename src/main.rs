@@ -35,6 +35,12 @@ enum Command {
     Bsdf(commands::bsdf::Args),
     /// Radiance scenes: check them, summarise them, and make rays.
     Scene(commands::scene::Args),
+    /// Annual illuminance metrics (DA, cDA, UDI, sDA, ASE), tables and maps.
+    Metrics(commands::metrics::Args),
+    /// Glare of pictures as evalglare computes it, or of a year from products.
+    Glare(commands::glare::Args),
+    /// A one-page HTML report of a results folder.
+    Report(commands::report::Args),
 }
 
 fn main() {
@@ -50,6 +56,9 @@ fn main() {
         Command::Matrix(a) => commands::matrix::run(a),
         Command::Bsdf(a) => commands::bsdf::run(a),
         Command::Scene(a) => commands::scene::run(a),
+        Command::Metrics(a) => commands::metrics::run(a),
+        Command::Glare(a) => commands::glare::run(a),
+        Command::Report(a) => commands::report::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

@@ -14,3 +14,5 @@ mod run;
 mod gpu_kernels;
 // `daylight bsdf info | klems | eval` against the fixtures.
 mod bsdf_cli;
+// `daylight metrics | glare | report` against evalglare and hand counts.
+mod metrics_cli;

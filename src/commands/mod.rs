@@ -3,7 +3,10 @@
 pub mod backend;
 pub mod bench;
 pub mod bsdf;
+pub mod glare;
 pub mod matrix;
+pub mod metrics;
+pub mod report;
 pub mod run;
 pub mod scene;
 pub mod sky;

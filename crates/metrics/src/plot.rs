@@ -155,6 +155,9 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> MetricsError {
     MetricsError::picture(format!("drawing failed: {e:?}"))
 }
 
+/// Rectangles are filled up to, not including, their second corner, so
+/// cells of size `c` at multiples of `c` tile without gaps.
+///
 /// Draws the colour bar at `(x0, y0)..(x1, y1)` with 5 labelled ticks and
 /// the unit above it.
 fn legend(
@@ -178,10 +181,9 @@ fn legend(
         let f = k as f64 / 4.0;
         let y = y1 - (f * h as f64).round() as i32;
         let v = scale.value_at(f);
-        let label = if v.abs() >= 100.0 || v == 0.0 {
+        // Whole numbers when the ticks are far enough apart (or logarithmic).
+        let label = if scale.log || scale.max - scale.min >= 20.0 {
             format!("{v:.0}")
-        } else if v.abs() >= 1.0 {
-            format!("{v:.1}")
         } else {
             format!("{v:.2}")
         };
@@ -264,10 +266,7 @@ pub fn grid_map(
             let (cx, cy) = to_px(p.0, p.1);
             let r = [
                 ((cx - half).round() as i32, (cy - half).round() as i32),
-                (
-                    (cx + half).round() as i32 - 1,
-                    (cy + half).round() as i32 - 1,
-                ),
+                ((cx + half).round() as i32, (cy + half).round() as i32),
             ];
             area.draw(&Rectangle::new(r, rgb(scale.color(v)).filled()))
                 .map_err(draw_err)?;
@@ -329,10 +328,7 @@ pub fn temporal_map(
             let (d, hr) = (i / 24, i % 24);
             let (cx, cy) = (x0 + d as u32 * cw, y0 + hr as u32 * ch);
             area.draw(&Rectangle::new(
-                [
-                    (cx as i32, cy as i32),
-                    ((cx + cw - 1) as i32, (cy + ch - 1) as i32),
-                ],
+                [(cx as i32, cy as i32), ((cx + cw) as i32, (cy + ch) as i32)],
                 rgb(scale.color(v)).filled(),
             ))
             .map_err(draw_err)?;
@@ -417,7 +413,7 @@ pub fn luminance_map(
                 area.draw(&Rectangle::new(
                     [
                         (cx as i32, cy as i32),
-                        ((cx + zoom - 1) as i32, (cy + zoom - 1) as i32),
+                        ((cx + zoom) as i32, (cy + zoom) as i32),
                     ],
                     rgb(c).filled(),
                 ))
