@@ -8,6 +8,7 @@
 //! reference.
 
 mod context;
+pub mod glare;
 pub mod kernel;
 mod product;
 pub mod shaders;

@@ -10,6 +10,12 @@ pub const MATMUL: Shader = Shader {
     source: include_str!("../../../shaders/matmul.wgsl"),
 };
 
+/// Per-hour reductions of annual glare (`shaders/glare_reduce.wgsl`).
+pub const GLARE_REDUCE: Shader = Shader {
+    file: "glare_reduce.wgsl",
+    source: include_str!("../../../shaders/glare_reduce.wgsl"),
+};
+
 /// A WGSL source and the file it came from.
 #[derive(Clone, Copy, Debug)]
 pub struct Shader {
@@ -20,4 +26,4 @@ pub struct Shader {
 }
 
 /// Every shader this crate runs.
-pub const ALL: &[Shader] = &[MATMUL];
+pub const ALL: &[Shader] = &[MATMUL, GLARE_REDUCE];

@@ -19,6 +19,14 @@
 //!
 //! Later, the three-phase `V . T . D . S` products enter the same way:
 //! `V . (T . D)` is a pixels x patches matrix.
+//!
+//! [`annual_glare_screened`] first runs per-hour reductions ([`HourReducer`]:
+//! Ev, the luminance sum, the count of pixels above a fixed threshold, the
+//! largest luminance) on the GPU (shaders/glare_reduce.wgsl, through
+//! daylight-gpu) or its CPU twin ([`CpuReducer`]); an hour with no pixel
+//! above the threshold has no glare source, so its DGP follows from Ev
+//! alone, and only the other hours get the full picture and the source
+//! grouping.
 
 use daylight_matrix::{Backend, BandSink, Matrix, MatrixError};
 use rayon::prelude::*;
@@ -90,6 +98,17 @@ impl BandSink for ChunkSink {
     }
 }
 
+/// DGP of a black picture (Ev = 0, no sources), with or without the
+/// low-light factor as `o` says.
+fn dark_dgp(o: &GlareOptions) -> f64 {
+    let d = glare::dgp_uncorrected(0.0, []);
+    if o.low_light_correction {
+        d * glare::low_light_correction(0.0)
+    } else {
+        d
+    }
+}
+
 /// Glare for every hour of `sky` seen through `view_matrix`, with the view
 /// geometry `g` (whose pixel count must equal the matrix's rows).
 pub fn annual_glare(
@@ -123,11 +142,7 @@ pub fn annual_glare(
     if opts.chunk_hours == 0 {
         return Err(MetricsError::parameter("chunk of 0 hours"));
     }
-    let dark = if opts.glare.low_light_correction {
-        glare::dgp_uncorrected(0.0, []) * glare::low_light_correction(0.0)
-    } else {
-        glare::dgp_uncorrected(0.0, [])
-    };
+    let dark = dark_dgp(&opts.glare);
     let mut hours = vec![
         HourGlare {
             dgp: dark,
@@ -223,6 +238,185 @@ impl AnnualGlare {
             ],
         })
     }
+}
+
+/// Per-pixel weights `(cos theta omega, omega)` in picture order (top
+/// scanline first, as the view matrix's rows), 0 for pixels not evaluated.
+pub fn pixel_weights(g: &Geometry) -> Vec<[f32; 2]> {
+    let mut w = vec![[0.0f32; 2]; g.width * g.height];
+    for y in 0..g.height {
+        for x in 0..g.width {
+            let i = g.index(x, y);
+            if g.valid[i] {
+                w[g.picture_index(x, y)] = [(g.cos[i] * g.omega[i]) as f32, g.omega[i] as f32];
+            }
+        }
+    }
+    w
+}
+
+/// Per-hour reductions of the pictures `view . sky`: for each hour
+/// `[Ev, sum omega L, pixels with L > threshold, max L]`.
+pub trait HourReducer {
+    /// What runs the reduction (for messages).
+    fn name(&self) -> String;
+
+    /// The reductions of every column of `sky`.
+    fn reduce(
+        &self,
+        view: &Matrix,
+        sky: &Matrix,
+        weights: &[[f32; 2]],
+        threshold: f64,
+    ) -> Result<Vec<[f64; 4]>>;
+}
+
+/// The CPU twin of the GPU reduction kernel (f64 sums, rayon over hours).
+pub struct CpuReducer;
+
+impl HourReducer for CpuReducer {
+    fn name(&self) -> String {
+        "cpu".into()
+    }
+
+    fn reduce(
+        &self,
+        view: &Matrix,
+        sky: &Matrix,
+        weights: &[[f32; 2]],
+        threshold: f64,
+    ) -> Result<Vec<[f64; 4]>> {
+        if view.cols() != sky.rows() || weights.len() != view.rows() {
+            return Err(MetricsError::dimensions(format!(
+                "view {} with {} weights and sky {}",
+                view.shape(),
+                weights.len(),
+                sky.shape()
+            )));
+        }
+        Ok((0..sky.cols())
+            .into_par_iter()
+            .map(|t| {
+                let mut acc = [0.0f64; 4];
+                for (p, w) in weights.iter().enumerate() {
+                    if w[1] <= 0.0 {
+                        continue;
+                    }
+                    let mut rgb = [0f64; 3];
+                    for k in 0..view.cols() {
+                        let (v, s) = (view.element(p, k), sky.element(k, t));
+                        for c in 0..3 {
+                            rgb[c] += v[c] as f64 * s[c] as f64;
+                        }
+                    }
+                    let l = crate::hdr::luminance(rgb.map(|v| v as f32));
+                    acc[0] += w[0] as f64 * l;
+                    acc[1] += w[1] as f64 * l;
+                    if l > threshold {
+                        acc[2] += 1.0;
+                    }
+                    acc[3] = acc[3].max(l);
+                }
+                acc
+            })
+            .collect())
+    }
+}
+
+impl HourReducer for daylight_gpu::glare::GlareReduce {
+    fn name(&self) -> String {
+        "gpu (glare_reduce.wgsl)".into()
+    }
+
+    fn reduce(
+        &self,
+        view: &Matrix,
+        sky: &Matrix,
+        weights: &[[f32; 2]],
+        threshold: f64,
+    ) -> Result<Vec<[f64; 4]>> {
+        let r = self
+            .run(view, sky, weights, threshold as f32)
+            .map_err(|e| MetricsError::parameter(format!("GPU reduction: {e}")))?;
+        Ok(r.into_iter().map(|h| h.map(|v| v as f64)).collect())
+    }
+}
+
+/// As [`annual_glare`], but hours without a pixel above the threshold are
+/// settled from the reductions of `reducer` (no picture, no source
+/// search). Needs a fixed threshold (`threshold > 100` cd/m2, no task
+/// zone); otherwise it is [`annual_glare`].
+pub fn annual_glare_screened(
+    backend: &dyn Backend,
+    reducer: &dyn HourReducer,
+    view_matrix: &Matrix,
+    sky: &Matrix,
+    g: &Geometry,
+    opts: &AnnualOptions,
+) -> Result<AnnualGlare> {
+    if opts.glare.threshold <= 100.0 || opts.glare.task.is_some() {
+        return annual_glare(backend, view_matrix, sky, g, opts);
+    }
+    let pixels = g.width * g.height;
+    if view_matrix.rows() != pixels || view_matrix.cols() != sky.rows() {
+        // The full path checks and names the shapes.
+        return annual_glare(backend, view_matrix, sky, g, opts);
+    }
+    let weights = pixel_weights(g);
+    let sang: f64 = weights.iter().map(|w| w[1] as f64).sum();
+    let day: Vec<usize> = (0..sky.cols())
+        .filter(|&t| !sky.column_is_zero(t))
+        .collect();
+    let mut full = AnnualGlare {
+        hours: vec![
+            HourGlare {
+                dgp: dark_dgp(&opts.glare),
+                ..HourGlare::default()
+            };
+            sky.cols()
+        ],
+        evaluated: day.len(),
+    };
+    let mut glare_hours = Vec::new();
+    for chunk in day.chunks(opts.chunk_hours.max(1) * 4) {
+        let sums = reducer.reduce(
+            view_matrix,
+            &sky.select_columns(chunk),
+            &weights,
+            opts.glare.threshold,
+        )?;
+        for (&t, s) in chunk.iter().zip(sums) {
+            if s[2] > 0.0 {
+                glare_hours.push(t);
+            } else {
+                let ev = s[0];
+                let mut d = glare::dgp_uncorrected(ev, []);
+                if opts.glare.low_light_correction {
+                    d *= glare::low_light_correction(ev);
+                }
+                full.hours[t] = HourGlare {
+                    dgp: d,
+                    ev,
+                    average_luminance: if sang > 0.0 { s[1] / sang } else { 0.0 },
+                    sources: 0,
+                    source_pixels: 0,
+                };
+            }
+        }
+    }
+    if !glare_hours.is_empty() {
+        let sub = annual_glare(
+            backend,
+            view_matrix,
+            &sky.select_columns(&glare_hours),
+            g,
+            opts,
+        )?;
+        for (&t, h) in glare_hours.iter().zip(sub.hours) {
+            full.hours[t] = h;
+        }
+    }
+    Ok(full)
 }
 
 #[cfg(test)]

@@ -105,3 +105,55 @@ fn annual_glare_on_the_gpu_equals_the_cpu() {
     // f32 products: a pixel can land on either side of the threshold.
     check(&gpu, 1e-4);
 }
+
+#[test]
+fn glare_reduce_kernel_on_the_gpu_equals_its_cpu_twin() {
+    use daylight_metrics::annual::{pixel_weights, CpuReducer, HourReducer};
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let k = daylight_gpu::glare::GlareReduce::new(&ctx).unwrap();
+    let (vm, s, g) = (view_matrix(), sky(), geometry());
+    let w = pixel_weights(&g);
+    let cpu = CpuReducer.reduce(&vm, &s, &w, 2000.0).unwrap();
+    let gpu = k.reduce(&vm, &s, &w, 2000.0).unwrap();
+    for (t, (c, g)) in cpu.iter().zip(&gpu).enumerate() {
+        for q in [0, 1, 3] {
+            assert!(
+                (c[q] - g[q]).abs() <= 1e-4 * c[q].abs().max(1.0),
+                "hour {t} [{q}]: {c:?} {g:?}"
+            );
+        }
+        assert_eq!(c[2], g[2], "hour {t}: pixels above threshold");
+    }
+    // The CPU twin's Ev is the full evaluation's Ev.
+    let one = annual_glare(&CpuBackend::new(), &vm, &s, &g, &AnnualOptions::default()).unwrap();
+    for (t, h) in one.hours.iter().enumerate() {
+        assert!((h.ev - cpu[t][0]).abs() <= 1e-6 * h.ev.max(1.0), "hour {t}");
+    }
+}
+
+#[test]
+fn screened_annual_glare_equals_the_full_path() {
+    use daylight_metrics::annual::{annual_glare_screened, CpuReducer};
+    let (vm, s, g) = (view_matrix(), sky(), geometry());
+    let opts = AnnualOptions {
+        chunk_hours: 5,
+        ..Default::default()
+    };
+    let full = annual_glare(&CpuBackend::new(), &vm, &s, &g, &opts).unwrap();
+    let cpu = annual_glare_screened(&CpuBackend::new(), &CpuReducer, &vm, &s, &g, &opts).unwrap();
+    for (a, b) in full.hours.iter().zip(&cpu.hours) {
+        assert!((a.dgp - b.dgp).abs() < 1e-9, "{a:?} {b:?}");
+        assert_eq!(a.sources, b.sources);
+    }
+    assert_eq!(full.evaluated, cpu.evaluated);
+    if let Some(ctx) = GpuContext::for_tests() {
+        let k = daylight_gpu::glare::GlareReduce::new(&ctx).unwrap();
+        let gpu_backend = GpuBackend::new(ctx).unwrap();
+        let gpu = annual_glare_screened(&gpu_backend, &k, &vm, &s, &g, &opts).unwrap();
+        for (a, b) in full.hours.iter().zip(&gpu.hours) {
+            assert!((a.dgp - b.dgp).abs() < 1e-4, "{a:?} {b:?}");
+        }
+    }
+}
