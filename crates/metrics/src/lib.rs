@@ -8,6 +8,15 @@
 //!   matrix, on any product backend (CPU or GPU), without writing pictures.
 //! - [`plot`] and [`report`]: false-colour maps, temporal maps, luminance
 //!   pictures with legends, and a one-page HTML report.
+//!
+//! Where definitions differ between tools, the choice made here is stated
+//! in the module that owns it: thresholds and their inclusiveness, and
+//! how DA / UDI / sDA / ASE compare with honeybee, frads and IES LM-83, in
+//! [`illuminance`]; the occupancy default in [`schedule`]; where
+//! evalglare 3.06 (what pyradiance 1.3.1 ships, the reference of the
+//! tests) differs from its older published source and from DESIGN.md
+//! (default threshold 2000 cd/m2, luminance-weighted source centroids,
+//! background (Ev - Ev_dir) / pi, no low-light correction), in [`glare`].
 #![warn(missing_docs)]
 
 pub mod annual;
