@@ -181,3 +181,32 @@ fn office_renderings_match_evalglare_dgp_within_0_01() {
     assert_eq!(n, 20);
     eprintln!("worst DGP difference {worst:.6}");
 }
+
+#[test]
+fn evalglare_test_image_threshold_as_a_factor_and_task_zone() {
+    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    // `evalglare -d -b 5 testimage.hdr`: 5 x the average luminance.
+    let opts = GlareOptions {
+        threshold: 5.0,
+        ..Default::default()
+    };
+    let r = evaluate_image(&img, None, &opts).unwrap();
+    close("threshold", r.threshold, 5.0 * 1729.700668, 1e-6);
+    let px: Vec<usize> = r.sources.iter().map(|s| s.pixels).collect();
+    assert_eq!(px, [1786, 4, 5, 15, 10]);
+    close("E_v_dir", r.ev_direct, 217.366580, 1e-4);
+    close("L_s 1", r.sources[0].luminance, 12251.344325, 1e-4);
+    close("x-pos 1", r.sources[0].x, 201.432026, 1e-4);
+    // `evalglare -d -b 3 -t 393 300 0.5 testimage.hdr`: 3 x the task zone's luminance.
+    let opts = GlareOptions {
+        threshold: 3.0,
+        task: Some((393, 300, 0.5)),
+        ..Default::default()
+    };
+    let r = evaluate_image(&img, None, &opts).unwrap();
+    close("dgp", r.dgp, 0.533288, 1e-3);
+    close("E_v_dir", r.ev_direct, 5628.770430, 1e-3);
+    close("lum_sources", r.source_luminance, 2447.685797, 1e-3);
+    close("omega_sources", r.source_omega, 3.985381, 1e-3);
+    assert_eq!(r.sources.len(), 5);
+}
