@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context};
 use daylight::backend::{self, Choice};
 use daylight::matrix::io;
-use daylight_metrics::annual::{annual_glare, AnnualOptions};
+use daylight_metrics::annual::{annual_glare, annual_glare_screened, AnnualOptions};
 use daylight_metrics::glare::{evaluate_image, Geometry, GlareOptions, GlareResult, Zones};
 use daylight_metrics::hdr::HdrImage;
 use daylight_metrics::plot::{luminance_map, temporal_map, ColorScale};
@@ -94,6 +94,11 @@ pub struct Args {
     /// Product backend (annual): auto, gpu or cpu.
     #[arg(long, default_value = "auto")]
     backend: Choice,
+
+    /// On a GPU, do not screen hours with the reduction kernel first
+    /// (every hour's picture goes through the host).
+    #[arg(long)]
+    no_screen: bool,
 
     /// Output folder (annual): glare.csv, glare_summary.csv, DGP temporal map.
     #[arg(short = 'o', long, value_name = "DIR")]
@@ -241,7 +246,7 @@ fn run_annual(a: &Args, opts: GlareOptions) -> anyhow::Result<()> {
     let g = Geometry::new(&view, *w, *h)?;
     let (vm, _) = io::read(vm_path).with_context(|| format!("reading {}", vm_path.display()))?;
     let (sky, _) = io::read(sky_path).with_context(|| format!("reading {}", sky_path.display()))?;
-    let (backend, notice) = backend::select(a.backend)?;
+    let (backend, device, notice) = backend::select_with_device(a.backend)?;
     if let Some(n) = notice {
         eprintln!("daylight: {n}");
     }
@@ -250,7 +255,15 @@ fn run_annual(a: &Args, opts: GlareOptions) -> anyhow::Result<()> {
         glare: opts,
         chunk_hours: a.chunk,
     };
-    let res = annual_glare(backend.as_ref(), &vm, &sky, &g, &ao)?;
+    // On a GPU, hours are screened first by the reduction kernel: those
+    // without a pixel above the threshold need no picture on the host.
+    let res = match device {
+        Some(ctx) if !a.no_screen => {
+            let reduce = daylight::gpu::glare::GlareReduce::new(&ctx)?;
+            annual_glare_screened(backend.as_ref(), &reduce, &vm, &sky, &g, &ao)?
+        }
+        _ => annual_glare(backend.as_ref(), &vm, &sky, &g, &ao)?,
+    };
     let secs = t0.elapsed().as_secs_f64();
     let steps = res.hours.len();
     let schedule = Schedule::office(steps);

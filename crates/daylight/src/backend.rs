@@ -41,26 +41,40 @@ pub enum BackendError {
 /// The backend for `choice`, and a one-line notice when `auto` fell back
 /// to the CPU (the caller prints it).
 pub fn select(choice: Choice) -> Result<(Box<dyn Backend>, Option<String>), BackendError> {
+    select_with_device(choice).map(|(b, _, notice)| (b, notice))
+}
+
+/// A selected backend, the GPU device it runs on (`None` for the CPU) and
+/// the fallback notice.
+pub type WithDevice = (Box<dyn Backend>, Option<GpuContext>, Option<String>);
+
+/// As [`select`], also handing back the GPU device the backend runs on,
+/// for callers that run kernels of their own on the same device, e.g.
+/// annual glare's per-hour reductions.
+pub fn select_with_device(choice: Choice) -> Result<WithDevice, BackendError> {
     match choice {
-        Choice::Cpu => Ok((Box::new(CpuBackend::new()), None)),
+        Choice::Cpu => Ok((Box::new(CpuBackend::new()), None, None)),
         Choice::Gpu => {
             let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
-            Ok((Box::new(GpuBackend::new(ctx)?), None))
+            Ok((Box::new(GpuBackend::new(ctx.clone())?), Some(ctx), None))
         }
         Choice::Auto => match GpuContext::request() {
-            Ok(Some(ctx)) => match GpuBackend::new(ctx) {
-                Ok(g) => Ok((Box::new(g), None)),
+            Ok(Some(ctx)) => match GpuBackend::new(ctx.clone()) {
+                Ok(g) => Ok((Box::new(g), Some(ctx), None)),
                 Err(e) => Ok((
                     Box::new(CpuBackend::new()),
+                    None,
                     Some(format!("GPU unusable ({e}); using the CPU")),
                 )),
             },
             Ok(None) => Ok((
                 Box::new(CpuBackend::new()),
+                None,
                 Some("no GPU adapter found; using the CPU".into()),
             )),
             Err(e) => Ok((
                 Box::new(CpuBackend::new()),
+                None,
                 Some(format!("GPU unavailable ({e}); using the CPU")),
             )),
         },

@@ -51,11 +51,20 @@ impl GlareReduce {
             .limits
             .max_storage_buffer_binding_size
             .min(ctx.limits.max_buffer_size)
-            .min(128 << 20);
+            // lavapipe returned wrong sums (no error) for a 70 MB view
+            // band and right ones for 57 MB: bands stay well below that.
+            .min(32 << 20);
         Ok(GlareReduce {
             kernel,
             max_binding,
         })
+    }
+
+    /// The same kernel with bindings of at most `bytes` (tests use tiny
+    /// budgets to exercise the banding over pixels and hours).
+    pub fn with_budget(mut self, bytes: u64) -> GlareReduce {
+        self.max_binding = bytes.clamp(64, self.max_binding);
+        self
     }
 
     /// The reductions of every hour (column) of `sky` seen through `view`
