@@ -449,6 +449,32 @@ mod tests {
     }
 
     #[test]
+    fn old_flat_scanlines_with_repeats_are_read() {
+        // Width 5: written flat; then a hand-made old-format line where
+        // `1 1 1 3` repeats the previous pixel 3 times.
+        let mut img = HdrImage::new(5, 1, None);
+        img.pixels = vec![[1.0, 2.0, 4.0]; 5];
+        let mut buf = Vec::new();
+        img.write_to(&mut buf, &[]).unwrap();
+        let back = HdrImage::read_from(&buf[..]).unwrap();
+        assert_eq!(
+            back.pixels,
+            img.pixels
+                .iter()
+                .map(|&p| colr_color(color_colr(p)))
+                .collect::<Vec<_>>()
+        );
+        let mut old = b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 1 +X 5\n".to_vec();
+        old.extend_from_slice(&[128, 64, 32, 129, 10, 10, 10, 128, 1, 1, 1, 3]);
+        let back = HdrImage::read_from(&old[..]).unwrap();
+        assert_eq!(back.pixels[0], colr_color([128, 64, 32, 129]));
+        assert_eq!(back.pixels[1], colr_color([10, 10, 10, 128]));
+        assert_eq!(&back.pixels[2..], &[back.pixels[1]; 3]);
+        // (m + 0.5) 2^(e - 136): Radiance's half step.
+        assert_eq!(colr_color([128, 0, 0, 129])[0], 128.5 / 128.0);
+    }
+
+    #[test]
     fn bad_headers_name_the_line() {
         let e = HdrImage::read_from(&b"P6\n"[..]).unwrap_err();
         assert_eq!(e.line, Some(1));

@@ -26,6 +26,12 @@
 //! luminance is (Ev - Ev_direct) / pi, and DGP is printed without the
 //! low-light correction (see [`GlareOptions::low_light_correction`]).
 //!
+//! A known difference: below the line of sight (Iwata's formula) evalglare
+//! 3.06 prints larger position indices than its 2.02 source gives (5.99
+//! and 4.67 against our 2.62 and 2.58 for two small sources of the test
+//! image); the formula of 3.06 was not found, so 2.02's is kept. On the
+//! test renderings this moves DGP by at most 0.003.
+//!
 //! Checked against evalglare 3.06 (pyradiance 1.3.1) on its own test
 //! image and on renderings of the example office: see the crate's tests.
 
