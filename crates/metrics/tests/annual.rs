@@ -1,7 +1,8 @@
 //! Annual glare from products: the chunked product path against pictures
 //! made by a naive f64 product and evaluated one by one, on the CPU and
 //! (when an adapter exists; DAYLIGHT_REQUIRE_GPU=1 makes it required) on
-//! the GPU.
+//! the GPU; and on a real rcontrib view matrix of the demo room against
+//! evalglare on dctimestep's pictures (tests/fixtures/glare/make_view_fixture.sh).
 
 use daylight_gpu::{GpuBackend, GpuContext};
 use daylight_matrix::{Backend, CpuBackend, Matrix};
@@ -156,4 +157,36 @@ fn screened_annual_glare_equals_the_full_path() {
             assert!((a.dgp - b.dgp).abs() < 1e-4, "{a:?} {b:?}");
         }
     }
+}
+
+#[test]
+fn annual_glare_of_an_rcontrib_view_matrix_matches_evalglare_on_dctimestep_pictures() {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let fx = root.join("tests/fixtures/glare");
+    let (vm, _) = daylight_matrix::io::read(fx.join("demo_view24.mtx")).unwrap();
+    let (sky, _) = daylight_matrix::io::read(root.join("scenes/demo-room/test.smx")).unwrap();
+    let view = View::from_file(&fx.join("demo-room-view.vf")).unwrap();
+    let g = Geometry::new(&view, 24, 24).unwrap();
+    let mut opts = AnnualOptions::default();
+    // evalglare 3.06 prints DGP without the low-light correction.
+    opts.glare.low_light_correction = false;
+    let got = annual_glare(&CpuBackend::new(), &vm, &sky, &g, &opts).unwrap();
+    let text = std::fs::read_to_string(fx.join("demo_view24_evalglare.txt")).unwrap();
+    let mut worst: f64 = 0.0;
+    let mut n = 0;
+    for line in text.lines() {
+        let (step, dgp) = line.split_once(' ').unwrap();
+        let (step, want): (usize, f64) = (step.parse().unwrap(), dgp.parse().unwrap());
+        let ours = got.hours[step].dgp;
+        assert!(
+            (ours - want).abs() < 0.01,
+            "step {step}: ours {ours}, evalglare {want}"
+        );
+        worst = worst.max((ours - want).abs());
+        n += 1;
+    }
+    assert!(n > 40, "{n} daylight steps");
+    // 0.0046 when made: evalglare reads dctimestep's RGBE pictures (1%
+    // steps in luminance) where ours uses the float products.
+    eprintln!("max |DGP ours - evalglare| over {n} steps: {worst:.6}");
 }
