@@ -16,3 +16,5 @@ mod gpu_kernels;
 mod bsdf_cli;
 // Numerical stability suite of issue 9, cross-crate cases (`stability_*`).
 mod stability;
+// `daylight metrics | glare | report` against evalglare and hand counts.
+mod metrics_cli;

@@ -22,6 +22,7 @@
 //! terms).
 
 mod context;
+pub mod glare;
 pub mod kernel;
 mod product;
 pub mod shaders;
