@@ -351,3 +351,48 @@ fn a_non_planar_window_is_refused_with_its_name() {
     );
     assert_eq!(files_in(dir.path()), before, "nothing is written");
 }
+
+#[test]
+fn an_interrupted_run_resumes_from_its_cache() {
+    // Each unit's matrix is in the cache as soon as it finishes; a run
+    // stopped before the last units (here: D's cache file and the outputs
+    // are gone) redoes only what is missing.
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(dir.path(), FAST);
+    let first = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    let (before, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let d = first
+        .stages
+        .iter()
+        .find(|s| s.stage.starts_with("D "))
+        .unwrap();
+    let cache = dir.path().join("results/cache");
+    let d_file = std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.file_name().unwrap().to_string_lossy().contains(&d.key))
+        .unwrap();
+    std::fs::remove_file(d_file).unwrap();
+    std::fs::remove_file(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let second = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    for s in &second.stages {
+        let redo = s.stage.starts_with("D ") || s.stage.starts_with("annual");
+        assert_eq!(s.cached, !redo, "{}", second.text());
+    }
+    let (after, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    assert_eq!(
+        before.data(),
+        after.data(),
+        "the same seed gives the same D"
+    );
+}

@@ -934,8 +934,16 @@ impl Plan {
                 GridKind::Sensors => {
                     let _ = writeln!(
                         s,
-                        "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux)",
-                        g.name
+                        "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux){1}",
+                        g.name,
+                        if self.method.0 == Method::FivePhase {
+                            format!(
+                                ", {}.direct.ill.mtx (the direct sun alone, for ASE)",
+                                g.name
+                            )
+                        } else {
+                            String::new()
+                        }
                     );
                 }
                 GridKind::View { hours, format, .. } => {

@@ -429,29 +429,31 @@ impl Plan {
     }
 
     /// The hourly values of a grid (RGB radiance or irradiance) for the
-    /// sky columns `cols`.
+    /// sky columns `cols`, and in five-phase the direct sun alone
+    /// (Cds . Ssun, what ASE counts).
     fn hourly(
         &self,
         grid: usize,
         res: &Results,
         cols: &[usize],
         backend: &dyn Backend,
-    ) -> Result<Matrix, ProjectError> {
+    ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
         let sky = res.sky.as_ref().expect("the sky unit comes first");
         Ok(match self.method.0 {
             Method::TwoPhase => {
                 let dc = stack(&res.dc[grid])?;
-                backend.multiply(&dc, &sky.select_columns(cols))?
+                (backend.multiply(&dc, &sky.select_columns(cols))?, None)
             }
-            Method::ThreePhase => {
-                self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?
-            }
+            Method::ThreePhase => (
+                self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?,
+                None,
+            ),
             _ => {
                 let e3 = self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?;
                 let sd = res.sky_direct.as_ref().expect("the direct sky comes first");
                 let e3d = self.three_phase(&stack(&res.vd[grid])?, &res.dd, sd, cols, backend)?;
                 let esun = self.sun_term(&stack(&res.cds[grid])?, cols);
-                Matrix::five_phase(&e3, &e3d, &esun)?
+                (Matrix::five_phase(&e3, &e3d, &esun)?, Some(esun))
             }
         })
     }
@@ -469,7 +471,19 @@ impl Plan {
         match &g.kind {
             GridKind::Sensors => {
                 let steps: Vec<usize> = (0..self.weather.records.len()).collect();
-                let e = self.hourly(grid, res, &steps, backend)?.to_photometric()?;
+                let (e, direct) = self.hourly(grid, res, &steps, backend)?;
+                if let Some(direct) = direct {
+                    // The direct sun alone, for ASE (IES LM-83).
+                    let path = self.out_dir.join(format!("{}.direct.ill.mtx", g.name));
+                    io::write(
+                        &path,
+                        &direct.to_photometric()?.transpose(),
+                        &self.header("direct-sun illuminance in lux (Cds . Ssun), hours x sensors"),
+                        Format::Float,
+                    )?;
+                    written.push(path.display().to_string());
+                }
+                let e = e.to_photometric()?;
                 let ill = e.transpose(); // hours x sensors, as .ill files
                 let mtx = self.out_dir.join(format!("{}.ill.mtx", g.name));
                 io::write(
@@ -493,7 +507,7 @@ impl Plan {
                 if hours.is_empty() {
                     return Ok(written);
                 }
-                let e = self.hourly(grid, res, hours, backend)?;
+                let (e, _) = self.hourly(grid, res, hours, backend)?;
                 for (j, &rec) in hours.iter().enumerate() {
                     let r = &self.weather.records[rec];
                     let ext = match format {
