@@ -18,3 +18,5 @@ mod bsdf_cli;
 mod stability;
 // `daylight metrics | glare | report` against evalglare and hand counts.
 mod metrics_cli;
+// `daylight matrix view --images`: one picture per Klems patch.
+mod matrix_cli;

@@ -159,6 +159,10 @@ struct ViewArgs {
     /// Paths per sensor (-ad) or per pixel (-c).
     #[arg(long, default_value_t = 4096)]
     ad: u32,
+    /// With --view: also write one .hdr image per column (per Klems patch
+    /// of each window) into this folder, as rfluxmtx -o view_%03d.hdr.
+    #[arg(long, requires = "view")]
+    images: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -233,12 +237,7 @@ fn senders(s: &Senders) -> anyhow::Result<Vec<Sender>> {
     let Some(vf) = &s.view else {
         bail!("give the senders: --sensors FILE or --view FILE");
     };
-    let (x, y) = s
-        .res
-        .split_once('x')
-        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
-        .filter(|&(x, y)| x > 0 && y > 0)
-        .with_context(|| format!("--res {:?}: expected XxY, e.g. 128x128", s.res))?;
+    let (x, y) = resolution(&s.res)?;
     let setup = View::from_file(vf)?.setup()?;
     Ok(setup
         .pixel_rays(x, y)
@@ -338,7 +337,41 @@ fn view(a: ViewArgs) -> anyhow::Result<()> {
         start,
         &a.scene.output,
     );
+    if let (Some(dir), Some(vf)) = (&a.images, &a.senders.view) {
+        let (x, y) = resolution(&a.senders.res)?;
+        let text = std::fs::read_to_string(vf).with_context(|| vf.display().to_string())?;
+        let args: String = text
+            .lines()
+            .find(|l| l.contains("-v"))
+            .unwrap_or("")
+            .split_whitespace()
+            .skip_while(|w| !w.starts_with('-'))
+            .collect::<Vec<_>>()
+            .join(" ");
+        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
+        for c in 0..m.cols() {
+            let pixels: Vec<f32> = (0..m.rows())
+                .flat_map(|r| m.element(r, c).to_vec())
+                .collect();
+            let bytes =
+                daylight::images::encode(&pixels, x, y, daylight::images::ImageFormat::Hdr, &args)
+                    .map_err(|e| anyhow::anyhow!(e))?;
+            let path = dir.join(format!("view_{c:03}.hdr"));
+            let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
+            std::io::Write::write_all(&mut tmp, &bytes)?;
+            tmp.persist(&path)
+                .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.error))?;
+        }
+        eprintln!("daylight: {} images in {}", m.cols(), dir.display());
+    }
     write(&a.scene, &m)
+}
+
+fn resolution(res: &str) -> anyhow::Result<(usize, usize)> {
+    res.split_once('x')
+        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
+        .filter(|&(x, y)| x > 0 && y > 0)
+        .with_context(|| format!("--res {res:?}: expected XxY, e.g. 128x128"))
 }
 
 fn daylight(a: DaylightArgs) -> anyhow::Result<()> {

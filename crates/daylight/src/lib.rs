@@ -16,6 +16,7 @@
 
 pub mod backend;
 pub mod bench;
+pub mod images;
 pub mod project;
 
 pub use project::Project;

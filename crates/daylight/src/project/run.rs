@@ -525,12 +525,11 @@ impl Plan {
                     let pixels: Vec<f32> = (0..e.rows())
                         .flat_map(|p| e.element(p, j).to_vec())
                         .collect();
-                    let bytes = encode_image(&pixels, *xres, *yres, *format, view_args).map_err(
-                        |message| ProjectError::Config {
+                    let bytes = crate::images::encode(&pixels, *xres, *yres, *format, view_args)
+                        .map_err(|message| ProjectError::Config {
                             path: path.clone(),
                             message,
-                        },
-                    )?;
+                        })?;
                     write_atomic(&path, &bytes)?;
                     written.push(path.display().to_string());
                 }
@@ -559,43 +558,4 @@ impl Plan {
         }
         s
     }
-}
-
-/// RGB radiance pixels (scanlines from the top) as an image file: Radiance
-/// RGBE with the view in its header (so evalglare and pcomb know the
-/// projection), or 32-bit float OpenEXR.
-fn encode_image(
-    pixels: &[f32],
-    xres: usize,
-    yres: usize,
-    format: ImageFormat,
-    view_args: &str,
-) -> Result<Vec<u8>, String> {
-    let img = image::Rgb32FImage::from_raw(xres as u32, yres as u32, pixels.to_vec()).ok_or_else(
-        || {
-            format!(
-                "{} values do not make a {xres}x{yres} RGB image",
-                pixels.len()
-            )
-        },
-    )?;
-    let mut out = std::io::Cursor::new(Vec::new());
-    let fmt = match format {
-        ImageFormat::Hdr => image::ImageFormat::Hdr,
-        ImageFormat::Exr => image::ImageFormat::OpenExr,
-    };
-    image::DynamicImage::ImageRgb32F(img)
-        .write_to(&mut out, fmt)
-        .map_err(|e| e.to_string())?;
-    let bytes = out.into_inner();
-    if format == ImageFormat::Hdr && !view_args.is_empty() {
-        // Insert VIEW= after the first header line.
-        if let Some(nl) = bytes.iter().position(|&b| b == b'\n') {
-            let mut v = bytes[..=nl].to_vec();
-            v.extend_from_slice(format!("VIEW= {view_args}\n").as_bytes());
-            v.extend_from_slice(&bytes[nl + 1..]);
-            return Ok(v);
-        }
-    }
-    Ok(bytes)
 }
