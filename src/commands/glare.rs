@@ -20,6 +20,7 @@ Examples:
   daylight glare view.hdr                       # as `evalglare view.hdr`, values named
   daylight glare -d -b 2500 -B 0.4 view.hdr     # sources, fixed threshold, band
   daylight glare --annual view.mtx sky.smx --vf occupant.vf --res 256 256 -o glare/
+  daylight glare --annual v.mtx blinds.xml d.mtx sky.smx --vf occupant.vf --res 128 128 -o glare/
 
 Options follow evalglare's letters: -b (threshold: above 100 cd/m2, else a
 factor on the task or average luminance), -r (search angle), -x (no peak
@@ -27,7 +28,8 @@ extraction), -Y (peak limit), -t (task zone), -B (band), -l / -L (zones).
 DGP includes the low-light correction (Ev < 1000 lux) unless
 --no-low-light, which prints what evalglare 3.06 prints.")]
 pub struct Args {
-    /// Pictures (.hdr), or with --annual: VIEW.mtx SKY.smx.
+    /// Pictures (.hdr), or with --annual: VIEW.mtx SKY.smx, or the
+    /// three-phase V.mtx T.mtx|T.xml D.mtx SKY.smx.
     #[arg(required = true, value_name = "FILE")]
     inputs: Vec<PathBuf>,
 
@@ -233,8 +235,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 }
 
 fn run_annual(a: &Args, opts: GlareOptions) -> anyhow::Result<()> {
-    let [vm_path, sky_path] = a.inputs.as_slice() else {
-        bail!("--annual takes two files: VIEW.mtx SKY.smx");
+    // Two operands (a view coefficient matrix and a sky), or the
+    // three-phase four: V, T (a matrix or WINDOW XML), D and the sky, whose
+    // V.T.D is formed first (pixels x sky patches, small next to the sky).
+    let (vm_path, sky_path, three) = match a.inputs.as_slice() {
+        [vm, sky] => (vm, sky, None),
+        [v, t, d, sky] => (v, sky, Some((t, d))),
+        _ => bail!("--annual takes VIEW.mtx SKY.smx, or V.mtx T.mtx|T.xml D.mtx SKY.smx"),
     };
     let Some(vf) = &a.vf else {
         bail!("--annual needs the view: --vf FILE");
@@ -244,7 +251,24 @@ fn run_annual(a: &Args, opts: GlareOptions) -> anyhow::Result<()> {
     };
     let view = View::from_file(vf)?;
     let g = Geometry::new(&view, *w, *h)?;
-    let (vm, _) = io::read(vm_path).with_context(|| format!("reading {}", vm_path.display()))?;
+    let (mut vm, _) =
+        io::read(vm_path).with_context(|| format!("reading {}", vm_path.display()))?;
+    if let Some((t_path, d_path)) = three {
+        let t = if t_path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("xml"))
+        {
+            daylight_bsdf::klems_transmission_matrix(t_path)?
+        } else {
+            io::read(t_path)
+                .with_context(|| format!("reading {}", t_path.display()))?
+                .0
+        };
+        let (d, _) = io::read(d_path).with_context(|| format!("reading {}", d_path.display()))?;
+        let cpu = daylight::matrix::product::CpuBackend::default();
+        use daylight::matrix::product::Backend as _;
+        vm = cpu.multiply(&vm, &cpu.multiply(&t, &d)?)?;
+    }
     let (sky, _) = io::read(sky_path).with_context(|| format!("reading {}", sky_path.display()))?;
     let (backend, device, notice) = backend::select_with_device(a.backend)?;
     if let Some(n) = notice {
