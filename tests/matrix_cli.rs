@@ -126,7 +126,7 @@ fn annual_glare_takes_the_three_phase_operands() {
     run(&["sky", "test.wea", "-o", "f", "--output", "sky.smx"]);
     let eye = daylight::matrix::Matrix::from_fn(146, 146, |r, c| [(r == c) as u8 as f32; 3]);
     io::write(
-        &dir.path().join("eye.mtx"),
+        dir.path().join("eye.mtx"),
         &eye,
         &daylight::matrix::Header::with_command("identity"),
         daylight::matrix::Format::Float,
