@@ -887,11 +887,18 @@ impl Plan {
         let mut s = String::new();
         let _ = writeln!(s, "plan for {}", self.config_path.display());
         let _ = writeln!(s, "method: {} ({})", self.method.0.name(), self.method.1);
+        let lit = self
+            .weather
+            .records
+            .iter()
+            .filter(|r| r.direct + r.diffuse > 0.0)
+            .count();
         let _ = writeln!(
             s,
-            "weather: {} ({} records)",
+            "weather: {} ({} records; {lit} with daylight, the products skip the other {})",
             self.weather_path.display(),
-            self.weather.records.len()
+            self.weather.records.len(),
+            self.weather.records.len() - lit
         );
         for w in &self.windows {
             let _ = writeln!(
