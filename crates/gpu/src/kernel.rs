@@ -65,6 +65,10 @@ impl Kernel {
         for (i, b) in bindings.iter().enumerate() {
             let label = format!("{} binding {i}", self.label);
             let buf = match b {
+                Binding::Unused => {
+                    buffers.push(None);
+                    continue;
+                }
                 Binding::Uniform(data) => {
                     let buf = make(label, data.len() as u64, U::UNIFORM | U::COPY_DST);
                     self.ctx.queue.write_buffer(&buf, 0, &pad4(data));
@@ -86,7 +90,7 @@ impl Kernel {
                     make(label, *bytes, U::STORAGE | U::COPY_SRC)
                 }
             };
-            buffers.push(buf);
+            buffers.push(Some(buf));
         }
         let Some((out_index, output_bytes)) = output else {
             return Err(GpuError::Runtime {
@@ -97,9 +101,11 @@ impl Kernel {
         let entries: Vec<_> = buffers
             .iter()
             .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
-                resource: b.as_entire_binding(),
+            .filter_map(|(i, b)| {
+                b.as_ref().map(|b| wgpu::BindGroupEntry {
+                    binding: i as u32,
+                    resource: b.as_entire_binding(),
+                })
             })
             .collect();
         let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -125,7 +131,10 @@ impl Kernel {
             pass.set_bind_group(0, &bind, &[]);
             pass.dispatch_workgroups(workgroups[0], workgroups[1], workgroups[2]);
         }
-        enc.copy_buffer_to_buffer(&buffers[out_index], 0, &staging, 0, size);
+        let out_buf = buffers[out_index]
+            .as_ref()
+            .expect("the output binding has a buffer");
+        enc.copy_buffer_to_buffer(out_buf, 0, &staging, 0, size);
         self.ctx.queue.submit([enc.finish()]);
         // Map, wait (poll drives the callback), copy out, unmap.
         let slice = staging.slice(..size);
@@ -152,6 +161,9 @@ pub enum Binding<'a> {
     Input(&'a [u8]),
     /// The `var<storage, read_write>` output of this many bytes, read back.
     Output(u64),
+    /// A binding number the entry point does not use (another entry point
+    /// of the same source does): nothing is bound.
+    Unused,
 }
 
 /// Buffer writes must be a multiple of 4 bytes long.

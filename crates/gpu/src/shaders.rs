@@ -10,6 +10,19 @@ pub const MATMUL: Shader = Shader {
     source: include_str!("../../../shaders/matmul.wgsl"),
 };
 
+/// Monte Carlo contribution tracing (`shaders/trace_paths.wgsl`), appended
+/// to the BVH traversal (`shaders/bvh_traverse.wgsl`) whose `trace`
+/// function and bindings 0 and 1 it uses: WGSL has no includes, so the two
+/// files are concatenated here, at compile time, and validated together.
+pub const TRACE_PATHS: Shader = Shader {
+    file: "trace_paths.wgsl",
+    source: concat!(
+        include_str!("../../../shaders/bvh_traverse.wgsl"),
+        "\n",
+        include_str!("../../../shaders/trace_paths.wgsl")
+    ),
+};
+
 /// A WGSL source and the file it came from.
 #[derive(Clone, Copy, Debug)]
 pub struct Shader {
@@ -20,4 +33,4 @@ pub struct Shader {
 }
 
 /// Every shader this crate runs.
-pub const ALL: &[Shader] = &[MATMUL];
+pub const ALL: &[Shader] = &[MATMUL, TRACE_PATHS];

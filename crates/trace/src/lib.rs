@@ -18,11 +18,19 @@
 //! - Surfaces reflect from both sides; `void` surfaces are invisible.
 //! - Random numbers are hashed from (seed, sender, sample, dimension), so a
 //!   run repeats exactly for the same seed whatever the thread count.
+//!
+//! Two engines trace the same paths ([`TraceBackend`]): the CPU reference
+//! (rayon, f64) and a WGSL kernel ([`GpuTracer`], f32, module [`gpu`]);
+//! they agree within Monte Carlo noise, not path for path.
 
+mod backend;
+pub mod gpu;
 mod material;
 mod rng;
 mod tracer;
 
+pub use backend::TraceBackend;
+pub use gpu::{GpuTraceError, GpuTracer};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
 pub use tracer::{Receivers, Sender, TraceParams, TraceScene};

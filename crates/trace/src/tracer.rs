@@ -394,6 +394,35 @@ impl TraceScene {
     }
 }
 
+// Read access for the GPU backend (gpu.rs), which builds its buffers from
+// the same scene and receivers.
+impl TraceScene {
+    pub(crate) fn accel(&self) -> &Accel {
+        &self.accel
+    }
+    pub(crate) fn normals(&self) -> &[DVec3] {
+        &self.normals
+    }
+    pub(crate) fn tri_material(&self) -> &[u32] {
+        &self.tri_material
+    }
+    pub(crate) fn tri_scene_material(&self) -> &[u32] {
+        &self.tri_scene_material
+    }
+    pub(crate) fn materials(&self) -> &[Material] {
+        &self.materials
+    }
+}
+
+impl Receivers {
+    pub(crate) fn sky_layout(&self) -> Option<&ReinhartSky> {
+        self.sky.as_ref()
+    }
+    pub(crate) fn bin_of_surface(&self, material: u32) -> Option<usize> {
+        self.surface_bin(material)
+    }
+}
+
 fn add(acc: &mut [f64], bin: usize, w: DVec3) {
     acc[bin * 3] += w.x;
     acc[bin * 3 + 1] += w.y;

@@ -1,0 +1,473 @@
+//! The tracer on the GPU: `shaders/trace_paths.wgsl` run through
+//! [`daylight_gpu::Kernel`], the twin of [`TraceScene::trace`] with the
+//! same inputs and the same output [`Matrix`].
+//!
+//! What runs where:
+//! - The host flattens the BVH (`daylight_accel::gpu`), and gives every
+//!   original triangle its plane normal, tracer material and receiver bin
+//!   ([`GpuShade`]), so a hit needs no search over receivers.
+//! - The work is cut into items of at most [`SAMPLES_PER_ITEM`] samples of
+//!   one sender; one workgroup of 64 lanes traces one item, 64 paths at a
+//!   time, each lane one path with its whole state (origin, direction,
+//!   throughput, bounces, random stream) in registers.
+//!
+//! Per-bin accumulation. WGSL has no f32 atomics. Every path ends in at
+//! most one bin, so each lane leaves a (bin, weight) record in workgroup
+//! memory; after a barrier lane `l` adds, in sample order, the records of
+//! the bins congruent to `l` mod 64 into the item's row of the output, with
+//! Kahan compensation. One writer per bin and a fixed order: no atomics, no
+//! fixed-point rounding, and a run repeats bit for bit on one device. The
+//! alternatives were worse here: workgroup-memory accumulators of a whole
+//! row do not fit the default 16 KiB for MF:4 and up (2306 bins x 3 x 4
+//! bytes), and fixed-point u32 atomics need a scale chosen before the sums
+//! are known. The host adds the rows of a sender's items in f64, in item
+//! order. With at most 1024 paths per row and compensated sums, the f32
+//! error of a row is of order 1e-7 relative, far below Monte Carlo noise.
+//!
+//! Chunking: a dispatch holds at most [`PATHS_PER_DISPATCH`] paths (a
+//! short dispatch stays under drivers' watchdogs) and an output no larger
+//! than the storage-binding budget (128 MiB, lavapipe's and wgpu's default
+//! limit); only the senders a dispatch uses are uploaded.
+//!
+//! Random numbers are the PCG hash keyed by (seed, sender, sample,
+//! dimension), not the CPU's 64-bit SplitMix: the GPU agrees with the CPU
+//! in distribution, not path for path. f32 throughout.
+//!
+//! Differences from the CPU kept on purpose: a sensor with a zero normal
+//! sends no paths (the CPU's frame of a zero vector is NaN).
+
+use bytemuck::{Pod, Zeroable};
+use daylight_accel::gpu::{GpuNode, GpuTriangle, TooDeep};
+use daylight_gpu::shaders::TRACE_PATHS;
+use daylight_gpu::{Binding, GpuContext, GpuError, Kernel};
+use daylight_matrix::Matrix;
+
+use crate::material::Material;
+use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
+
+/// Samples one workgroup traces for one sender (a multiple of 64).
+pub const SAMPLES_PER_ITEM: u32 = 1024;
+
+/// Most paths in one dispatch.
+pub const PATHS_PER_DISPATCH: u64 = 1 << 20;
+
+/// Lanes per workgroup (the WGSL `@workgroup_size`).
+const WORKGROUP: u32 = 64;
+
+/// Largest output of one dispatch, in bytes: wgpu's default (and
+/// lavapipe's) storage binding limit.
+const DEFAULT_BUDGET: u64 = 128 << 20;
+
+/// Most workgroups along one dispatch dimension (wgpu's default limit).
+const MAX_GROUPS: u64 = 65535;
+
+/// A bin value meaning "no receiver" (the WGSL `NO_BIN`).
+const NO_BIN: u32 = u32::MAX;
+
+/// Uniform parameters; the WGSL `Params` mirrors it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+struct GpuParams {
+    /// Low half of the seed (bytes 0..4).
+    seed_lo: u32,
+    /// High half of the seed (bytes 4..8).
+    seed_hi: u32,
+    /// Paths per sender in the whole run (bytes 8..12).
+    samples: u32,
+    /// Global index of the dispatch's first sender (bytes 12..16).
+    first_sender: u32,
+    /// Matrix columns (bytes 16..20).
+    bins: u32,
+    /// Diffuse events per path (bytes 20..24).
+    bounces: u32,
+    /// Reinhart MF:n of the sky receiver, 0 for none (bytes 24..28).
+    sky_n: u32,
+    /// 1 for the all-black override (bytes 28..32).
+    black: u32,
+    /// Russian roulette threshold (bytes 32..36).
+    weight_limit: f32,
+    /// Sensor stratification columns (bytes 36..40).
+    nu: u32,
+    /// Sensor stratification rows (bytes 40..44).
+    nv: u32,
+    /// Workgroups in the dispatch (bytes 44..48).
+    items: u32,
+    /// 0 for an empty scene (bytes 48..52).
+    geometry: u32,
+    /// Padding to 64 bytes (bytes 52..64).
+    pad: [u32; 3],
+}
+
+/// What a hit on one original triangle needs; the WGSL `Shade`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuShade {
+    /// Unit plane normal, zero for a degenerate triangle (bytes 0..12).
+    pub normal: [f32; 3],
+    /// Index into the material table (bytes 12..16).
+    pub material: u32,
+    /// Receiver bin, `u32::MAX` for none (bytes 16..20).
+    pub bin: u32,
+    /// Padding to 32 bytes (bytes 20..32).
+    pub pad: [u32; 3],
+}
+
+/// A tracer material; the WGSL `Material` (its comment lists the kinds).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct GpuMaterial {
+    /// Ward/trans diffuse, glass tn, mirror colour (bytes 0..12).
+    pub c0: [f32; 3],
+    /// 0 invisible, 1 emitter, 2 black, 3 ward, 4 trans, 5 glass, 6
+    /// mirror (bytes 12..16).
+    pub kind: u32,
+    /// Ward specular, trans diffuse transmission (bytes 16..28).
+    pub c1: [f32; 3],
+    /// Ward roughness, trans specular, glass index (bytes 28..32).
+    pub p0: f32,
+    /// Trans specular transmission (bytes 32..44).
+    pub c2: [f32; 3],
+    /// Unused (bytes 44..48).
+    pub p1: f32,
+}
+
+/// A sender; the WGSL `Sender`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+struct GpuSender {
+    /// Origin (bytes 0..12).
+    origin: [f32; 3],
+    /// 0 sensor, 1 ray (bytes 12..16).
+    kind: u32,
+    /// Normal or direction (bytes 16..28).
+    dir: [f32; 3],
+    /// Padding (bytes 28..32).
+    pad: u32,
+}
+
+/// One workgroup's work; the WGSL `Item`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+struct GpuItem {
+    /// Index into the dispatch's senders (bytes 0..4).
+    sender: u32,
+    /// First sample (bytes 4..8).
+    first: u32,
+    /// Samples (bytes 8..12).
+    count: u32,
+    /// Padding (bytes 12..16).
+    pad: u32,
+}
+
+const _: () = assert!(std::mem::size_of::<GpuParams>() == 64);
+const _: () = assert!(std::mem::size_of::<GpuShade>() == 32);
+const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 48);
+const _: () = assert!(std::mem::size_of::<GpuSender>() == 32);
+const _: () = assert!(std::mem::size_of::<GpuItem>() == 16);
+const _: () = assert!(SAMPLES_PER_ITEM.is_multiple_of(WORKGROUP));
+
+/// Why a GPU trace failed.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuTraceError {
+    /// The device or kernel failed.
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    /// The BVH is deeper than the shader's traversal stack.
+    #[error(transparent)]
+    TooDeep(#[from] TooDeep),
+    /// One output row does not fit the buffer budget.
+    #[error("{bins} bins per row do not fit a {budget} byte GPU buffer")]
+    TooManyBins {
+        /// Bins requested.
+        bins: usize,
+        /// The buffer budget in bytes.
+        budget: u64,
+    },
+}
+
+/// The compiled tracing kernel on one device, reusable across calls.
+pub struct GpuTracer {
+    kernel: Kernel,
+    adapter: String,
+    budget: u64,
+    paths_per_dispatch: u64,
+}
+
+impl GpuTracer {
+    /// Compiles the kernel on `ctx`'s device.
+    pub fn new(ctx: &GpuContext) -> Result<GpuTracer, GpuTraceError> {
+        let kernel = Kernel::new(ctx, TRACE_PATHS.file, TRACE_PATHS.source, "trace_paths")?;
+        Ok(GpuTracer {
+            kernel,
+            adapter: ctx.adapter_name(),
+            budget: DEFAULT_BUDGET,
+            paths_per_dispatch: PATHS_PER_DISPATCH,
+        })
+    }
+
+    /// The same tracer with smaller dispatches: outputs of at most `bytes`
+    /// and at most `paths` paths (tests use this to exercise chunking;
+    /// results do not depend on it).
+    pub fn with_limits(mut self, bytes: u64, paths: u64) -> GpuTracer {
+        self.budget = bytes.min(DEFAULT_BUDGET);
+        self.paths_per_dispatch = paths.max(1);
+        self
+    }
+
+    /// The adapter the kernel runs on.
+    pub fn adapter_name(&self) -> &str {
+        &self.adapter
+    }
+
+    /// As [`TraceScene::trace_from`], on the GPU.
+    pub fn trace_from(
+        &self,
+        scene: &TraceScene,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        let bins = receivers.bins();
+        let mut out = Matrix::zeros(senders.len(), bins, 3);
+        if bins == 0 || senders.is_empty() {
+            return Ok(out);
+        }
+        let row_bytes = (bins * 3 * 4 * 2) as u64; // sums and compensations
+        if row_bytes > self.budget {
+            return Err(GpuTraceError::TooManyBins {
+                bins,
+                budget: self.budget,
+            });
+        }
+        let mut flat = scene.accel().flatten()?;
+        let mut shades = shades(scene, receivers);
+        // Bindings cannot be empty: an empty scene gets one element the
+        // shader never reads (`geometry` tells it so).
+        let geometry = !flat.nodes.is_empty() as u32;
+        if geometry == 0 {
+            flat.nodes.push(GpuNode::default());
+            flat.triangles.push(GpuTriangle::default());
+            shades.push(GpuShade::default());
+        }
+        let materials: Vec<GpuMaterial> = scene.materials().iter().map(gpu_material).collect();
+        let n = params.samples.max(1);
+        let nu = ((n as f64).sqrt().floor() as u32).max(1);
+        let nv = (n / nu).max(1);
+        let per_item = n.min(SAMPLES_PER_ITEM);
+        let items_per_sender = n.div_ceil(per_item) as usize;
+        let max_items = (self.budget / row_bytes)
+            .min(MAX_GROUPS)
+            .min((self.paths_per_dispatch / per_item as u64).max(1))
+            as usize;
+        let mut acc = vec![0f64; senders.len() * bins * 3];
+        // Items in (sender, slice) order; a dispatch takes the next
+        // `max_items` of them.
+        let total_items = senders.len() * items_per_sender;
+        let mut i0 = 0;
+        while i0 < total_items {
+            let i1 = (i0 + max_items).min(total_items);
+            let s_lo = i0 / items_per_sender;
+            let s_hi = (i1 - 1) / items_per_sender;
+            let items: Vec<GpuItem> = (i0..i1)
+                .map(|i| {
+                    let slice = (i % items_per_sender) as u32;
+                    let k0 = slice * per_item;
+                    GpuItem {
+                        sender: (i / items_per_sender - s_lo) as u32,
+                        first: k0,
+                        count: per_item.min(n - k0),
+                        pad: 0,
+                    }
+                })
+                .collect();
+            let gpu_senders: Vec<GpuSender> = senders[s_lo..=s_hi].iter().map(gpu_sender).collect();
+            let p = GpuParams {
+                seed_lo: params.seed as u32,
+                seed_hi: (params.seed >> 32) as u32,
+                samples: n,
+                first_sender: (first + s_lo) as u32,
+                bins: bins as u32,
+                bounces: params.bounces,
+                sky_n: receivers.sky_layout().map_or(0, |s| s.subdivision() as u32),
+                black: params.black as u32,
+                weight_limit: params.weight_limit as f32,
+                nu,
+                nv,
+                items: items.len() as u32,
+                geometry,
+                pad: [0; 3],
+            };
+            let half = items.len() * bins * 3;
+            let bytes = self.kernel.run(
+                &[
+                    Binding::Input(bytemuck::cast_slice(&flat.nodes)),
+                    Binding::Input(bytemuck::cast_slice(&flat.triangles)),
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Uniform(bytemuck::bytes_of(&p)),
+                    Binding::Input(bytemuck::cast_slice(&shades)),
+                    Binding::Input(bytemuck::cast_slice(&materials)),
+                    Binding::Input(bytemuck::cast_slice(&gpu_senders)),
+                    Binding::Input(bytemuck::cast_slice(&items)),
+                    Binding::Output((2 * half * 4) as u64),
+                ],
+                [items.len() as u32, 1, 1],
+            )?;
+            // The readback is bytes of no particular alignment: copy out.
+            let sums: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
+            let (sum, comp) = sums.split_at(half);
+            for (j, item) in items.iter().enumerate() {
+                let s = s_lo + item.sender as usize;
+                let dst = &mut acc[s * bins * 3..(s + 1) * bins * 3];
+                let row = j * bins * 3..(j + 1) * bins * 3;
+                for ((d, &v), &c) in dst.iter_mut().zip(&sum[row.clone()]).zip(&comp[row]) {
+                    *d += v as f64 - c as f64;
+                }
+            }
+            i0 = i1;
+        }
+        // Paths carry unit start weight: the sender's estimator scale.
+        for (r, s) in senders.iter().enumerate() {
+            let scale = match s {
+                Sender::Sensor { .. } => std::f64::consts::PI / n as f64,
+                Sender::Ray { .. } => 1.0 / n as f64,
+            };
+            for (d, &v) in out
+                .row_mut(r)
+                .iter_mut()
+                .zip(&acc[r * bins * 3..(r + 1) * bins * 3])
+            {
+                *d = (v * scale) as f32;
+            }
+        }
+        Ok(out)
+    }
+}
+
+impl TraceScene {
+    /// As [`TraceScene::trace`], on the GPU (`gpu` holds the compiled
+    /// kernel). Same inputs, same matrix; the numbers agree with the CPU
+    /// within Monte Carlo noise and repeat exactly for the same seed.
+    pub fn trace_gpu(
+        &self,
+        gpu: &GpuTracer,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        gpu.trace_from(self, 0, senders, receivers, params)
+    }
+}
+
+/// The normal, material and receiver bin of every original triangle.
+fn shades(scene: &TraceScene, rec: &Receivers) -> Vec<GpuShade> {
+    scene
+        .normals()
+        .iter()
+        .zip(scene.tri_material())
+        .zip(scene.tri_scene_material())
+        .map(|((n, &m), &sm)| GpuShade {
+            normal: n.as_vec3().to_array(),
+            material: m,
+            bin: rec.bin_of_surface(sm).map_or(NO_BIN, |b| b as u32),
+            pad: [0; 3],
+        })
+        .collect()
+}
+
+fn f3(v: &[f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+/// The shader's form of a material.
+pub fn gpu_material(m: &Material) -> GpuMaterial {
+    let z = GpuMaterial::default();
+    match m {
+        Material::Invisible => GpuMaterial { kind: 0, ..z },
+        Material::Emitter => GpuMaterial { kind: 1, ..z },
+        Material::Black => GpuMaterial { kind: 2, ..z },
+        Material::Ward {
+            diffuse,
+            specular,
+            roughness,
+        } => GpuMaterial {
+            kind: 3,
+            c0: f3(diffuse),
+            c1: f3(specular),
+            p0: *roughness as f32,
+            ..z
+        },
+        Material::Trans {
+            diffuse,
+            specular,
+            diffuse_trans,
+            specular_trans,
+        } => GpuMaterial {
+            kind: 4,
+            c0: f3(diffuse),
+            c1: f3(diffuse_trans),
+            c2: f3(specular_trans),
+            p0: *specular as f32,
+            ..z
+        },
+        Material::Glass { tn, index } => GpuMaterial {
+            kind: 5,
+            c0: f3(tn),
+            p0: *index as f32,
+            ..z
+        },
+        Material::Mirror { color } => GpuMaterial {
+            kind: 6,
+            c0: f3(color),
+            ..z
+        },
+    }
+}
+
+fn gpu_sender(s: &Sender) -> GpuSender {
+    let (origin, dir, kind) = match *s {
+        Sender::Sensor { origin, normal } => (origin, normal, 0),
+        Sender::Ray { origin, dir } => (origin, dir, 1),
+    };
+    GpuSender {
+        origin: f3(&origin),
+        kind,
+        dir: f3(&dir),
+        pad: 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_material_has_its_kind() {
+        let kinds: Vec<u32> = [
+            Material::Invisible,
+            Material::Emitter,
+            Material::Black,
+            Material::Ward {
+                diffuse: [0.5; 3],
+                specular: [0.0; 3],
+                roughness: 0.0,
+            },
+            Material::Trans {
+                diffuse: [0.1; 3],
+                specular: 0.0,
+                diffuse_trans: [0.2; 3],
+                specular_trans: [0.3; 3],
+            },
+            Material::Glass {
+                tn: [0.96; 3],
+                index: 1.52,
+            },
+            Material::Mirror { color: [0.9; 3] },
+        ]
+        .iter()
+        .map(|m| gpu_material(m).kind)
+        .collect();
+        assert_eq!(kinds, [0, 1, 2, 3, 4, 5, 6]);
+    }
+}

@@ -1,0 +1,436 @@
+//! The GPU tracer (shaders/trace_paths.wgsl) against the analytic cases and
+//! against the CPU reference. The analytic bodies run on every backend;
+//! without an adapter the GPU runs skip with a message (CI sets
+//! DAYLIGHT_REQUIRE_GPU=1 and runs them on lavapipe).
+//!
+//! Agreement test: each backend traces R independent replicates (different
+//! seeds); for every sender and every group of bins (the total, the
+//! ground, four altitude groups of sky patches, each surface bin) the
+//! replicate means differ by at most K standard errors, the standard error
+//! being estimated from the spread of the replicates on both sides
+//! (Welch: sqrt(s_cpu^2 / R + s_gpu^2 / R)). With R = 12 and K = 5 a true
+//! agreement fails one comparison in about 2000 (Student t, 11 degrees of
+//! freedom, per side); the seeds are fixed, so the outcome is
+//! deterministic. A bias of a few percent fails it (see
+//! `the_agreement_test_detects_a_bias`).
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
+use daylight_gpu::GpuContext;
+use daylight_matrix::Matrix;
+use daylight_scene::{parse_str, sensors::read_pts, ParseOptions};
+use daylight_sky::ReinhartSky;
+use daylight_trace::{
+    load_scene, GpuTracer, Receivers, Sender, TraceBackend, TraceParams, TraceScene,
+};
+
+fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
+    let s = parse_str(text, Path::new("test.rad"), &ParseOptions::default()).unwrap();
+    let mesh = mesh_scene(&s, &Tessellation::default());
+    let accel = Accel::build(&mesh, Quality::Medium);
+    let t = TraceScene::new(&s, &mesh, accel).unwrap();
+    (s, t)
+}
+
+fn gpu() -> Option<GpuTracer> {
+    GpuContext::for_tests().map(|ctx| GpuTracer::new(&ctx).expect("kernel compiles"))
+}
+
+/// The CPU, and the GPU when an adapter exists.
+fn backends() -> Vec<TraceBackend> {
+    let mut v = vec![TraceBackend::Cpu];
+    v.extend(gpu().map(|g| TraceBackend::Gpu(Box::new(g))));
+    v
+}
+
+const UP: Sender = Sender::Sensor {
+    origin: [0.0, 0.0, 0.0],
+    normal: [0.0, 0.0, 1.0],
+};
+
+#[test]
+fn uniform_sky_over_an_open_plane_gives_pi_on_every_backend() {
+    let (_, t) = scene("");
+    for n in [1, 2, 6] {
+        let rec = Receivers::sky(ReinhartSky::new(n).unwrap());
+        let params = TraceParams {
+            samples: 4096,
+            ..TraceParams::default()
+        };
+        for b in backends() {
+            let dc = b.trace(&t, &[UP], &rec, &params).unwrap();
+            // Every path escapes with the same weight pi / n: the total
+            // has no Monte Carlo variance, only rounding.
+            let e: f64 = (1..rec.bins()).map(|p| dc.element(0, p)[1] as f64).sum();
+            assert!((e - PI).abs() < 1e-4 * PI, "{} MF:{n}: E = {e}", b.name());
+            assert_eq!(
+                dc.element(0, 0),
+                &[0.0; 3],
+                "{}: nothing from below",
+                b.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_lit_patch_gives_its_projected_solid_angle_on_every_backend() {
+    let (_, t) = scene("");
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let n = 1u32 << 15;
+    let params = TraceParams {
+        samples: n,
+        ..TraceParams::default()
+    };
+    for b in backends() {
+        let dc = b.trace(&t, &[UP], &rec, &params).unwrap();
+        for p in [1, 17, 60, 100, 130, 144, 145] {
+            let bd = sky.bounds(p);
+            let want =
+                (bd.azi_hi - bd.azi_lo) * (bd.alt_hi.sin().powi(2) - bd.alt_lo.sin().powi(2)) / 2.0;
+            // A path lands in the patch with probability q = want / pi;
+            // the estimate pi * hits / n has at most the binomial standard
+            // error pi sqrt(q (1 - q) / n) (stratification only lowers it).
+            let q = want / PI;
+            let se = PI * (q * (1.0 - q) / n as f64).sqrt();
+            let got = dc.element(0, p)[0] as f64;
+            assert!(
+                (got - want).abs() < 5.0 * se,
+                "{} patch {p}: {got} vs {want} (se {se})",
+                b.name()
+            );
+        }
+    }
+}
+
+/// Replicate runs of one backend: R matrices with seeds `seed0 ..`.
+fn replicates(
+    b: &TraceBackend,
+    t: &TraceScene,
+    senders: &[Sender],
+    rec: &Receivers,
+    params: &TraceParams,
+    seed0: u64,
+) -> Vec<Matrix> {
+    (0..R as u64)
+        .map(|i| {
+            b.trace(
+                t,
+                senders,
+                rec,
+                &TraceParams {
+                    seed: seed0 + i,
+                    ..*params
+                },
+            )
+            .unwrap()
+        })
+        .collect()
+}
+
+const R: usize = 12;
+const K: f64 = 5.0;
+
+/// Groups of bins compared, by name: all, the ground, four altitude
+/// groups of sky patches, each surface bin.
+fn groups(rec: &Receivers, sky: Option<&ReinhartSky>) -> Vec<(String, Vec<usize>)> {
+    let mut g = vec![("all".to_string(), (0..rec.bins()).collect())];
+    let mut sky_bins = 0;
+    if let Some(s) = sky {
+        sky_bins = s.len();
+        g.push(("ground".into(), vec![0]));
+        // Four altitude groups of bands (the zenith cap is the last band).
+        let bands = s.band_count();
+        for q in 0..4 {
+            let (lo, hi) = (bands * q / 4, bands * (q + 1) / 4);
+            let bins: Vec<usize> = (lo..hi).flat_map(|b| s.band(b)).collect();
+            g.push((format!("bands {lo}..{hi}"), bins));
+        }
+    }
+    for b in sky_bins..rec.bins() {
+        g.push((format!("surface bin {b}"), vec![b]));
+    }
+    g
+}
+
+/// Mean and variance over replicates of one group's sum over `rows` and
+/// `bins`, channel `c`.
+fn stats(reps: &[Matrix], rows: &[usize], bins: &[usize], c: usize) -> (f64, f64) {
+    let xs: Vec<f64> = reps
+        .iter()
+        .map(|m| {
+            rows.iter()
+                .flat_map(|&r| bins.iter().map(move |&b| m.element(r, b)[c] as f64))
+                .sum()
+        })
+        .collect();
+    let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (xs.len() - 1) as f64;
+    (mean, var)
+}
+
+/// The worst |difference| / standard error over senders, groups and
+/// channels, with its description; `scale` multiplies the GPU side (1 for
+/// the real test).
+fn worst_z(
+    a: &[Matrix],
+    b: &[Matrix],
+    rec: &Receivers,
+    sky: Option<&ReinhartSky>,
+    scale: f64,
+) -> (f64, String) {
+    let mut worst = (0.0, String::new());
+    // Every sender alone, and all senders pooled (the most sensitive to a
+    // bias common to all).
+    let mut row_sets: Vec<(String, Vec<usize>)> = (0..a[0].rows())
+        .map(|r| (format!("sender {r}"), vec![r]))
+        .collect();
+    row_sets.push(("all senders".into(), (0..a[0].rows()).collect()));
+    for (who, rows) in &row_sets {
+        for (name, bins) in groups(rec, sky) {
+            for c in 0..3 {
+                let (ma, va) = stats(a, rows, &bins, c);
+                let (mb, vb) = stats(b, rows, &bins, c);
+                let mb = mb * scale;
+                let vb = vb * scale * scale;
+                let se = ((va + vb) / R as f64).sqrt();
+                let d = (ma - mb).abs();
+                // Groups no path reaches are zero on both sides.
+                let z = if se > 0.0 {
+                    d / se
+                } else if d > 1e-9 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                };
+                if z > worst.0 {
+                    worst = (
+                        z,
+                        format!("{who} {name} channel {c}: cpu {ma} gpu {mb} se {se}"),
+                    );
+                }
+            }
+        }
+    }
+    worst
+}
+
+fn demo_room() -> (TraceScene, Vec<Sender>) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
+    let (_, t) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
+    let senders = read_pts(&dir.join("sensors.pts"))
+        .unwrap()
+        .iter()
+        .map(|s| Sender::Sensor {
+            origin: s.pos,
+            normal: s.dir,
+        })
+        .collect();
+    (t, senders)
+}
+
+/// Runs the agreement test: CPU and GPU replicates within K standard errors.
+fn agree(
+    t: &TraceScene,
+    senders: &[Sender],
+    rec: &Receivers,
+    sky: Option<&ReinhartSky>,
+    p: &TraceParams,
+) {
+    let Some(g) = gpu() else {
+        return;
+    };
+    let cpu = replicates(&TraceBackend::Cpu, t, senders, rec, p, 1);
+    let gpu = replicates(&TraceBackend::Gpu(Box::new(g)), t, senders, rec, p, 1001);
+    let (z, what) = worst_z(&cpu, &gpu, rec, sky, 1.0);
+    eprintln!("worst: {z:.2} standard errors ({what})");
+    assert!(
+        z < K,
+        "GPU and CPU disagree by {z:.1} standard errors: {what}"
+    );
+    // Not vacuous: something reached the receivers.
+    let total: f64 = cpu[0].data().iter().map(|&v| v as f64).sum();
+    assert!(total > 0.0, "nothing reached the receivers");
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_a_dc_of_the_demo_room() {
+    let (t, senders) = demo_room();
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 1024,
+        ..TraceParams::default()
+    };
+    agree(&t, &senders, &rec, Some(&sky), &p);
+}
+
+#[test]
+fn gpu_and_cpu_agree_with_the_black_override() {
+    let (t, senders) = demo_room();
+    let sky = ReinhartSky::new(2).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 1024,
+        black: true,
+        ..TraceParams::default()
+    };
+    agree(&t, &senders, &rec, Some(&sky), &p);
+}
+
+/// A room with every material the tracer has, a glow receiver and a
+/// window; radiance rays (view pixels) and sensors look around it.
+const ALL_MATERIALS: &str = "
+void plastic rough_white 0 0 5 .7 .7 .7 .05 .1
+void metal brushed 0 0 5 .8 .6 .4 .9 .05
+void trans blind 0 0 7 .8 .8 .8 .02 0 .4 .3
+void glass pane 0 0 3 .96 .96 .96
+void mirror silver 0 0 3 .9 .9 .9
+void glow lamp 0 0 4 1 1 1 0
+void light bulb 0 0 3 5 5 5
+void illum ghost 0 0 3 1 1 1
+rough_white polygon floor 0 0 12  0 0 0  0 4 0  4 4 0  4 0 0
+lamp polygon ceiling 0 0 12  0 0 3  4 0 3  4 4 3  0 4 3
+brushed polygon west 0 0 12  0 0 0  0 0 3  0 4 3  0 4 0
+silver polygon north 0 0 12  0 4 0  0 4 3  4 4 3  4 4 0
+blind polygon east_low 0 0 12  4 0 0  4 4 0  4 4 1.5  4 0 1.5
+pane polygon east_high 0 0 12  4 0 1.5  4 4 1.5  4 4 3  4 0 3
+rough_white polygon south 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
+ghost polygon veil 0 0 12  1 1 .5  3 1 .5  3 3 .5  1 3 .5
+bulb sphere lamp_ball 0 0 4  2 2 2.5 .2
+";
+
+#[test]
+fn gpu_and_cpu_agree_for_every_material_with_rays_and_a_surface_receiver() {
+    let (s, t) = scene(ALL_MATERIALS);
+    let lamp = s.primitives.iter().position(|p| p.name == "lamp").unwrap() as u32;
+    let sky = ReinhartSky::new(1).unwrap();
+    let (rec, _) = Receivers::sky(sky.clone()).with_surface(lamp);
+    let senders = [
+        Sender::Ray {
+            origin: [1.0, 1.0, 1.0],
+            dir: [1.0, 0.2, 0.3],
+        },
+        Sender::Ray {
+            origin: [2.0, 3.0, 1.5],
+            dir: [0.0, 1.0, 0.0],
+        },
+        Sender::Ray {
+            origin: [2.0, 2.0, 1.2],
+            dir: [-1.0, 0.0, -0.2],
+        },
+        Sender::Sensor {
+            origin: [2.0, 2.0, 0.8],
+            normal: [1.0, 0.0, 0.0],
+        },
+        Sender::Sensor {
+            origin: [1.0, 2.0, 0.01],
+            normal: [0.0, 0.0, 1.0],
+        },
+    ];
+    let p = TraceParams {
+        bounces: 3,
+        samples: 256,
+        ..TraceParams::default()
+    };
+    agree(&t, &senders, &rec, Some(&sky), &p);
+}
+
+#[test]
+fn the_agreement_test_detects_a_bias() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    let (t, senders) = demo_room();
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 1024,
+        ..TraceParams::default()
+    };
+    let cpu = replicates(&TraceBackend::Cpu, &t, &senders, &rec, &p, 1);
+    let gpu = replicates(
+        &TraceBackend::Gpu(Box::new(g)),
+        &t,
+        &senders,
+        &rec,
+        &p,
+        1001,
+    );
+    // The same GPU numbers 5% too bright are caught.
+    for f in [0.9, 0.95, 0.98, 1.02, 1.05, 1.1] {
+        let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), f);
+        eprintln!("scale {f}: worst: {z:.2} standard errors ({what})");
+    }
+    let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), 1.05);
+    assert!(z >= K, "a 5% bias passed: worst {z:.1} ({what})");
+}
+
+#[test]
+fn a_seed_repeats_exactly_and_chunking_does_not_change_the_result() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    let (t, senders) = demo_room();
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 2000,
+        ..TraceParams::default()
+    };
+    let senders = &senders[..3];
+    let a = g.trace_from(&t, 5, senders, &rec, &p).unwrap();
+    let b = g.trace_from(&t, 5, senders, &rec, &p).unwrap();
+    assert_eq!(a.data(), b.data(), "same seed, same numbers");
+    let c = g
+        .trace_from(&t, 5, senders, &rec, &TraceParams { seed: 2, ..p })
+        .unwrap();
+    assert_ne!(a.data(), c.data(), "another seed, other numbers");
+    // Tracing senders apart keys them by their global index, as on the CPU.
+    let d = g.trace_from(&t, 6, &senders[1..], &rec, &p).unwrap();
+    assert_eq!(a.row(1), d.row(0));
+    // One work item per dispatch, and a 2-row output budget: same bits.
+    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+        .unwrap()
+        .with_limits((2 * rec.bins() * 3 * 4 * 2) as u64, 1);
+    let e = small.trace_from(&t, 5, senders, &rec, &p).unwrap();
+    assert_eq!(a.data(), e.data(), "chunking changes nothing");
+}
+
+#[test]
+fn empty_inputs_give_empty_or_zero_matrices() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    let (_, t) = scene("");
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let m = g
+        .trace_from(&t, 0, &[], &rec, &TraceParams::default())
+        .unwrap();
+    assert_eq!(m.rows(), 0);
+    let m = g
+        .trace_from(&t, 0, &[UP], &Receivers::none(), &TraceParams::default())
+        .unwrap();
+    assert_eq!((m.rows(), m.cols()), (1, 0));
+    // A sensor with no direction and a ray of zero length send nothing.
+    let zero = [
+        Sender::Ray {
+            origin: [0.0; 3],
+            dir: [0.0; 3],
+        },
+        Sender::Sensor {
+            origin: [0.0; 3],
+            normal: [0.0; 3],
+        },
+    ];
+    let m = g
+        .trace_from(&t, 0, &zero, &rec, &TraceParams::default())
+        .unwrap();
+    assert!(m.data().iter().all(|&v| v == 0.0));
+}

@@ -1,0 +1,571 @@
+// requires: bvh_traverse.wgsl
+//
+// trace_paths.wgsl: Monte Carlo contribution tracing on the GPU, the twin of
+// daylight-trace's TraceScene::trace (crates/trace/src/tracer.rs). It is
+// appended to bvh_traverse.wgsl at load time (WGSL has no includes; see
+// daylight_gpu::shaders::TRACE_PATHS) and calls its `trace` function with
+// the `nodes` and `triangles` bindings 0 and 1. Bindings 2 and 3 (the
+// traversal kernel's rays and hits) are not used by this entry point.
+//
+// Bindings (group 0):
+//   4  params     Params           uniform
+//   5  shades     array<Shade>     storage, read   one per original triangle
+//   6  materials  array<Material>  storage, read   tracer materials
+//   7  senders    array<Sender>    storage, read   the whole call's senders
+//   8  items      array<Item>      storage, read   one per workgroup
+//   9  sums       array<f32>       storage, read_write
+//
+// Entry point trace_paths, @workgroup_size(64). Workgroup i (i = wid.x +
+// wid.y * nwg.x) traces the samples items[i].first .. + count of sender
+// items[i].sender and adds every path's end into row i of `sums`:
+// sums[(i * bins + bin) * 3 + c] with its Kahan compensation at the same
+// index plus items * bins * 3. The 64 lanes trace 64 paths at a time, each
+// leaving its (bin, weight) record in workgroup memory; after a barrier
+// lane l adds, in sample order, the records whose bin is l modulo 64. Each
+// bin thus has exactly one writer and a fixed summation order: no atomics
+// (WGSL has none for f32), and a run repeats bit for bit. Weights are
+// throughputs of unit start weight; the host scales by pi / n (sensors) or
+// 1 / n (rays) and sums the rows of a sender in f64.
+
+// 64 bytes.
+struct Params {
+    seed_lo: u32,       // bytes 0..4    low half of the 64-bit seed
+    seed_hi: u32,       // bytes 4..8    high half
+    samples: u32,       // bytes 8..12   paths per sender in the whole run
+    first_sender: u32,  // bytes 12..16  global index of senders[0]
+    bins: u32,          // bytes 16..20  matrix columns
+    bounces: u32,       // bytes 20..24  diffuse events per path (-ab)
+    sky_n: u32,         // bytes 24..28  Reinhart MF:n; 0: no sky receiver
+    black: u32,         // bytes 28..32  1: the all-black override
+    weight_limit: f32,  // bytes 32..36  Russian roulette below it (-lw)
+    nu: u32,            // bytes 36..40  sensor stratification columns
+    nv: u32,            // bytes 40..44  and rows
+    items: u32,         // bytes 44..48  workgroups (rows of `sums`)
+    geometry: u32,      // bytes 48..52  0: an empty scene (bindings 0, 1
+                        //               and 5 then hold one unused element,
+                        //               as bindings cannot be empty)
+    pad0: u32,          // bytes 52..64  padding
+    pad1: u32,
+    pad2: u32,
+}
+
+// 32 bytes: what a hit on original triangle i needs.
+struct Shade {
+    normal: vec3<f32>,  // bytes 0..12   unit plane normal (zero if degenerate)
+    material: u32,      // bytes 12..16  index into `materials`
+    bin: u32,           // bytes 16..20  receiver bin, NO_BIN if none
+    pad0: u32,          // bytes 20..32  padding
+    pad1: u32,
+    pad2: u32,
+}
+
+// 48 bytes. kind: 0 invisible, 1 emitter, 2 black, 3 ward, 4 trans,
+// 5 glass, 6 mirror. Ward: c0 diffuse, c1 specular, p0 roughness. Trans:
+// c0 diffuse, c1 diffuse transmission, c2 specular transmission, p0
+// specular. Glass: c0 tn, p0 index. Mirror: c0 colour.
+struct Material {
+    c0: vec3<f32>,      // bytes 0..12
+    kind: u32,          // bytes 12..16
+    c1: vec3<f32>,      // bytes 16..28
+    p0: f32,            // bytes 28..32
+    c2: vec3<f32>,      // bytes 32..44
+    p1: f32,            // bytes 44..48  unused
+}
+
+// 32 bytes. kind 0: a sensor facing `dir`; kind 1: a radiance ray along `dir`.
+struct Sender {
+    origin: vec3<f32>,  // bytes 0..12
+    kind: u32,          // bytes 12..16
+    dir: vec3<f32>,     // bytes 16..28  any length
+    pad: u32,           // bytes 28..32
+}
+
+// 16 bytes: one workgroup's share of the work.
+struct Item {
+    sender: u32,        // bytes 0..4    index into `senders`
+    first: u32,         // bytes 4..8    first sample
+    count: u32,         // bytes 8..12   samples
+    pad: u32,           // bytes 12..16
+}
+
+@group(0) @binding(4) var<uniform> params: Params;
+@group(0) @binding(5) var<storage, read> shades: array<Shade>;
+@group(0) @binding(6) var<storage, read> materials: array<Material>;
+@group(0) @binding(7) var<storage, read> senders: array<Sender>;
+@group(0) @binding(8) var<storage, read> items: array<Item>;
+@group(0) @binding(9) var<storage, read_write> sums: array<f32>;
+
+const NO_BIN: u32 = 0xffffffffu;
+const PI: f32 = 3.14159265358979;
+// Paths end after this many events of any kind (tracer.rs MAX_DEPTH).
+const MAX_DEPTH: u32 = 256u;
+// Distance a new ray starts from the surface it leaves (tracer.rs).
+const RAY_EPSILON: f32 = 1e-4;
+
+// ---- Random numbers: the PCG hash (Jarzynski and Olano 2020), a bijection
+// of u32, keyed by (seed, sender, sample) per path, then by dimension. ----
+
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+struct Rng {
+    key: u32,
+    dim: u32,
+}
+
+fn rng_new(sender: u32, sample: u32) -> Rng {
+    var r: Rng;
+    // Nested hashing: within one sender distinct samples get distinct keys
+    // (pcg is a bijection).
+    r.key = pcg(pcg(pcg(pcg(params.seed_lo) ^ params.seed_hi) ^ sender) ^ sample);
+    r.dim = 0u;
+    return r;
+}
+
+// The next number in [0, 1): 24 random bits.
+fn rand(r: ptr<function, Rng>) -> f32 {
+    (*r).dim += 1u;
+    let h = pcg((*r).key ^ pcg((*r).dim * 0x9E3779B9u));
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
+// ---- Geometry helpers, as tracer.rs. ----
+
+fn normalize_or_zero(v: vec3<f32>) -> vec3<f32> {
+    let l = length(v);
+    if l > 0.0 {
+        return v / l;
+    }
+    return vec3<f32>(0.0);
+}
+
+fn reflect_about(d: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    return d - n * (2.0 * dot(d, n));
+}
+
+// Two unit vectors completing unit n to a right-handed frame.
+struct Frame {
+    a: vec3<f32>,
+    b: vec3<f32>,
+}
+
+fn frame(n: vec3<f32>) -> Frame {
+    var a = vec3<f32>(0.0, 0.0, 1.0);
+    if abs(n.x) < 0.6 {
+        a = vec3<f32>(1.0, 0.0, 0.0);
+    } else if abs(n.y) < 0.6 {
+        a = vec3<f32>(0.0, 1.0, 0.0);
+    }
+    let u = normalize(cross(a, n));
+    var f: Frame;
+    f.a = u;
+    f.b = cross(n, u);
+    return f;
+}
+
+fn cosine_sample(n: vec3<f32>, u: f32, v: f32) -> vec3<f32> {
+    let f = frame(n);
+    let r = sqrt(u);
+    let phi = 2.0 * PI * v;
+    return normalize(f.a * (r * cos(phi)) + f.b * (r * sin(phi)) + n * sqrt(max(1.0 - u, 0.0)));
+}
+
+// ---- The sky receiver: Reinhart MF:n, bin 0 the ground (patches.rs). ----
+
+fn band_base(i: u32) -> u32 {
+    switch i {
+        case 0u, 1u: { return 30u; }
+        case 2u, 3u: { return 24u; }
+        case 4u: { return 18u; }
+        case 5u: { return 12u; }
+        default: { return 6u; }
+    }
+}
+
+fn sky_bin(d: vec3<f32>) -> u32 {
+    let n = params.sky_n;
+    let len = length(d);
+    if !(len > 0.0) || d.z < 0.0 {
+        return 0u;
+    }
+    let alpha = (PI / 2.0) / (7.0 * f32(n) + 0.5);
+    let alt = asin(clamp(d.z / len, -1.0, 1.0));
+    let b = u32(floor(alt / alpha));
+    if b >= 7u * n {
+        return 144u * n * n + 1u; // the zenith
+    }
+    var start = 1u;
+    for (var i = 0u; i < b; i++) {
+        start += n * band_base(i / n);
+    }
+    let count = n * band_base(b / n);
+    var az = atan2(d.x, d.y);
+    if az < 0.0 {
+        az += 2.0 * PI;
+    }
+    let j = u32(floor(az * f32(count) / (2.0 * PI) + 0.5)) % count;
+    return start + j;
+}
+
+// ---- Scattering, as tracer.rs and material.rs. ----
+
+// Fresnel reflectance and transmittance of a thin pane (Material::glass_rt).
+struct GlassRt {
+    r: vec3<f32>,
+    t: vec3<f32>,
+}
+
+fn glass_rt(tn: vec3<f32>, index: f32, cos_in: f32) -> GlassRt {
+    let ci = clamp(abs(cos_in), 1e-9, 1.0);
+    let n2 = index * index;
+    let cos_t = sqrt(1.0 - 1.0 / n2 + ci * ci / n2);
+    let r1e = pow((ci - index * cos_t) / (ci + index * cos_t), 2.0);
+    let r1m = pow((1.0 / ci - index / cos_t) / (1.0 / ci + index / cos_t), 2.0);
+    // pow(0, y) is undefined in WGSL: an opaque pane is handled apart.
+    let tc = max(tn, vec3<f32>(0.0));
+    let d = select(pow(max(tc, vec3<f32>(1e-30)), vec3<f32>(1.0 / cos_t)), vec3<f32>(0.0), tc <= vec3<f32>(0.0));
+    let d2 = d * d;
+    var g: GlassRt;
+    g.t = 0.5 * (1.0 - r1e) * (1.0 - r1e) * d / (1.0 - r1e * r1e * d2)
+        + 0.5 * (1.0 - r1m) * (1.0 - r1m) * d / (1.0 - r1m * r1m * d2);
+    g.r = 0.5 * r1e * (1.0 + (1.0 - 2.0 * r1e) * d2) / (1.0 - r1e * r1e * d2)
+        + 0.5 * r1m * (1.0 + (1.0 - 2.0 * r1m) * d2) / (1.0 - r1m * r1m * d2);
+    return g;
+}
+
+fn sum3(v: vec3<f32>) -> f32 {
+    return v.x + v.y + v.z;
+}
+
+fn max3(v: vec3<f32>) -> f32 {
+    return max(max(v.x, v.y), v.z);
+}
+
+// One of up to four events, with probability proportional to its weight;
+// index -1 when all are zero (tracer.rs choose).
+struct Choice {
+    index: i32,
+    p: f32,
+}
+
+fn choose(r: ptr<function, Rng>, w: vec4<f32>) -> Choice {
+    var c: Choice;
+    c.index = -1;
+    c.p = 0.0;
+    let total = (w.x + w.y) + w.z + w.w;
+    if total <= 0.0 {
+        return c;
+    }
+    var x = rand(r) * total;
+    for (var i = 0; i < 4; i++) {
+        if x < w[i] && w[i] > 0.0 {
+            c.index = i;
+            c.p = w[i] / total;
+            return c;
+        }
+        x -= w[i];
+    }
+    // Rounding left x past the end: the last event of positive weight.
+    for (var i = 3; i >= 0; i--) {
+        if w[i] > 0.0 {
+            c.index = i;
+            c.p = w[i] / total;
+            return c;
+        }
+    }
+    return c;
+}
+
+// Ward's isotropic lobe around the mirror direction (tracer.rs
+// ward_sample); ok false when the sample leaves below the surface.
+struct Lobe {
+    dir: vec3<f32>,
+    weight: f32,
+    ok: bool,
+}
+
+fn ward_sample(d: vec3<f32>, n: vec3<f32>, alpha: f32, r: ptr<function, Rng>) -> Lobe {
+    var l: Lobe;
+    l.ok = false;
+    l.weight = 0.0;
+    l.dir = d;
+    if alpha <= 1e-6 {
+        l.dir = reflect_about(d, n);
+        l.weight = 1.0;
+        l.ok = true;
+        return l;
+    }
+    let f = frame(n);
+    let u1 = max(rand(r), 1e-30);
+    let phi = 2.0 * PI * rand(r);
+    let tan2 = -alpha * alpha * log(u1);
+    let cos_h = 1.0 / sqrt(1.0 + tan2);
+    let sin_h = sqrt(max(1.0 - cos_h * cos_h, 0.0));
+    let h = f.a * (sin_h * cos(phi)) + f.b * (sin_h * sin(phi)) + n * cos_h;
+    let i = -d;
+    let hi = dot(h, i);
+    if hi <= 0.0 {
+        return l;
+    }
+    let o = h * (2.0 * hi) - i;
+    let ci = dot(i, n);
+    let co = dot(o, n);
+    if co <= 0.0 || ci <= 0.0 {
+        return l;
+    }
+    l.dir = o;
+    l.weight = hi * cos_h * cos_h * cos_h * sqrt(co / ci);
+    l.ok = true;
+    return l;
+}
+
+// Where a path ended: a bin (NO_BIN: lost) and its throughput.
+struct End {
+    bin: u32,
+    w: vec3<f32>,
+}
+
+// Follows one path of unit start weight (tracer.rs TraceScene::path).
+fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, Rng>) -> End {
+    var end: End;
+    end.bin = NO_BIN;
+    end.w = vec3<f32>(0.0);
+    var origin = origin0;
+    var dir = dir0;
+    var w = vec3<f32>(1.0);
+    var diffuse_events = diffuse0;
+    let black = params.black != 0u;
+    for (var depth = 0u; depth < MAX_DEPTH; depth++) {
+        var ray: Ray;
+        ray.origin = origin;
+        ray.tmin = RAY_EPSILON;
+        ray.dir = dir;
+        ray.tmax = FAR;
+        var hit: Hit;
+        hit.t = -1.0;
+        hit.triangle = MISS;
+        if params.geometry != 0u {
+            hit = trace(ray, false);
+        }
+        if hit.triangle == MISS {
+            if params.sky_n > 0u {
+                end.bin = sky_bin(dir);
+                end.w = w;
+            }
+            return end;
+        }
+        let shade = shades[hit.triangle];
+        let pos = origin + dir * hit.t;
+        if shade.bin != NO_BIN {
+            end.bin = shade.bin;
+            end.w = w;
+            return end;
+        }
+        var n = shade.normal;
+        if dot(n, dir) > 0.0 {
+            n = -n; // face the incoming path
+        }
+        let m = materials[shade.material];
+        var new_dir = dir;
+        var factor = vec3<f32>(1.0);
+        var diffuse = false;
+        switch m.kind {
+            case 0u: {
+                // Invisible: straight on.
+            }
+            case 3u: {
+                // Ward: diffuse or the specular lobe.
+                if black {
+                    return end;
+                }
+                let c = choose(r, vec4<f32>(sum3(m.c0), sum3(m.c1), 0.0, 0.0));
+                if c.index == 0 {
+                    let u = rand(r);
+                    let v = rand(r);
+                    new_dir = cosine_sample(n, u, v);
+                    factor = m.c0 / c.p;
+                    diffuse = true;
+                } else if c.index == 1 {
+                    let lobe = ward_sample(dir, n, m.p0, r);
+                    if !lobe.ok {
+                        return end;
+                    }
+                    new_dir = lobe.dir;
+                    factor = m.c1 * lobe.weight / c.p;
+                } else {
+                    return end;
+                }
+            }
+            case 4u: {
+                // Trans: diffuse, specular, diffuse or straight transmission.
+                var d = m.c0;
+                var s = m.p0;
+                if black {
+                    d = vec3<f32>(0.0);
+                    s = 0.0;
+                }
+                let c = choose(r, vec4<f32>(sum3(d), 3.0 * s, sum3(m.c1), sum3(m.c2)));
+                if c.index == 0 {
+                    let u = rand(r);
+                    let v = rand(r);
+                    new_dir = cosine_sample(n, u, v);
+                    factor = d / c.p;
+                    diffuse = true;
+                } else if c.index == 1 {
+                    new_dir = reflect_about(dir, n);
+                    factor = vec3<f32>(s / c.p);
+                } else if c.index == 2 {
+                    let u = rand(r);
+                    let v = rand(r);
+                    new_dir = cosine_sample(-n, u, v);
+                    factor = m.c1 / c.p;
+                    diffuse = true;
+                } else if c.index == 3 {
+                    factor = m.c2 / c.p;
+                } else {
+                    return end;
+                }
+            }
+            case 5u: {
+                // Glass: through or reflected (black keeps it transparent).
+                let g = glass_rt(m.c0, m.p0, -dot(dir, n));
+                var pr = sum3(g.r);
+                var pt = sum3(g.t);
+                if black {
+                    pr = 0.0;
+                    pt = 1.0;
+                }
+                if pr + pt <= 0.0 {
+                    return end;
+                }
+                if rand(r) * (pr + pt) < pt {
+                    factor = g.t * (pr + pt) / pt;
+                } else {
+                    new_dir = reflect_about(dir, n);
+                    factor = g.r * (pr + pt) / pr;
+                }
+            }
+            case 6u: {
+                if black {
+                    return end;
+                }
+                new_dir = reflect_about(dir, n);
+                factor = m.c0;
+            }
+            default: {
+                // Emitter and black: the path ends, in no bin.
+                return end;
+            }
+        }
+        if diffuse {
+            diffuse_events += 1u;
+            if diffuse_events > params.bounces {
+                return end;
+            }
+        }
+        w *= factor;
+        // Russian roulette below the weight limit: unbiased.
+        let rel = max3(w);
+        if rel < params.weight_limit {
+            let survive = rel / params.weight_limit;
+            if rand(r) >= survive {
+                return end;
+            }
+            w /= survive;
+        }
+        origin = pos;
+        dir = new_dir;
+    }
+    return end;
+}
+
+// Sample k of sender `s` (global index `g`): its first direction, then the path.
+fn sample_path(s: Sender, g: u32, k: u32) -> End {
+    var r = rng_new(g, k);
+    var end: End;
+    end.bin = NO_BIN;
+    end.w = vec3<f32>(0.0);
+    var dir: vec3<f32>;
+    var diffuse = 0u;
+    if s.kind == 0u {
+        // Sensors stratify their hemisphere on a jittered nu x nv grid in
+        // (sin^2 zenith, azimuth), as tracer.rs trace_sender.
+        let nrm = normalize_or_zero(s.dir);
+        if all(nrm == vec3<f32>(0.0)) {
+            return end;
+        }
+        let nu = params.nu;
+        let nv = params.nv;
+        var u: f32;
+        var v: f32;
+        if k < nu * nv {
+            u = (f32(k % nu) + rand(&r)) / f32(nu);
+            v = (f32(k / nu) + rand(&r)) / f32(nv);
+        } else {
+            u = rand(&r);
+            v = rand(&r);
+        }
+        dir = cosine_sample(nrm, u, v);
+        diffuse = 1u;
+    } else {
+        dir = normalize_or_zero(s.dir);
+    }
+    if all(dir == vec3<f32>(0.0)) {
+        return end;
+    }
+    return follow(s.origin, dir, diffuse, &r);
+}
+
+var<workgroup> rec_bin: array<u32, 64>;
+var<workgroup> rec_w: array<vec3<f32>, 64>;
+
+fn kahan_add(i: u32, comp_base: u32, x: f32) {
+    let c = sums[comp_base + i];
+    let y = x - c;
+    let s = sums[i];
+    let t = s + y;
+    sums[comp_base + i] = (t - s) - y;
+    sums[i] = t;
+}
+
+@compute @workgroup_size(64)
+fn trace_paths(@builtin(local_invocation_index) lid: u32,
+               @builtin(workgroup_id) wid: vec3<u32>,
+               @builtin(num_workgroups) nwg: vec3<u32>) {
+    let wi = wid.x + wid.y * nwg.x;
+    if wi >= params.items {
+        return;
+    }
+    let item = items[wi];
+    let s = senders[item.sender];
+    let g = params.first_sender + item.sender;
+    let row = wi * params.bins * 3u;
+    let comp_base = params.items * params.bins * 3u;
+    for (var base = 0u; base < item.count; base += 64u) {
+        var e: End;
+        e.bin = NO_BIN;
+        e.w = vec3<f32>(0.0);
+        if base + lid < item.count {
+            e = sample_path(s, g, item.first + base + lid);
+        }
+        rec_bin[lid] = e.bin;
+        rec_w[lid] = e.w;
+        workgroupBarrier();
+        // Lane lid owns the bins congruent to it modulo 64: one writer per
+        // bin, records added in sample order.
+        for (var j = 0u; j < 64u; j++) {
+            let b = rec_bin[j];
+            if b != NO_BIN && b % 64u == lid {
+                let w = rec_w[j];
+                let at = row + b * 3u;
+                kahan_add(at, comp_base, w.x);
+                kahan_add(at + 1u, comp_base, w.y);
+                kahan_add(at + 2u, comp_base, w.z);
+            }
+        }
+        workgroupBarrier();
+    }
+}
