@@ -14,3 +14,5 @@ mod run;
 mod gpu_kernels;
 // `daylight bsdf info | klems | eval` against the fixtures.
 mod bsdf_cli;
+// `daylight matrix dc` on the CPU and GPU tracers.
+mod matrix_dc;

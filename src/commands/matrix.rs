@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use daylight::backend::{self, Choice};
 use daylight::matrix::io::{self};
 use daylight::matrix::{Format, Header};
 use daylight_scene::sensors::read_pts;
@@ -63,6 +64,10 @@ struct DcArgs {
     /// Demote unsupported scene types to warnings.
     #[arg(long)]
     allow_unsupported: bool,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu. The
+    /// two agree within Monte Carlo noise, not path for path.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 /// Runs the command.
@@ -99,14 +104,19 @@ fn dc(a: DcArgs) -> anyhow::Result<()> {
         seed: a.seed,
         black: false,
     };
+    let (engine, notice) = backend::select_trace(a.backend)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
     let start = std::time::Instant::now();
-    let m = tracer.trace(&senders, &rec, &params);
+    let m = engine.trace(&tracer, &senders, &rec, &params)?;
     eprintln!(
-        "daylight: {} sensors x {} bins, {} paths each, in {:.2} s",
+        "daylight: {} sensors x {} bins, {} paths each, in {:.2} s on {}",
         m.rows(),
         m.cols(),
         a.ad,
-        start.elapsed().as_secs_f64()
+        start.elapsed().as_secs_f64(),
+        engine.name()
     );
     io::write(
         &a.output,

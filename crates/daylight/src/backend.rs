@@ -1,7 +1,9 @@
-//! Choosing the product backend: the one place where GPU or CPU is picked.
+//! Choosing the backends: the one place where GPU or CPU is picked, for
+//! the products ([`select`]) and for the tracer ([`select_trace`]).
 
 use daylight_gpu::{GpuBackend, GpuContext};
 use daylight_matrix::{Backend, CpuBackend};
+use daylight_trace::{GpuTracer, TraceBackend};
 
 /// What the user asked for (`--backend auto|gpu|cpu`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -36,6 +38,9 @@ pub enum BackendError {
     /// The adapter exists but the device or pipeline failed.
     #[error(transparent)]
     Gpu(#[from] daylight_gpu::GpuError),
+    /// The tracing kernel could not be made.
+    #[error(transparent)]
+    Trace(#[from] daylight_trace::GpuTraceError),
 }
 
 /// The backend for `choice`, and a one-line notice when `auto` fell back
@@ -62,6 +67,35 @@ pub fn select(choice: Choice) -> Result<(Box<dyn Backend>, Option<String>), Back
             Err(e) => Ok((
                 Box::new(CpuBackend::new()),
                 Some(format!("GPU unavailable ({e}); using the CPU")),
+            )),
+        },
+    }
+}
+
+/// The tracer backend for `choice`, and a one-line notice when `auto` fell
+/// back to the CPU (the caller prints it).
+pub fn select_trace(choice: Choice) -> Result<(TraceBackend, Option<String>), BackendError> {
+    match choice {
+        Choice::Cpu => Ok((TraceBackend::Cpu, None)),
+        Choice::Gpu => {
+            let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
+            Ok((TraceBackend::Gpu(Box::new(GpuTracer::new(&ctx)?)), None))
+        }
+        Choice::Auto => match GpuContext::request() {
+            Ok(Some(ctx)) => match GpuTracer::new(&ctx) {
+                Ok(g) => Ok((TraceBackend::Gpu(Box::new(g)), None)),
+                Err(e) => Ok((
+                    TraceBackend::Cpu,
+                    Some(format!("GPU unusable ({e}); tracing on the CPU")),
+                )),
+            },
+            Ok(None) => Ok((
+                TraceBackend::Cpu,
+                Some("no GPU adapter found; tracing on the CPU".into()),
+            )),
+            Err(e) => Ok((
+                TraceBackend::Cpu,
+                Some(format!("GPU unavailable ({e}); tracing on the CPU")),
             )),
         },
     }

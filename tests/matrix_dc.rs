@@ -1,0 +1,93 @@
+//! `daylight matrix dc --backend cpu|gpu|auto`: the file each backend
+//! writes is exactly the library's trace on that backend with the same
+//! seed (so the command adds nothing and loses nothing), and the two
+//! backends' files agree in their totals.
+
+use std::path::Path;
+
+use daylight::gpu::GpuContext;
+use daylight::matrix::io;
+use daylight_scene::sensors::read_pts;
+use daylight_scene::ParseOptions;
+use daylight_sky::ReinhartSky;
+use daylight_trace::{load_scene, GpuTracer, Receivers, Sender, TraceParams};
+
+use crate::harness::{daylight, stderr};
+
+const PARAMS: TraceParams = TraceParams {
+    bounces: 2,
+    samples: 256,
+    weight_limit: 1e-4,
+    seed: 3,
+    black: false,
+};
+
+fn run_dc(dir: &Path, backend: &str) -> (daylight::matrix::Matrix, String) {
+    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let out = dir.join(format!("dc-{backend}.mtx"));
+    let o = daylight(
+        dir,
+        &[
+            "matrix",
+            "dc",
+            "--sensors",
+            room.join("sensors.pts").to_str().unwrap(),
+            "--ab",
+            "2",
+            "--ad",
+            "256",
+            "--seed",
+            "3",
+            "--backend",
+            backend,
+            "-o",
+            out.to_str().unwrap(),
+            room.join("room.rad").to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    (io::read(&out).unwrap().0, stderr(&o))
+}
+
+fn library_inputs() -> (daylight_trace::TraceScene, Vec<Sender>, Receivers) {
+    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let (_, t) = load_scene(&[room.join("room.rad")], &ParseOptions::default()).unwrap();
+    let senders = read_pts(&room.join("sensors.pts"))
+        .unwrap()
+        .iter()
+        .map(|s| Sender::Sensor {
+            origin: s.pos,
+            normal: s.dir,
+        })
+        .collect();
+    (t, senders, Receivers::sky(ReinhartSky::new(1).unwrap()))
+}
+
+#[test]
+fn each_backend_writes_its_library_trace() {
+    let dir = tempfile::tempdir().unwrap();
+    let (t, senders, rec) = library_inputs();
+    let (cpu, err) = run_dc(dir.path(), "cpu");
+    assert!(err.contains("on cpu"), "{err}");
+    assert_eq!(cpu.data(), t.trace(&senders, &rec, &PARAMS).data());
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let (gpu, err) = run_dc(dir.path(), "gpu");
+    assert!(err.contains("on gpu ("), "{err}");
+    let want = t
+        .trace_gpu(&GpuTracer::new(&ctx).unwrap(), &senders, &rec, &PARAMS)
+        .unwrap();
+    assert_eq!(gpu.data(), want.data());
+    // auto picks the GPU when there is one, without a notice.
+    let (auto, err) = run_dc(dir.path(), "auto");
+    assert_eq!(auto.data(), gpu.data());
+    assert!(
+        !err.contains("using the CPU") && !err.contains("on the CPU"),
+        "{err}"
+    );
+    // The two backends' grand totals agree (3072 paths each: a few percent).
+    let total = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
+    let (a, b) = (total(&cpu), total(&gpu));
+    assert!((a - b).abs() < 0.1 * a, "cpu {a} gpu {b}");
+}
