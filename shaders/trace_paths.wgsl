@@ -19,7 +19,8 @@
 // wid.y * nwg.x) traces the samples items[i].first .. + count of sender
 // items[i].sender and adds every path's end into row i of `sums`:
 // sums[(i * bins + bin) * 3 + c] with its Kahan compensation at the same
-// index plus items * bins * 3. The 64 lanes trace 64 paths at a time, each
+// index plus items * bins * 3; then, at 2 * items * bins * 3 + i, the
+// number of rays item i traced (a u32 stored by bitcast). The 64 lanes trace 64 paths at a time, each
 // leaving its (bin, weight) record in workgroup memory; after a barrier
 // lane l adds, in sample order, the records whose bin is l modulo 64. Each
 // bin thus has exactly one writer and a fixed summation order: no atomics
@@ -322,10 +323,12 @@ fn ward_sample(d: vec3<f32>, n: vec3<f32>, alpha: f32, r: ptr<function, Rng>) ->
     return l;
 }
 
-// Where a path ended: a bin (NO_BIN: lost) and its throughput.
+// Where a path ended: a bin (NO_BIN: lost), its throughput, and the rays
+// it traced.
 struct End {
     bin: u32,
     w: vec3<f32>,
+    rays: u32,
 }
 
 // Follows one path of unit start weight (tracer.rs TraceScene::path).
@@ -333,6 +336,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
     var end: End;
     end.bin = NO_BIN;
     end.w = vec3<f32>(0.0);
+    end.rays = 0u;
     var origin = origin0;
     var dir = dir0;
     var w = vec3<f32>(1.0);
@@ -350,6 +354,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
         if params.geometry != 0u {
             hit = trace(ray, false);
         }
+        end.rays += 1u;
         if hit.triangle == MISS {
             if params.sky_n > 0u {
                 end.bin = sky_bin(dir);
@@ -488,6 +493,7 @@ fn sample_path(s: Sender, g: u32, k: u32) -> End {
     var end: End;
     end.bin = NO_BIN;
     end.w = vec3<f32>(0.0);
+    end.rays = 0u;
     var dir: vec3<f32>;
     var diffuse = 0u;
     if s.kind == 0u {
@@ -521,6 +527,7 @@ fn sample_path(s: Sender, g: u32, k: u32) -> End {
 
 var<workgroup> rec_bin: array<u32, 64>;
 var<workgroup> rec_w: array<vec3<f32>, 64>;
+var<workgroup> rec_rays: array<u32, 64>;
 
 fn kahan_add(i: u32, comp_base: u32, x: f32) {
     let c = sums[comp_base + i];
@@ -544,16 +551,24 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
     let g = params.first_sender + item.sender;
     let row = wi * params.bins * 3u;
     let comp_base = params.items * params.bins * 3u;
+    var rays = 0u; // lane 0's count of the item's rays
     for (var base = 0u; base < item.count; base += 64u) {
         var e: End;
         e.bin = NO_BIN;
         e.w = vec3<f32>(0.0);
+        e.rays = 0u;
         if base + lid < item.count {
             e = sample_path(s, g, item.first + base + lid);
         }
         rec_bin[lid] = e.bin;
         rec_w[lid] = e.w;
+        rec_rays[lid] = e.rays;
         workgroupBarrier();
+        if lid == 0u {
+            for (var j = 0u; j < 64u; j++) {
+                rays += rec_rays[j];
+            }
+        }
         // Lane lid owns the bins congruent to it modulo 64: one writer per
         // bin, records added in sample order.
         for (var j = 0u; j < 64u; j++) {
@@ -567,5 +582,8 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
             }
         }
         workgroupBarrier();
+    }
+    if lid == 0u {
+        sums[2u * comp_base + wi] = bitcast<f32>(rays);
     }
 }

@@ -185,6 +185,17 @@ pub enum GpuTraceError {
     },
 }
 
+/// What a GPU trace did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraceStats {
+    /// Paths traced (senders x samples).
+    pub paths: u64,
+    /// Rays cast (BVH traversals), counted by the kernel.
+    pub rays: u64,
+    /// Dispatches submitted.
+    pub dispatches: u64,
+}
+
 /// The compiled tracing kernel on one device, reusable across calls.
 pub struct GpuTracer {
     kernel: Kernel,
@@ -228,12 +239,28 @@ impl GpuTracer {
         receivers: &Receivers,
         params: &TraceParams,
     ) -> Result<Matrix, GpuTraceError> {
+        Ok(self
+            .trace_counted(scene, first, senders, receivers, params)?
+            .0)
+    }
+
+    /// As [`GpuTracer::trace_from`], with the kernel's counts of what it did.
+    pub fn trace_counted(
+        &self,
+        scene: &TraceScene,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<(Matrix, TraceStats), GpuTraceError> {
         let bins = receivers.bins();
         let mut out = Matrix::zeros(senders.len(), bins, 3);
+        let mut stats = TraceStats::default();
         if bins == 0 || senders.is_empty() {
-            return Ok(out);
+            return Ok((out, stats));
         }
-        let row_bytes = (bins * 3 * 4 * 2) as u64; // sums and compensations
+        // Sums and compensations, and the item's ray count.
+        let row_bytes = (bins * 3 * 4 * 2 + 4) as u64;
         if row_bytes > self.budget {
             return Err(GpuTraceError::TooManyBins {
                 bins,
@@ -310,13 +337,17 @@ impl GpuTracer {
                     Binding::Input(bytemuck::cast_slice(&materials)),
                     Binding::Input(bytemuck::cast_slice(&gpu_senders)),
                     Binding::Input(bytemuck::cast_slice(&items)),
-                    Binding::Output((2 * half * 4) as u64),
+                    Binding::Output(((2 * half + items.len()) * 4) as u64),
                 ],
                 [items.len() as u32, 1, 1],
             )?;
             // The readback is bytes of no particular alignment: copy out.
             let sums: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
-            let (sum, comp) = sums.split_at(half);
+            let (sum, rest) = sums.split_at(half);
+            let (comp, rays) = rest.split_at(half);
+            stats.dispatches += 1;
+            stats.rays += rays.iter().map(|r| r.to_bits() as u64).sum::<u64>();
+            stats.paths += items.iter().map(|i| i.count as u64).sum::<u64>();
             for (j, item) in items.iter().enumerate() {
                 let s = s_lo + item.sender as usize;
                 let dst = &mut acc[s * bins * 3..(s + 1) * bins * 3];
@@ -341,7 +372,7 @@ impl GpuTracer {
                 *d = (v * scale) as f32;
             }
         }
-        Ok(out)
+        Ok((out, stats))
     }
 }
 

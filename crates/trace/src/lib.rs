@@ -30,7 +30,7 @@ mod rng;
 mod tracer;
 
 pub use backend::TraceBackend;
-pub use gpu::{GpuTraceError, GpuTracer};
+pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
 pub use tracer::{Receivers, Sender, TraceParams, TraceScene};

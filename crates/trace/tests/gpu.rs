@@ -398,9 +398,16 @@ fn a_seed_repeats_exactly_and_chunking_does_not_change_the_result() {
     // One work item per dispatch, and a 2-row output budget: same bits.
     let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
         .unwrap()
-        .with_limits((2 * rec.bins() * 3 * 4 * 2) as u64, 1);
-    let e = small.trace_from(&t, 5, senders, &rec, &p).unwrap();
+        .with_limits(2 * (rec.bins() * 3 * 4 * 2 + 4) as u64, 1);
+    let (e, st) = small.trace_counted(&t, 5, senders, &rec, &p).unwrap();
     assert_eq!(a.data(), e.data(), "chunking changes nothing");
+    assert_eq!(
+        st.dispatches,
+        3 * 2,
+        "2000 samples are two items per sender"
+    );
+    assert_eq!(st.paths, 3 * 2000);
+    assert!(st.rays > st.paths, "paths in a room bounce: {st:?}");
 }
 
 #[test]
@@ -418,6 +425,11 @@ fn empty_inputs_give_empty_or_zero_matrices() {
         .trace_from(&t, 0, &[UP], &Receivers::none(), &TraceParams::default())
         .unwrap();
     assert_eq!((m.rows(), m.cols()), (1, 0));
+    // Under the open sky every path is one ray.
+    let (_, st) = g
+        .trace_counted(&t, 0, &[UP, UP], &rec, &TraceParams::default())
+        .unwrap();
+    assert_eq!((st.paths, st.rays), (2048, 2048));
     // A sensor with no direction and a ray of zero length send nothing.
     let zero = [
         Sender::Ray {
