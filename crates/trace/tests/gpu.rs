@@ -106,6 +106,75 @@ fn a_lit_patch_gives_its_projected_solid_angle_on_every_backend() {
     }
 }
 
+#[test]
+fn a_closed_white_room_conserves_energy_on_every_backend() {
+    // Walls of reflectance 1, the ceiling a glow receiver: every path ends
+    // on the ceiling with its unit weight, so a sensor gets pi exactly
+    // (up to rounding), whatever the sample count.
+    let text = "
+void plastic white 0 0 5 1 1 1 0 0
+void glow ceiling_glow 0 0 4 1 1 1 0
+white polygon floor 0 0 12  0 0 0  0 5 0  4 5 0  4 0 0
+ceiling_glow polygon ceiling 0 0 12  0 0 3  4 0 3  4 5 3  0 5 3
+white polygon w1 0 0 12  0 0 0  0 0 3  0 5 3  0 5 0
+white polygon w2 0 0 12  4 0 0  4 5 0  4 5 3  4 0 3
+white polygon w3 0 0 12  0 5 0  0 5 3  4 5 3  4 5 0
+white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
+";
+    let sensors = [
+        Sender::Sensor {
+            origin: [2.0, 2.5, 0.01],
+            normal: [0.0, 0.0, 1.0],
+        },
+        Sender::Sensor {
+            origin: [0.5, 1.0, 1.5],
+            normal: [1.0, 0.0, 0.0],
+        },
+    ];
+    for b in backends() {
+        let (s, t) = scene(text);
+        let glow = s
+            .primitives
+            .iter()
+            .position(|p| p.name == "ceiling_glow")
+            .unwrap() as u32;
+        let (rec, bin) = Receivers::none().with_surface(glow);
+        let p = TraceParams {
+            samples: 2000,
+            bounces: 10_000,
+            ..TraceParams::default()
+        };
+        let m = b.trace(&t, &sensors, &rec, &p).unwrap();
+        for r in 0..2 {
+            let e = m.element(r, bin)[0] as f64;
+            assert!(
+                (e - PI).abs() < 1e-3 * PI,
+                "{} sensor {r}: E = {e}",
+                b.name()
+            );
+        }
+        // Grey walls: less arrives, and more with more bounces.
+        let (s, t) = scene(&text.replace("5 1 1 1 0 0", "5 .5 .5 .5 0 0"));
+        let glow = s
+            .primitives
+            .iter()
+            .position(|p| p.name == "ceiling_glow")
+            .unwrap() as u32;
+        let (rec, bin) = Receivers::none().with_surface(glow);
+        let e = |ab| {
+            b.trace(&t, &sensors[..1], &rec, &TraceParams { bounces: ab, ..p })
+                .unwrap()
+                .element(0, bin)[0]
+        };
+        let (e1, e2, e8) = (e(1), e(2), e(8));
+        assert!(
+            e1 < e2 && e2 < e8 && e8 < PI as f32,
+            "{}: {e1} {e2} {e8}",
+            b.name()
+        );
+    }
+}
+
 /// Replicate runs of one backend: R matrices with seeds `seed0 ..`.
 fn replicates(
     b: &TraceBackend,
