@@ -4,7 +4,10 @@
 //!
 //! The caller lists the bindings of group 0 in binding order
 //! ([`Binding`]): uniforms, read-only storage inputs, and exactly one
-//! read-write storage output, which is read back.
+//! read-write storage output, which is read back. Inputs that many runs
+//! share (a BVH, a material table) are uploaded once ([`Kernel::upload`])
+//! and bound as [`Binding::Resident`], so streamed chunks do not copy them
+//! again.
 
 use crate::context::{GpuContext, GpuError};
 
@@ -47,6 +50,23 @@ impl Kernel {
         })
     }
 
+    /// Uploads `data` once as a read-only storage buffer for
+    /// [`Binding::Resident`] in later runs of this (or any) kernel on the
+    /// same device.
+    pub fn upload(&self, label: &str, data: &[u8]) -> DeviceBuffer {
+        let buffer = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: (data.len() as u64).max(16).next_multiple_of(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        self.ctx.queue.write_buffer(&buffer, 0, &pad4(data));
+        DeviceBuffer {
+            buffer,
+            bytes: data.len() as u64,
+        }
+    }
+
     /// Runs `workgroups` of the kernel with `bindings` (group 0, binding
     /// `i` is `bindings[i]`) and returns the bytes of the output binding.
     pub fn run(&self, bindings: &[Binding<'_>], workgroups: [u32; 3]) -> Result<Vec<u8>, GpuError> {
@@ -69,6 +89,8 @@ impl Kernel {
                     buffers.push(None);
                     continue;
                 }
+                // A clone of the handle: the buffer itself stays put.
+                Binding::Resident(b) => b.buffer.clone(),
                 Binding::Uniform(data) => {
                     let buf = make(label, data.len() as u64, U::UNIFORM | U::COPY_DST);
                     self.ctx.queue.write_buffer(&buf, 0, &pad4(data));
@@ -161,9 +183,30 @@ pub enum Binding<'a> {
     Input(&'a [u8]),
     /// The `var<storage, read_write>` output of this many bytes, read back.
     Output(u64),
+    /// A read-only storage input uploaded before ([`Kernel::upload`]).
+    Resident(&'a DeviceBuffer),
     /// A binding number the entry point does not use (another entry point
     /// of the same source does): nothing is bound.
     Unused,
+}
+
+/// A storage buffer resident on the device, made by [`Kernel::upload`].
+#[derive(Debug)]
+pub struct DeviceBuffer {
+    buffer: wgpu::Buffer,
+    bytes: u64,
+}
+
+impl DeviceBuffer {
+    /// Bytes of data uploaded (the buffer may be padded beyond them).
+    pub fn len(&self) -> u64 {
+        self.bytes
+    }
+
+    /// Whether no data was uploaded.
+    pub fn is_empty(&self) -> bool {
+        self.bytes == 0
+    }
 }
 
 /// Buffer writes must be a multiple of 4 bytes long.
@@ -213,6 +256,40 @@ mod tests {
         let out: &[f32] = bytemuck::cast_slice(&out);
         assert_eq!(out[0], 0.5);
         assert_eq!(out[99], 198.5);
+    }
+
+    #[test]
+    fn a_resident_input_serves_many_runs() {
+        let Some(ctx) = GpuContext::for_tests() else {
+            return;
+        };
+        let src = "
+            @group(0) @binding(0) var<uniform> scale: vec4<f32>;
+            @group(0) @binding(1) var<storage, read> xs: array<f32>;
+            @group(0) @binding(2) var<storage, read_write> out: array<f32>;
+            @compute @workgroup_size(64)
+            fn main(@builtin(global_invocation_id) g: vec3<u32>) {
+                if (g.x < arrayLength(&out)) { out[g.x] = scale.x * xs[g.x]; }
+            }";
+        let k = Kernel::new(&ctx, "resident.wgsl", src, "main").unwrap();
+        let xs: Vec<f32> = (0..64).map(|i| i as f32).collect();
+        let resident = k.upload("xs", bytemuck::cast_slice(&xs));
+        assert_eq!(resident.len(), 256);
+        for s in [1f32, 3.0] {
+            let scale = [s, 0.0, 0.0, 0.0];
+            let out = k
+                .run(
+                    &[
+                        Binding::Uniform(bytemuck::cast_slice(&scale)),
+                        Binding::Resident(&resident),
+                        Binding::Output(256),
+                    ],
+                    [1, 1, 1],
+                )
+                .unwrap();
+            let out: Vec<f32> = bytemuck::pod_collect_to_vec(&out);
+            assert_eq!(out[10], 10.0 * s);
+        }
     }
 
     #[test]

@@ -13,5 +13,5 @@ mod product;
 pub mod shaders;
 
 pub use context::{GpuContext, GpuError};
-pub use kernel::{Binding, Kernel};
+pub use kernel::{Binding, DeviceBuffer, Kernel};
 pub use product::GpuBackend;

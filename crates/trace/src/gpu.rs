@@ -27,7 +27,11 @@
 //! Chunking: a dispatch holds at most [`PATHS_PER_DISPATCH`] paths (a
 //! short dispatch stays under drivers' watchdogs) and an output no larger
 //! than the storage-binding budget (128 MiB, lavapipe's and wgpu's default
-//! limit); only the senders a dispatch uses are uploaded.
+//! limit). The scene (BVH, shades, materials) is uploaded once per call
+//! and stays resident; each dispatch uploads only its items and the
+//! senders they use. A scene whose triangle buffer exceeds the binding
+//! limit (about 2.8 million triangles) is refused by the device, as an
+//! error.
 //!
 //! Random numbers are the PCG hash keyed by (seed, sender, sample,
 //! dimension), not the CPU's 64-bit SplitMix: the GPU agrees with the CPU
@@ -278,6 +282,12 @@ impl GpuTracer {
             shades.push(GpuShade::default());
         }
         let materials: Vec<GpuMaterial> = scene.materials().iter().map(gpu_material).collect();
+        // The scene goes to the device once for all dispatches of the call.
+        let k = &self.kernel;
+        let nodes = k.upload("trace nodes", bytemuck::cast_slice(&flat.nodes));
+        let triangles = k.upload("trace triangles", bytemuck::cast_slice(&flat.triangles));
+        let shades = k.upload("trace shades", bytemuck::cast_slice(&shades));
+        let materials = k.upload("trace materials", bytemuck::cast_slice(&materials));
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
@@ -328,13 +338,13 @@ impl GpuTracer {
             let half = items.len() * bins * 3;
             let bytes = self.kernel.run(
                 &[
-                    Binding::Input(bytemuck::cast_slice(&flat.nodes)),
-                    Binding::Input(bytemuck::cast_slice(&flat.triangles)),
+                    Binding::Resident(&nodes),
+                    Binding::Resident(&triangles),
                     Binding::Unused,
                     Binding::Unused,
                     Binding::Uniform(bytemuck::bytes_of(&p)),
-                    Binding::Input(bytemuck::cast_slice(&shades)),
-                    Binding::Input(bytemuck::cast_slice(&materials)),
+                    Binding::Resident(&shades),
+                    Binding::Resident(&materials),
                     Binding::Input(bytemuck::cast_slice(&gpu_senders)),
                     Binding::Input(bytemuck::cast_slice(&items)),
                     Binding::Output(((2 * half + items.len()) * 4) as u64),
