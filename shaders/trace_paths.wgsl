@@ -11,17 +11,18 @@
 //   4  params     Params           uniform
 //   5  shades     array<Shade>     storage, read   one per original triangle
 //   6  materials  array<Material>  storage, read   tracer materials
-//   7  senders    array<Sender>    storage, read   the whole call's senders
-//   8  items      array<Item>      storage, read   one per workgroup
+//   7  items      array<Item>      storage, read   one per workgroup
+//   8  sky        array<vec4<f32>> storage, read   Reinhart tables (below)
 //   9  sums       array<f32>       storage, read_write
 //
 // Entry point trace_paths, @workgroup_size(64). Workgroup i (i = wid.x +
-// wid.y * nwg.x) traces the samples items[i].first .. + count of sender
-// items[i].sender and adds every path's end into row i of `sums`:
+// wid.y * nwg.x) traces the samples items[i].first .. + count of the
+// sender that items[i] carries and adds every path's end into row i of
+// `sums`:
 // sums[(i * bins + bin) * 3 + c] with its Kahan compensation at the same
 // index plus items * bins * 3; then, at 2 * items * bins * 3 + i, the
-// number of rays item i traced (a u32 stored by bitcast). The 64 lanes trace 64 paths at a time, each
-// leaving its (bin, weight) record in workgroup memory; after a barrier
+// number of rays item i traced (a u32 stored by bitcast). The 64 lanes
+// trace 64 paths at a time, each leaving its (bin, weight) record in workgroup memory; after a barrier
 // lane l adds, in sample order, the records whose bin is l modulo 64. Each
 // bin thus has exactly one writer and a fixed summation order: no atomics
 // (WGSL has none for f32), and a run repeats bit for bit. Weights are
@@ -33,21 +34,21 @@ struct Params {
     seed_lo: u32,       // bytes 0..4    low half of the 64-bit seed
     seed_hi: u32,       // bytes 4..8    high half
     samples: u32,       // bytes 8..12   paths per sender in the whole run
-    first_sender: u32,  // bytes 12..16  global index of senders[0]
-    bins: u32,          // bytes 16..20  matrix columns
-    bounces: u32,       // bytes 20..24  diffuse events per path (-ab)
-    sky_n: u32,         // bytes 24..28  Reinhart MF:n; 0: no sky receiver
-    black: u32,         // bytes 28..32  1: the all-black override
-    weight_limit: f32,  // bytes 32..36  Russian roulette below it (-lw)
-    nu: u32,            // bytes 36..40  sensor stratification columns
-    nv: u32,            // bytes 40..44  and rows
-    items: u32,         // bytes 44..48  workgroups (rows of `sums`)
-    geometry: u32,      // bytes 48..52  0: an empty scene (bindings 0, 1
+    bins: u32,          // bytes 12..16  matrix columns
+    bounces: u32,       // bytes 16..20  diffuse events per path (-ab)
+    sky_n: u32,         // bytes 20..24  Reinhart MF:n; 0: no sky receiver
+    black: u32,         // bytes 24..28  1: the all-black override
+    weight_limit: f32,  // bytes 28..32  Russian roulette below it (-lw)
+    nu: u32,            // bytes 32..36  sensor stratification columns
+    nv: u32,            // bytes 36..40  and rows
+    items: u32,         // bytes 40..44  workgroups (rows of `sums`)
+    geometry: u32,      // bytes 44..48  0: an empty scene (bindings 0, 1
                         //               and 5 then hold one unused element,
                         //               as bindings cannot be empty)
-    pad0: u32,          // bytes 52..64  padding
+    pad0: u32,          // bytes 48..64  padding
     pad1: u32,
     pad2: u32,
+    pad3: u32,
 }
 
 // 32 bytes: what a hit on original triangle i needs.
@@ -73,27 +74,24 @@ struct Material {
     p1: f32,            // bytes 44..48  unused
 }
 
-// 32 bytes. kind 0: a sensor facing `dir`; kind 1: a radiance ray along `dir`.
-struct Sender {
+// 48 bytes: one workgroup's share of the work, with its sender. kind 0:
+// a sensor facing `dir`; kind 1: a radiance ray along `dir`.
+struct Item {
     origin: vec3<f32>,  // bytes 0..12
     kind: u32,          // bytes 12..16
     dir: vec3<f32>,     // bytes 16..28  any length
-    pad: u32,           // bytes 28..32
-}
-
-// 16 bytes: one workgroup's share of the work.
-struct Item {
-    sender: u32,        // bytes 0..4    index into `senders`
-    first: u32,         // bytes 4..8    first sample
-    count: u32,         // bytes 8..12   samples
-    pad: u32,           // bytes 12..16
+    sender: u32,        // bytes 28..32  global sender index (random key)
+    first: u32,         // bytes 32..36  first sample
+    count: u32,         // bytes 36..40  samples
+    pad0: u32,          // bytes 40..48  padding
+    pad1: u32,
 }
 
 @group(0) @binding(4) var<uniform> params: Params;
 @group(0) @binding(5) var<storage, read> shades: array<Shade>;
 @group(0) @binding(6) var<storage, read> materials: array<Material>;
-@group(0) @binding(7) var<storage, read> senders: array<Sender>;
-@group(0) @binding(8) var<storage, read> items: array<Item>;
+@group(0) @binding(7) var<storage, read> items: array<Item>;
+@group(0) @binding(8) var<storage, read> sky: array<vec4<f32>>;
 @group(0) @binding(9) var<storage, read_write> sums: array<f32>;
 
 const NO_BIN: u32 = 0xffffffffu;
@@ -175,15 +173,19 @@ fn cosine_sample(n: vec3<f32>, u: f32, v: f32) -> vec3<f32> {
 }
 
 // ---- The sky receiver: Reinhart MF:n, bin 0 the ground (patches.rs). ----
+//
+// The driver's asin and atan2 may be off by thousands of ulps (Vulkan's
+// precision rules), which moves directions near a patch edge into the
+// neighbour. So they only guess; the patch is then decided exactly against
+// boundaries the host computed in f64 (`sky`):
+//   sky[b], b = 0 ..= 7n: x = sin of band b's lower altitude, y and z the
+//     band's first patch and patch count (u32 bits); band 7n is the zenith;
+//   sky[7n + 1 + p], p a patch below the zenith: x, y = sin and cos of its
+//     lower azimuth boundary (azimuth from +Y toward +X).
 
-fn band_base(i: u32) -> u32 {
-    switch i {
-        case 0u, 1u: { return 30u; }
-        case 2u, 3u: { return 24u; }
-        case 4u: { return 18u; }
-        case 5u: { return 12u; }
-        default: { return 6u; }
-    }
+// r sin(azimuth of (x, y) - boundary): >= 0 at or past the boundary.
+fn past(e: vec4<f32>, d: vec3<f32>) -> bool {
+    return e.y * d.x - e.x * d.y >= 0.0;
 }
 
 fn sky_bin(d: vec3<f32>) -> u32 {
@@ -192,22 +194,35 @@ fn sky_bin(d: vec3<f32>) -> u32 {
     if !(len > 0.0) || d.z < 0.0 {
         return 0u;
     }
+    let z = clamp(d.z / len, -1.0, 1.0);
+    let top = 7u * n;
     let alpha = (PI / 2.0) / (7.0 * f32(n) + 0.5);
-    let alt = asin(clamp(d.z / len, -1.0, 1.0));
-    let b = u32(floor(alt / alpha));
-    if b >= 7u * n {
+    var b = min(u32(max(floor(asin(z) / alpha), 0.0)), top);
+    loop {
+        if b < top && z >= sky[b + 1u].x {
+            b += 1u;
+        } else if b > 0u && z < sky[b].x {
+            b -= 1u;
+        } else {
+            break;
+        }
+    }
+    if b == top {
         return 144u * n * n + 1u; // the zenith
     }
-    var start = 1u;
-    for (var i = 0u; i < b; i++) {
-        start += n * band_base(i / n);
-    }
-    let count = n * band_base(b / n);
+    let start = bitcast<u32>(sky[b].y);
+    let count = bitcast<u32>(sky[b].z);
     var az = atan2(d.x, d.y);
     if az < 0.0 {
         az += 2.0 * PI;
     }
-    let j = u32(floor(az * f32(count) / (2.0 * PI) + 0.5)) % count;
+    var j = u32(floor(az * f32(count) / (2.0 * PI) + 0.5)) % count;
+    let base = top + 1u + start;
+    if !past(sky[base + j], d) {
+        j = (j + count - 1u) % count;
+    } else if past(sky[base + (j + 1u) % count], d) {
+        j = (j + 1u) % count;
+    }
     return start + j;
 }
 
@@ -487,9 +502,9 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
     return end;
 }
 
-// Sample k of sender `s` (global index `g`): its first direction, then the path.
-fn sample_path(s: Sender, g: u32, k: u32) -> End {
-    var r = rng_new(g, k);
+// Sample k of the item's sender: its first direction, then the path.
+fn sample_path(s: Item, k: u32) -> End {
+    var r = rng_new(s.sender, k);
     var end: End;
     end.bin = NO_BIN;
     end.w = vec3<f32>(0.0);
@@ -547,8 +562,6 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
         return;
     }
     let item = items[wi];
-    let s = senders[item.sender];
-    let g = params.first_sender + item.sender;
     let row = wi * params.bins * 3u;
     let comp_base = params.items * params.bins * 3u;
     var rays = 0u; // lane 0's count of the item's rays
@@ -558,7 +571,7 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
         e.w = vec3<f32>(0.0);
         e.rays = 0u;
         if base + lid < item.count {
-            e = sample_path(s, g, item.first + base + lid);
+            e = sample_path(item, item.first + base + lid);
         }
         rec_bin[lid] = e.bin;
         rec_w[lid] = e.w;

@@ -28,10 +28,14 @@
 //! short dispatch stays under drivers' watchdogs) and an output no larger
 //! than the storage-binding budget (128 MiB, lavapipe's and wgpu's default
 //! limit). The scene (BVH, shades, materials) is uploaded once per call
-//! and stays resident; each dispatch uploads only its items and the
-//! senders they use. A scene whose triangle buffer exceeds the binding
+//! and stays resident; each dispatch uploads only its items (each carries
+//! its sender). A scene whose triangle buffer exceeds the binding
 //! limit (about 2.8 million triangles) is refused by the device, as an
 //! error.
+//!
+//! Sky bins: the driver's `asin` and `atan2` only guess the patch; it is
+//! decided against boundaries computed in f64 on the host, so directions
+//! land in the CPU's patch except within f32 rounding of an edge.
 //!
 //! Random numbers are the PCG hash keyed by (seed, sender, sample,
 //! dimension), not the CPU's 64-bit SplitMix: the GPU agrees with the CPU
@@ -45,6 +49,8 @@ use daylight_accel::gpu::{GpuNode, GpuTriangle, TooDeep};
 use daylight_gpu::shaders::TRACE_PATHS;
 use daylight_gpu::{Binding, GpuContext, GpuError, Kernel};
 use daylight_matrix::Matrix;
+
+use daylight_sky::ReinhartSky;
 
 use crate::material::Material;
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
@@ -78,28 +84,26 @@ struct GpuParams {
     seed_hi: u32,
     /// Paths per sender in the whole run (bytes 8..12).
     samples: u32,
-    /// Global index of the dispatch's first sender (bytes 12..16).
-    first_sender: u32,
-    /// Matrix columns (bytes 16..20).
+    /// Matrix columns (bytes 12..16).
     bins: u32,
-    /// Diffuse events per path (bytes 20..24).
+    /// Diffuse events per path (bytes 16..20).
     bounces: u32,
-    /// Reinhart MF:n of the sky receiver, 0 for none (bytes 24..28).
+    /// Reinhart MF:n of the sky receiver, 0 for none (bytes 20..24).
     sky_n: u32,
-    /// 1 for the all-black override (bytes 28..32).
+    /// 1 for the all-black override (bytes 24..28).
     black: u32,
-    /// Russian roulette threshold (bytes 32..36).
+    /// Russian roulette threshold (bytes 28..32).
     weight_limit: f32,
-    /// Sensor stratification columns (bytes 36..40).
+    /// Sensor stratification columns (bytes 32..36).
     nu: u32,
-    /// Sensor stratification rows (bytes 40..44).
+    /// Sensor stratification rows (bytes 36..40).
     nv: u32,
-    /// Workgroups in the dispatch (bytes 44..48).
+    /// Workgroups in the dispatch (bytes 40..44).
     items: u32,
-    /// 0 for an empty scene (bytes 48..52).
+    /// 0 for an empty scene (bytes 44..48).
     geometry: u32,
-    /// Padding to 64 bytes (bytes 52..64).
-    pad: [u32; 3],
+    /// Padding to 64 bytes (bytes 48..64).
+    pad: [u32; 4],
 }
 
 /// What a hit on one original triangle needs; the WGSL `Shade`.
@@ -135,39 +139,30 @@ pub struct GpuMaterial {
     pub p1: f32,
 }
 
-/// A sender; the WGSL `Sender`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-struct GpuSender {
-    /// Origin (bytes 0..12).
-    origin: [f32; 3],
-    /// 0 sensor, 1 ray (bytes 12..16).
-    kind: u32,
-    /// Normal or direction (bytes 16..28).
-    dir: [f32; 3],
-    /// Padding (bytes 28..32).
-    pad: u32,
-}
-
-/// One workgroup's work; the WGSL `Item`.
+/// One workgroup's work with its sender; the WGSL `Item`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 struct GpuItem {
-    /// Index into the dispatch's senders (bytes 0..4).
+    /// Sender origin (bytes 0..12).
+    origin: [f32; 3],
+    /// 0 sensor, 1 ray (bytes 12..16).
+    kind: u32,
+    /// Sensor normal or ray direction (bytes 16..28).
+    dir: [f32; 3],
+    /// Global sender index, the random key (bytes 28..32).
     sender: u32,
-    /// First sample (bytes 4..8).
+    /// First sample (bytes 32..36).
     first: u32,
-    /// Samples (bytes 8..12).
+    /// Samples (bytes 36..40).
     count: u32,
-    /// Padding (bytes 12..16).
-    pad: u32,
+    /// Padding (bytes 40..48).
+    pad: [u32; 2],
 }
 
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 64);
 const _: () = assert!(std::mem::size_of::<GpuShade>() == 32);
 const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 48);
-const _: () = assert!(std::mem::size_of::<GpuSender>() == 32);
-const _: () = assert!(std::mem::size_of::<GpuItem>() == 16);
+const _: () = assert!(std::mem::size_of::<GpuItem>() == 48);
 const _: () = assert!(SAMPLES_PER_ITEM.is_multiple_of(WORKGROUP));
 
 /// Why a GPU trace failed.
@@ -288,6 +283,11 @@ impl GpuTracer {
         let triangles = k.upload("trace triangles", bytemuck::cast_slice(&flat.triangles));
         let shades = k.upload("trace shades", bytemuck::cast_slice(&shades));
         let materials = k.upload("trace materials", bytemuck::cast_slice(&materials));
+        let sky_n = receivers.sky_layout().map_or(0, |s| s.subdivision() as u32);
+        let sky = k.upload(
+            "trace sky",
+            bytemuck::cast_slice(&receivers.sky_layout().map_or(vec![[0.0; 4]], sky_table)),
+        );
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
@@ -304,36 +304,41 @@ impl GpuTracer {
         let mut i0 = 0;
         while i0 < total_items {
             let i1 = (i0 + max_items).min(total_items);
-            let s_lo = i0 / items_per_sender;
-            let s_hi = (i1 - 1) / items_per_sender;
+            // Item i belongs to sender i / items_per_sender.
             let items: Vec<GpuItem> = (i0..i1)
                 .map(|i| {
                     let slice = (i % items_per_sender) as u32;
                     let k0 = slice * per_item;
+                    let s = i / items_per_sender;
+                    let (origin, dir, kind) = match senders[s] {
+                        Sender::Sensor { origin, normal } => (origin, normal, 0),
+                        Sender::Ray { origin, dir } => (origin, dir, 1),
+                    };
                     GpuItem {
-                        sender: (i / items_per_sender - s_lo) as u32,
+                        origin: f3(&origin),
+                        kind,
+                        dir: f3(&dir),
+                        sender: (first + s) as u32,
                         first: k0,
                         count: per_item.min(n - k0),
-                        pad: 0,
+                        pad: [0; 2],
                     }
                 })
                 .collect();
-            let gpu_senders: Vec<GpuSender> = senders[s_lo..=s_hi].iter().map(gpu_sender).collect();
             let p = GpuParams {
                 seed_lo: params.seed as u32,
                 seed_hi: (params.seed >> 32) as u32,
                 samples: n,
-                first_sender: (first + s_lo) as u32,
                 bins: bins as u32,
                 bounces: params.bounces,
-                sky_n: receivers.sky_layout().map_or(0, |s| s.subdivision() as u32),
+                sky_n,
                 black: params.black as u32,
                 weight_limit: params.weight_limit as f32,
                 nu,
                 nv,
                 items: items.len() as u32,
                 geometry,
-                pad: [0; 3],
+                pad: [0; 4],
             };
             let half = items.len() * bins * 3;
             let bytes = self.kernel.run(
@@ -345,8 +350,8 @@ impl GpuTracer {
                     Binding::Uniform(bytemuck::bytes_of(&p)),
                     Binding::Resident(&shades),
                     Binding::Resident(&materials),
-                    Binding::Input(bytemuck::cast_slice(&gpu_senders)),
                     Binding::Input(bytemuck::cast_slice(&items)),
+                    Binding::Resident(&sky),
                     Binding::Output(((2 * half + items.len()) * 4) as u64),
                 ],
                 [items.len() as u32, 1, 1],
@@ -359,7 +364,7 @@ impl GpuTracer {
             stats.rays += rays.iter().map(|r| r.to_bits() as u64).sum::<u64>();
             stats.paths += items.iter().map(|i| i.count as u64).sum::<u64>();
             for (j, item) in items.iter().enumerate() {
-                let s = s_lo + item.sender as usize;
+                let s = item.sender as usize - first;
                 let dst = &mut acc[s * bins * 3..(s + 1) * bins * 3];
                 let row = j * bins * 3..(j + 1) * bins * 3;
                 for ((d, &v), &c) in dst.iter_mut().zip(&sum[row.clone()]).zip(&comp[row]) {
@@ -466,17 +471,33 @@ pub fn gpu_material(m: &Material) -> GpuMaterial {
     }
 }
 
-fn gpu_sender(s: &Sender) -> GpuSender {
-    let (origin, dir, kind) = match *s {
-        Sender::Sensor { origin, normal } => (origin, normal, 0),
-        Sender::Ray { origin, dir } => (origin, dir, 1),
-    };
-    GpuSender {
-        origin: f3(&origin),
-        kind,
-        dir: f3(&dir),
-        pad: 0,
+/// The shader's Reinhart tables (trace_paths.wgsl states the layout):
+/// band lower-altitude sines with first patch and count, then each patch's
+/// lower azimuth boundary as (sin, cos), all from f64.
+fn sky_table(sky: &ReinhartSky) -> Vec<[f32; 4]> {
+    let bands = sky.band_count();
+    let alpha = sky.band_height();
+    let mut t: Vec<[f32; 4]> = (0..bands)
+        .map(|b| {
+            let r = sky.band(b);
+            [
+                (alpha * b as f64).sin() as f32,
+                f32::from_bits(r.start as u32),
+                f32::from_bits(r.len() as u32),
+                0.0,
+            ]
+        })
+        .collect();
+    t.resize(bands + sky.len(), [0.0; 4]);
+    for b in 0..bands - 1 {
+        let r = sky.band(b);
+        let count = r.len() as f64;
+        for (j, p) in r.enumerate() {
+            let lo = 2.0 * std::f64::consts::PI * (j as f64 - 0.5) / count;
+            t[bands + p] = [lo.sin() as f32, lo.cos() as f32, 0.0, 0.0];
+        }
     }
+    t
 }
 
 #[cfg(test)]

@@ -175,6 +175,64 @@ white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
     }
 }
 
+#[test]
+fn gpu_sky_bins_are_the_reinhart_patches_for_every_subdivision() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    // Radiance rays in an empty scene: each row is 1 in the bin its
+    // direction escapes to, and 0 elsewhere.
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut u = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // One row of up to 5186 bins per ray: a few hundred keep it quick.
+    const RAYS: usize = 500;
+    let dirs: Vec<[f64; 3]> = (0..RAYS)
+        .map(|_| {
+            let z = 2.0 * u() - 1.0;
+            let phi = 2.0 * PI * u();
+            let r = (1.0 - z * z).sqrt();
+            [r * phi.cos(), r * phi.sin(), z]
+        })
+        .collect();
+    let senders: Vec<Sender> = dirs
+        .iter()
+        .map(|&dir| Sender::Ray {
+            origin: [0.0; 3],
+            dir,
+        })
+        .collect();
+    let (_, t) = scene("");
+    for n in 1..=6 {
+        let sky = ReinhartSky::new(n).unwrap();
+        let rec = Receivers::sky(sky.clone());
+        let p = TraceParams {
+            samples: 1,
+            ..TraceParams::default()
+        };
+        let m = g.trace_from(&t, 0, &senders, &rec, &p).unwrap();
+        let mut off = 0;
+        for (r, d) in dirs.iter().enumerate() {
+            let lit: Vec<usize> = (0..rec.bins())
+                .filter(|&b| m.element(r, b)[0] != 0.0)
+                .collect();
+            assert_eq!(lit.len(), 1, "MF:{n} ray {r}: bins {lit:?}");
+            assert_eq!(m.element(r, lit[0]), &[1.0; 3]);
+            if lit[0] != sky.patch_of(*d) {
+                off += 1;
+            }
+        }
+        // The shader decides edges against f64 boundaries, so f32 may
+        // differ only within about 1e-7 of an edge: no random direction
+        // of these comes that close.
+        assert_eq!(off, 0, "MF:{n}: {off} of {RAYS} rays in another bin");
+    }
+}
+
 /// Replicate runs of one backend: R matrices with seeds `seed0 ..`.
 fn replicates(
     b: &TraceBackend,
