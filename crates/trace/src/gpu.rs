@@ -21,8 +21,10 @@
 //! row do not fit the default 16 KiB for MF:4 and up (2306 bins x 3 x 4
 //! bytes), and fixed-point u32 atomics need a scale chosen before the sums
 //! are known. The host adds the rows of a sender's items in f64, in item
-//! order. With at most 1024 paths per row and compensated sums, the f32
-//! error of a row is of order 1e-7 relative, far below Monte Carlo noise.
+//! order. A row sums at most 1024 terms: compensated, its f32 error is a
+//! few units of 6e-8 relative; even if a driver reassociated the Kahan
+//! steps away, 1024 non-negative terms lose at most about 6e-5 relative,
+//! far below the Monte Carlo noise of 1024 paths (about 3%).
 //!
 //! Chunking: a dispatch holds at most [`PATHS_PER_DISPATCH`] paths (a
 //! short dispatch stays under drivers' watchdogs) and an output no larger
@@ -49,7 +51,6 @@ use daylight_accel::gpu::{GpuNode, GpuTriangle, TooDeep};
 use daylight_gpu::shaders::TRACE_PATHS;
 use daylight_gpu::{Binding, GpuContext, GpuError, Kernel};
 use daylight_matrix::Matrix;
-
 use daylight_sky::ReinhartSky;
 
 use crate::material::Material;
