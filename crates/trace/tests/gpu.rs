@@ -552,6 +552,14 @@ fn empty_inputs_give_empty_or_zero_matrices() {
         .trace_from(&t, 0, &[UP], &Receivers::none(), &TraceParams::default())
         .unwrap();
     assert_eq!((m.rows(), m.cols()), (1, 0));
+    // A budget below one output row is an error, not a wrong matrix.
+    let tiny = GpuTracer::new(&GpuContext::for_tests().unwrap())
+        .unwrap()
+        .with_limits(64, 1);
+    let e = tiny
+        .trace_from(&t, 0, &[UP], &rec, &TraceParams::default())
+        .unwrap_err();
+    assert!(e.to_string().contains("146 bins"), "{e}");
     // Under the open sky every path is one ray.
     let (_, st) = g
         .trace_counted(&t, 0, &[UP, UP], &rec, &TraceParams::default())
