@@ -3,7 +3,7 @@
 
 use daylight_gpu::{GpuBackend, GpuContext};
 use daylight_matrix::{Backend, CpuBackend};
-use daylight_trace::{GpuTracer, TraceBackend};
+use daylight_trace::{CpuTracer, GpuTracer, TraceBackend};
 
 /// What the user asked for (`--backend auto|gpu|cpu`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -74,27 +74,29 @@ pub fn select(choice: Choice) -> Result<(Box<dyn Backend>, Option<String>), Back
 
 /// The tracer backend for `choice`, and a one-line notice when `auto` fell
 /// back to the CPU (the caller prints it).
-pub fn select_trace(choice: Choice) -> Result<(TraceBackend, Option<String>), BackendError> {
+pub fn select_trace(
+    choice: Choice,
+) -> Result<(Box<dyn TraceBackend>, Option<String>), BackendError> {
     match choice {
-        Choice::Cpu => Ok((TraceBackend::Cpu, None)),
+        Choice::Cpu => Ok((Box::new(CpuTracer), None)),
         Choice::Gpu => {
             let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
-            Ok((TraceBackend::Gpu(Box::new(GpuTracer::new(&ctx)?)), None))
+            Ok((Box::new(GpuTracer::new(&ctx)?), None))
         }
         Choice::Auto => match GpuContext::request() {
             Ok(Some(ctx)) => match GpuTracer::new(&ctx) {
-                Ok(g) => Ok((TraceBackend::Gpu(Box::new(g)), None)),
+                Ok(g) => Ok((Box::new(g), None)),
                 Err(e) => Ok((
-                    TraceBackend::Cpu,
+                    Box::new(CpuTracer),
                     Some(format!("GPU unusable ({e}); tracing on the CPU")),
                 )),
             },
             Ok(None) => Ok((
-                TraceBackend::Cpu,
+                Box::new(CpuTracer),
                 Some("no GPU adapter found; tracing on the CPU".into()),
             )),
             Err(e) => Ok((
-                TraceBackend::Cpu,
+                Box::new(CpuTracer),
                 Some(format!("GPU unavailable ({e}); tracing on the CPU")),
             )),
         },

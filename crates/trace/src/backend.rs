@@ -1,32 +1,33 @@
-//! The tracer's two engines behind one type: the CPU reference (rayon) and
-//! the GPU kernel. Callers pick one once ([`TraceBackend`]) and trace
-//! through it; nothing above this sees a GPU type.
+//! The tracer's engines behind one small trait: the CPU reference (rayon,
+//! f64) and the GPU kernel (f32). Callers pick one once (in the daylight
+//! crate's `backend::select_trace`) and trace through it; nothing above
+//! this sees a GPU type.
 
 use daylight_matrix::Matrix;
 
 use crate::gpu::{GpuTraceError, GpuTracer};
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
 
-/// Where paths are traced.
-pub enum TraceBackend {
-    /// The CPU reference ([`TraceScene::trace_from`]).
-    Cpu,
-    /// The GPU kernel ([`GpuTracer::trace_from`]), boxed: it holds a
-    /// device and pipeline handles.
-    Gpu(Box<GpuTracer>),
-}
-
-impl TraceBackend {
+/// An engine that traces contribution matrices. Only `name` and
+/// `trace_from` are required; the engines agree within Monte Carlo noise
+/// and each repeats exactly for a seed.
+pub trait TraceBackend {
     /// A name for messages, e.g. `cpu` or `gpu (llvmpipe ... (Vulkan))`.
-    pub fn name(&self) -> String {
-        match self {
-            TraceBackend::Cpu => "cpu".into(),
-            TraceBackend::Gpu(g) => format!("gpu ({})", g.adapter_name()),
-        }
-    }
+    fn name(&self) -> String;
+
+    /// As [`TraceScene::trace_from`]: senders `first ..` of a larger set,
+    /// keyed by their index in the whole set.
+    fn trace_from(
+        &self,
+        scene: &TraceScene,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError>;
 
     /// The contribution matrix of `senders` (see [`TraceScene::trace`]).
-    pub fn trace(
+    fn trace(
         &self,
         scene: &TraceScene,
         senders: &[Sender],
@@ -35,9 +36,18 @@ impl TraceBackend {
     ) -> Result<Matrix, GpuTraceError> {
         self.trace_from(scene, 0, senders, receivers, params)
     }
+}
 
-    /// As [`TraceScene::trace_from`]: senders `first ..` of a larger set.
-    pub fn trace_from(
+/// The CPU reference ([`TraceScene::trace_from`], rayon over senders).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpuTracer;
+
+impl TraceBackend for CpuTracer {
+    fn name(&self) -> String {
+        "cpu".into()
+    }
+
+    fn trace_from(
         &self,
         scene: &TraceScene,
         first: usize,
@@ -45,9 +55,23 @@ impl TraceBackend {
         receivers: &Receivers,
         params: &TraceParams,
     ) -> Result<Matrix, GpuTraceError> {
-        match self {
-            TraceBackend::Cpu => Ok(scene.trace_from(first, senders, receivers, params)),
-            TraceBackend::Gpu(g) => g.trace_from(scene, first, senders, receivers, params),
-        }
+        Ok(scene.trace_from(first, senders, receivers, params))
+    }
+}
+
+impl TraceBackend for GpuTracer {
+    fn name(&self) -> String {
+        format!("gpu ({})", self.adapter_name())
+    }
+
+    fn trace_from(
+        &self,
+        scene: &TraceScene,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        GpuTracer::trace_from(self, scene, first, senders, receivers, params)
     }
 }

@@ -20,7 +20,8 @@
 //!   run repeats exactly for the same seed whatever the thread count.
 //!
 //! Two engines trace the same paths ([`TraceBackend`]): the CPU reference
-//! (rayon, f64) and a WGSL kernel ([`GpuTracer`], f32, module [`gpu`]);
+//! (rayon, f64, [`CpuTracer`]) and a WGSL kernel ([`GpuTracer`], f32,
+//! module [`gpu`]);
 //! they agree within Monte Carlo noise, not path for path.
 
 mod backend;
@@ -29,7 +30,7 @@ mod material;
 mod rng;
 mod tracer;
 
-pub use backend::TraceBackend;
+pub use backend::{CpuTracer, TraceBackend};
 pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;

@@ -4,8 +4,9 @@
 //! DAYLIGHT_REQUIRE_GPU=1 and runs them on lavapipe).
 //!
 //! Agreement test: each backend traces R independent replicates (different
-//! seeds); for every sender and every group of bins (the total, the
-//! ground, four altitude groups of sky patches, each surface bin) the
+//! seeds); for every sender, and for all senders pooled, and every group
+//! of bins (the total, the ground, four altitude groups of sky patches,
+//! each surface bin) the
 //! replicate means differ by at most K standard errors, the standard error
 //! being estimated from the spread of the replicates on both sides
 //! (Welch: sqrt(s_cpu^2 / R + s_gpu^2 / R)). With R = 12 and K = 5 a true
@@ -23,7 +24,7 @@ use daylight_matrix::Matrix;
 use daylight_scene::{parse_str, sensors::read_pts, ParseOptions};
 use daylight_sky::ReinhartSky;
 use daylight_trace::{
-    load_scene, GpuTracer, Receivers, Sender, TraceBackend, TraceParams, TraceScene,
+    load_scene, CpuTracer, GpuTracer, Receivers, Sender, TraceBackend, TraceParams, TraceScene,
 };
 
 fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
@@ -39,9 +40,11 @@ fn gpu() -> Option<GpuTracer> {
 }
 
 /// The CPU, and the GPU when an adapter exists.
-fn backends() -> Vec<TraceBackend> {
-    let mut v = vec![TraceBackend::Cpu];
-    v.extend(gpu().map(|g| TraceBackend::Gpu(Box::new(g))));
+fn backends() -> Vec<Box<dyn TraceBackend>> {
+    let mut v: Vec<Box<dyn TraceBackend>> = vec![Box::new(CpuTracer)];
+    if let Some(g) = gpu() {
+        v.push(Box::new(g));
+    }
     v
 }
 
@@ -235,7 +238,7 @@ fn gpu_sky_bins_are_the_reinhart_patches_for_every_subdivision() {
 
 /// Replicate runs of one backend: R matrices with seeds `seed0 ..`.
 fn replicates(
-    b: &TraceBackend,
+    b: &dyn TraceBackend,
     t: &TraceScene,
     senders: &[Sender],
     rec: &Receivers,
@@ -370,8 +373,8 @@ fn agree(
     let Some(g) = gpu() else {
         return;
     };
-    let cpu = replicates(&TraceBackend::Cpu, t, senders, rec, p, 1);
-    let gpu = replicates(&TraceBackend::Gpu(Box::new(g)), t, senders, rec, p, 1001);
+    let cpu = replicates(&CpuTracer, t, senders, rec, p, 1);
+    let gpu = replicates(&g, t, senders, rec, p, 1001);
     let (z, what) = worst_z(&cpu, &gpu, rec, sky, 1.0);
     eprintln!("worst: {z:.2} standard errors ({what})");
     assert!(
@@ -481,15 +484,8 @@ fn the_agreement_test_detects_a_bias() {
         samples: 1024,
         ..TraceParams::default()
     };
-    let cpu = replicates(&TraceBackend::Cpu, &t, &senders, &rec, &p, 1);
-    let gpu = replicates(
-        &TraceBackend::Gpu(Box::new(g)),
-        &t,
-        &senders,
-        &rec,
-        &p,
-        1001,
-    );
+    let cpu = replicates(&CpuTracer, &t, &senders, &rec, &p, 1);
+    let gpu = replicates(&g, &t, &senders, &rec, &p, 1001);
     // The same GPU numbers 5% too bright are caught.
     for f in [0.9, 0.95, 0.98, 1.02, 1.05, 1.1] {
         let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), f);
