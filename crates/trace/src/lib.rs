@@ -21,8 +21,7 @@
 //!
 //! Two engines trace the same paths ([`TraceBackend`]): the CPU reference
 //! (rayon, f64, [`CpuTracer`]) and a WGSL kernel ([`GpuTracer`], f32,
-//! module [`gpu`]);
-//! they agree within Monte Carlo noise, not path for path.
+//! module [`gpu`]); they agree within Monte Carlo noise, not path for path.
 
 mod backend;
 pub mod gpu;
