@@ -22,29 +22,34 @@ const PARAMS: TraceParams = TraceParams {
     black: false,
 };
 
-fn run_dc(dir: &Path, backend: &str) -> (daylight::matrix::Matrix, String) {
+fn dc_args(dir: &Path, backend: &str) -> (Vec<String>, std::path::PathBuf) {
     let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
     let out = dir.join(format!("dc-{backend}.mtx"));
-    let o = daylight(
-        dir,
-        &[
-            "matrix",
-            "dc",
-            "--sensors",
-            room.join("sensors.pts").to_str().unwrap(),
-            "--ab",
-            "2",
-            "--ad",
-            "256",
-            "--seed",
-            "3",
-            "--backend",
-            backend,
-            "-o",
-            out.to_str().unwrap(),
-            room.join("room.rad").to_str().unwrap(),
-        ],
-    );
+    let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
+    let args = [
+        "matrix",
+        "dc",
+        "--sensors",
+        pts.to_str().unwrap(),
+        "--ab",
+        "2",
+        "--ad",
+        "256",
+        "--seed",
+        "3",
+        "--backend",
+        backend,
+        "-o",
+        out.to_str().unwrap(),
+        rad.to_str().unwrap(),
+    ];
+    (args.iter().map(|a| a.to_string()).collect(), out)
+}
+
+fn run_dc(dir: &Path, backend: &str) -> (daylight::matrix::Matrix, String) {
+    let (args, out) = dc_args(dir, backend);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = daylight(dir, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     (io::read(&out).unwrap().0, stderr(&o))
 }
@@ -90,4 +95,38 @@ fn each_backend_writes_its_library_trace() {
     let total = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
     let (a, b) = (total(&cpu), total(&gpu));
     assert!((a - b).abs() < 0.1 * a, "cpu {a} gpu {b}");
+}
+
+#[test]
+fn auto_without_an_adapter_traces_on_the_cpu_with_a_notice() {
+    let dir = tempfile::tempdir().unwrap();
+    let (args, out) = dc_args(dir.path(), "auto");
+    // No Vulkan driver to load: no adapter.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_daylight"))
+        .args(&args)
+        .current_dir(dir.path())
+        .env("VK_ICD_FILENAMES", dir.path().join("none.json"))
+        .env("VK_DRIVER_FILES", dir.path().join("none.json"))
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("tracing on the CPU"), "{err}");
+    assert_eq!(err.lines().filter(|l| l.contains("on the CPU")).count(), 1);
+    let (t, senders, rec) = library_inputs();
+    assert_eq!(
+        io::read(&out).unwrap().0.data(),
+        t.trace(&senders, &rec, &PARAMS).data()
+    );
+    // gpu without an adapter is an error that says what to do.
+    let (args, _) = dc_args(dir.path(), "gpu");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_daylight"))
+        .args(&args)
+        .current_dir(dir.path())
+        .env("VK_ICD_FILENAMES", dir.path().join("none.json"))
+        .env("VK_DRIVER_FILES", dir.path().join("none.json"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--backend cpu"), "{}", stderr(&o));
 }
