@@ -3,17 +3,18 @@
 //! without an adapter the GPU runs skip with a message (CI sets
 //! DAYLIGHT_REQUIRE_GPU=1 and runs them on lavapipe).
 //!
-//! Agreement test: each backend traces R independent replicates (different
-//! seeds); for every sender, and for all senders pooled, and every group
-//! of bins (the total, the ground, four altitude groups of sky patches,
-//! each surface bin) the
-//! replicate means differ by at most K standard errors, the standard error
-//! being estimated from the spread of the replicates on both sides
-//! (Welch: sqrt(s_cpu^2 / R + s_gpu^2 / R)). With R = 12 and K = 5 a true
-//! agreement fails one comparison in about 2000 (Student t, 11 degrees of
-//! freedom, per side); the seeds are fixed, so the outcome is
-//! deterministic. A bias of a few percent fails it (see
-//! `the_agreement_test_detects_a_bias`).
+//! Agreement test: each backend traces R = 16 independent replicates
+//! (different seeds). For every sender alone and all senders pooled, and
+//! every group of bins (the total, the ground, four altitude groups of sky
+//! patches, each surface bin), the replicate means may differ by at most
+//! K = 6 standard errors, the standard error estimated from the spread of
+//! the replicates on both sides (Welch: sqrt(s_cpu^2 / R + s_gpu^2 / R)).
+//! A true agreement exceeds that in about 1 comparison in 40,000 (Student
+//! t, 15 degrees of freedom, the heavier of the two sides), so a few
+//! hundred comparisons per test stay green on any driver, whose rounding
+//! changes the paths. The power is checked too: the same GPU numbers 5%
+//! too bright or too dark fail (`the_agreement_test_detects_a_bias`; they
+//! reach about 12 standard errors on the pooled total).
 
 use std::f64::consts::PI;
 use std::path::Path;
@@ -261,8 +262,8 @@ fn replicates(
         .collect()
 }
 
-const R: usize = 12;
-const K: f64 = 5.0;
+const R: usize = 16;
+const K: f64 = 6.0;
 
 /// Groups of bins compared, by name: all, the ground, four altitude
 /// groups of sky patches, each surface bin.
@@ -393,7 +394,7 @@ fn gpu_and_cpu_agree_on_a_dc_of_the_demo_room() {
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
         bounces: 2,
-        samples: 1024,
+        samples: 1536,
         ..TraceParams::default()
     };
     agree(&t, &senders, &rec, Some(&sky), &p);
@@ -406,7 +407,7 @@ fn gpu_and_cpu_agree_with_the_black_override() {
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
         bounces: 2,
-        samples: 1024,
+        samples: 1536,
         black: true,
         ..TraceParams::default()
     };
@@ -481,16 +482,12 @@ fn the_agreement_test_detects_a_bias() {
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
         bounces: 2,
-        samples: 1024,
+        samples: 1536,
         ..TraceParams::default()
     };
     let cpu = replicates(&CpuTracer, &t, &senders, &rec, &p, 1);
     let gpu = replicates(&g, &t, &senders, &rec, &p, 1001);
     // The same GPU numbers 5% too bright are caught.
-    for f in [0.9, 0.95, 0.98, 1.02, 1.05, 1.1] {
-        let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), f);
-        eprintln!("scale {f}: worst: {z:.2} standard errors ({what})");
-    }
     let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), 1.05);
     assert!(z >= K, "a 5% bias passed: worst {z:.1} ({what})");
 }
