@@ -6,10 +6,14 @@
 //! - The host flattens the BVH (`daylight_accel::gpu`), and gives every
 //!   original triangle its plane normal, tracer material and receiver bin
 //!   ([`GpuShade`]), so a hit needs no search over receivers.
-//! - The work is cut into items of at most [`SAMPLES_PER_ITEM`] samples of
-//!   one sender; one workgroup of 64 lanes traces one item, 64 paths at a
+//! - The work is cut into items of [`samples_per_item`] samples of one
+//!   sender; one workgroup of 64 lanes traces one item, 64 paths at a
 //!   time, each lane one path with its whole state (origin, direction,
-//!   throughput, bounces, random stream) in registers.
+//!   throughput, bounces, random stream) in registers. Items are many
+//!   (a sender's samples spread over many workgroups, for occupancy) but
+//!   long enough that the output row each one reads back (bins x 24
+//!   bytes) costs at most about 16 bytes per path, what a per-path record
+//!   would cost: 256 paths per item for MF:1, 7808 for MF:6.
 //!
 //! Per-bin accumulation. WGSL has no f32 atomics. Every path ends in at
 //! most one bin, so each lane leaves a (bin, weight) record in workgroup
@@ -21,10 +25,10 @@
 //! row do not fit the default 16 KiB for MF:4 and up (2306 bins x 3 x 4
 //! bytes), and fixed-point u32 atomics need a scale chosen before the sums
 //! are known. The host adds the rows of a sender's items in f64, in item
-//! order. A row sums at most 1024 terms: compensated, its f32 error is a
+//! order. A row sums at most 8192 terms: compensated, its f32 error is a
 //! few units of 6e-8 relative; even if a driver reassociated the Kahan
-//! steps away, 1024 non-negative terms lose at most about 6e-5 relative,
-//! far below the Monte Carlo noise of 1024 paths (about 3%).
+//! steps away, 8192 non-negative terms lose at most about 5e-4 relative,
+//! far below the Monte Carlo noise of that many paths (about 1%).
 //!
 //! Chunking: a dispatch holds at most [`PATHS_PER_DISPATCH`] paths (a
 //! short dispatch stays under drivers' watchdogs) and an output no larger
@@ -56,8 +60,17 @@ use daylight_sky::ReinhartSky;
 use crate::material::Material;
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
 
-/// Samples one workgroup traces for one sender (a multiple of 64).
-pub const SAMPLES_PER_ITEM: u32 = 1024;
+/// Samples one workgroup traces for one sender when each sender has
+/// `samples` paths and the receivers `bins` bins: 1.5 x bins rounded up to
+/// a multiple of 64, within 256 ..= 8192, and at most `samples`. It
+/// depends on nothing else, so tracing senders apart or in other chunks
+/// gives the same bits.
+pub fn samples_per_item(samples: u32, bins: usize) -> u32 {
+    let want = (bins.min(1 << 20) as u32 * 3).div_ceil(2);
+    want.next_multiple_of(WORKGROUP)
+        .clamp(256, 8192)
+        .min(samples.max(1))
+}
 
 /// Most paths in one dispatch.
 pub const PATHS_PER_DISPATCH: u64 = 1 << 20;
@@ -164,7 +177,6 @@ const _: () = assert!(std::mem::size_of::<GpuParams>() == 64);
 const _: () = assert!(std::mem::size_of::<GpuShade>() == 32);
 const _: () = assert!(std::mem::size_of::<GpuMaterial>() == 48);
 const _: () = assert!(std::mem::size_of::<GpuItem>() == 48);
-const _: () = assert!(SAMPLES_PER_ITEM.is_multiple_of(WORKGROUP));
 
 /// Why a GPU trace failed.
 #[derive(Debug, thiserror::Error)]
@@ -292,7 +304,7 @@ impl GpuTracer {
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
-        let per_item = n.min(SAMPLES_PER_ITEM);
+        let per_item = samples_per_item(n, bins);
         let items_per_sender = n.div_ceil(per_item) as usize;
         let max_items = (self.budget / row_bytes)
             .min(MAX_GROUPS)

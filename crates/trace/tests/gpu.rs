@@ -515,16 +515,19 @@ fn a_seed_repeats_exactly_and_chunking_does_not_change_the_result() {
     // Tracing senders apart keys them by their global index, as on the CPU.
     let d = g.trace_from(&t, 6, &senders[1..], &rec, &p).unwrap();
     assert_eq!(a.row(1), d.row(0));
-    // One work item per dispatch, and a 2-row output budget: same bits.
+    // One work item per dispatch (paths per dispatch 1), and a 2-row
+    // output budget: same bits.
     let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
         .unwrap()
         .with_limits(2 * (rec.bins() * 3 * 4 * 2 + 4) as u64, 1);
     let (e, st) = small.trace_counted(&t, 5, senders, &rec, &p).unwrap();
     assert_eq!(a.data(), e.data(), "chunking changes nothing");
+    let per_sender = 2000u32.div_ceil(daylight_trace::gpu::samples_per_item(2000, rec.bins()));
+    assert_eq!(per_sender, 8, "256 paths per item at MF:1");
     assert_eq!(
         st.dispatches,
-        3 * 2,
-        "2000 samples are two items per sender"
+        3 * per_sender as u64,
+        "one item per dispatch"
     );
     assert_eq!(st.paths, 3 * 2000);
     assert!(st.rays > st.paths, "paths in a room bounce: {st:?}");
