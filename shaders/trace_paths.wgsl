@@ -18,9 +18,10 @@
 // Entry point trace_paths, @workgroup_size(64). Workgroup i (i = wid.x +
 // wid.y * nwg.x) traces the samples items[i].first .. + count of the
 // sender that items[i] carries and adds every path's end into row i of
-// `sums`:
-// sums[(i * bins + bin) * 3 + c] with its Kahan compensation at the same
-// index plus items * bins * 3; then, at 2 * items * bins * 3 + i, the
+// `sums` (rows items[i].senders of them, params.rows apart):
+// sums[((i * rows + r) * bins + bin) * 3 + c] for the item's sender r,
+// with its Kahan compensation at the same index plus items * rows * bins *
+// 3; then, at 2 * items * rows * bins * 3 + i, the
 // number of rays item i traced (a u32 stored by bitcast). The 64 lanes
 // trace 64 paths at a time, each leaving its (bin, weight) record in workgroup memory; after a barrier
 // lane l adds, in sample order, the records whose bin is l modulo 64. Each
@@ -45,10 +46,10 @@ struct Params {
     geometry: u32,      // bytes 44..48  0: an empty scene (bindings 0, 1
                         //               and 5 then hold one unused element,
                         //               as bindings cannot be empty)
-    pad0: u32,          // bytes 48..64  padding
+    rows: u32,          // bytes 48..52  output rows per work item
+    pad0: u32,          // bytes 52..64  padding
     pad1: u32,
     pad2: u32,
-    pad3: u32,
 }
 
 // 32 bytes: what a hit on original triangle i needs.
@@ -74,17 +75,23 @@ struct Material {
     p1: f32,            // bytes 44..48  unused
 }
 
-// 48 bytes: one workgroup's share of the work, with its sender. kind 0:
-// a sensor facing `dir`; kind 1: a radiance ray along `dir`.
+// 48 bytes. items[0 .. params.items] are work items, one per workgroup;
+// the entries after them are the dispatch's senders. A work item traces
+// paths first .. first + count of its senders' samples taken in order
+// (path q is sample q % samples of sender q / samples, counted from the
+// item's first sender): a slice of one sender's samples, or all samples of
+// `senders` senders, each with its own output row. Sender kind 0: a sensor
+// facing `dir`; kind 1: a radiance ray along `dir`.
 struct Item {
-    origin: vec3<f32>,  // bytes 0..12
-    kind: u32,          // bytes 12..16
-    dir: vec3<f32>,     // bytes 16..28  any length
-    sender: u32,        // bytes 28..32  global sender index (random key)
-    first: u32,         // bytes 32..36  first sample
-    count: u32,         // bytes 36..40  samples
-    pad0: u32,          // bytes 40..48  padding
-    pad1: u32,
+    origin: vec3<f32>,  // bytes 0..12   sender: origin
+    kind: u32,          // bytes 12..16  sender: kind
+    dir: vec3<f32>,     // bytes 16..28  sender: direction, any length
+    sender: u32,        // bytes 28..32  sender: global index (random key);
+                        //               work item: entry of its first sender
+    first: u32,         // bytes 32..36  work item: first path
+    count: u32,         // bytes 36..40  work item: paths
+    senders: u32,       // bytes 40..44  work item: senders covered
+    pad: u32,           // bytes 44..48
 }
 
 @group(0) @binding(4) var<uniform> params: Params;
@@ -541,6 +548,7 @@ fn sample_path(s: Item, k: u32) -> End {
 }
 
 var<workgroup> rec_bin: array<u32, 64>;
+var<workgroup> rec_row: array<u32, 64>;
 var<workgroup> rec_w: array<vec3<f32>, 64>;
 var<workgroup> rec_rays: array<u32, 64>;
 
@@ -562,18 +570,21 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
         return;
     }
     let item = items[wi];
-    let row = wi * params.bins * 3u;
-    let comp_base = params.items * params.bins * 3u;
+    let comp_base = params.items * params.rows * params.bins * 3u;
     var rays = 0u; // lane 0's count of the item's rays
     for (var base = 0u; base < item.count; base += 64u) {
         var e: End;
         e.bin = NO_BIN;
         e.w = vec3<f32>(0.0);
         e.rays = 0u;
+        var r = 0u;
         if base + lid < item.count {
-            e = sample_path(item, item.first + base + lid);
+            let q = item.first + base + lid;
+            r = q / params.samples;
+            e = sample_path(items[item.sender + r], q % params.samples);
         }
         rec_bin[lid] = e.bin;
+        rec_row[lid] = r;
         rec_w[lid] = e.w;
         rec_rays[lid] = e.rays;
         workgroupBarrier();
@@ -588,7 +599,7 @@ fn trace_paths(@builtin(local_invocation_index) lid: u32,
             let b = rec_bin[j];
             if b != NO_BIN && b % 64u == lid {
                 let w = rec_w[j];
-                let at = row + b * 3u;
+                let at = ((wi * params.rows + rec_row[j]) * params.bins + b) * 3u;
                 kahan_add(at, comp_base, w.x);
                 kahan_add(at + 1u, comp_base, w.y);
                 kahan_add(at + 2u, comp_base, w.z);

@@ -13,7 +13,9 @@
 //!   (a sender's samples spread over many workgroups, for occupancy) but
 //!   long enough that the output row each one reads back (bins x 24
 //!   bytes) costs at most about 16 bytes per path, what a per-path record
-//!   would cost: 256 paths per item for MF:1, 7808 for MF:6.
+//!   would cost: 256 paths per item for MF:1, 7808 for MF:6. Senders with
+//!   fewer than 64 paths (view pixels at rfluxmtx's `-c 4`) share a
+//!   workgroup, each with its own output row.
 //!
 //! Per-bin accumulation. WGSL has no f32 atomics. Every path ends in at
 //! most one bin, so each lane leaves a (bin, weight) record in workgroup
@@ -60,16 +62,20 @@ use daylight_sky::ReinhartSky;
 use crate::material::Material;
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
 
-/// Samples one workgroup traces for one sender when each sender has
-/// `samples` paths and the receivers `bins` bins: 1.5 x bins rounded up to
-/// a multiple of 64, within 256 ..= 8192, and at most `samples`. It
-/// depends on nothing else, so tracing senders apart or in other chunks
-/// gives the same bits.
-pub fn samples_per_item(samples: u32, bins: usize) -> u32 {
+/// Paths one workgroup traces when the receivers have `bins` bins: 1.5 x
+/// bins rounded up to a multiple of 64, within 256 ..= 8192.
+fn paths_per_item(bins: usize) -> u32 {
     let want = (bins.min(1 << 20) as u32 * 3).div_ceil(2);
-    want.next_multiple_of(WORKGROUP)
-        .clamp(256, 8192)
-        .min(samples.max(1))
+    want.next_multiple_of(WORKGROUP).clamp(256, 8192)
+}
+
+/// Samples of one sender that one workgroup traces, when each sender has
+/// `samples` paths and the receivers `bins` bins: [`paths_per_item`], or
+/// all of them when fewer (and below 64 one workgroup traces several
+/// senders). It depends on nothing else, so tracing senders apart or in
+/// other chunks gives the same bits.
+pub fn samples_per_item(samples: u32, bins: usize) -> u32 {
+    paths_per_item(bins).min(samples.max(1))
 }
 
 /// Most paths in one dispatch.
@@ -116,8 +122,10 @@ struct GpuParams {
     items: u32,
     /// 0 for an empty scene (bytes 44..48).
     geometry: u32,
-    /// Padding to 64 bytes (bytes 48..64).
-    pad: [u32; 4],
+    /// Output rows per work item, one per sender it covers (bytes 48..52).
+    rows: u32,
+    /// Padding to 64 bytes (bytes 52..64).
+    pad: [u32; 3],
 }
 
 /// What a hit on one original triangle needs; the WGSL `Shade`.
@@ -153,24 +161,30 @@ pub struct GpuMaterial {
     pub p1: f32,
 }
 
-/// One workgroup's work with its sender; the WGSL `Item`.
+/// An entry of the work buffer, the WGSL `Item`: the first `items`
+/// entries are work items (one per workgroup), the rest the dispatch's
+/// senders.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 struct GpuItem {
-    /// Sender origin (bytes 0..12).
+    /// Sender: origin (bytes 0..12).
     origin: [f32; 3],
-    /// 0 sensor, 1 ray (bytes 12..16).
+    /// Sender: 0 sensor, 1 ray (bytes 12..16).
     kind: u32,
-    /// Sensor normal or ray direction (bytes 16..28).
+    /// Sender: normal or direction (bytes 16..28).
     dir: [f32; 3],
-    /// Global sender index, the random key (bytes 28..32).
+    /// Sender: global index, the random key. Work item: the entry of its
+    /// first sender (bytes 28..32).
     sender: u32,
-    /// First sample (bytes 32..36).
+    /// Work item: first path, counted over its senders' samples in order
+    /// (bytes 32..36).
     first: u32,
-    /// Samples (bytes 36..40).
+    /// Work item: paths (bytes 36..40).
     count: u32,
-    /// Padding (bytes 40..48).
-    pad: [u32; 2],
+    /// Work item: senders it covers (bytes 40..44).
+    senders: u32,
+    /// Padding (bytes 44..48).
+    pad: u32,
 }
 
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 64);
@@ -271,9 +285,8 @@ impl GpuTracer {
         if bins == 0 || senders.is_empty() {
             return Ok((out, stats));
         }
-        // Sums and compensations, and the item's ray count.
-        let row_bytes = (bins * 3 * 4 * 2 + 4) as u64;
-        if row_bytes > self.budget {
+        // Sums and compensations of one sender, and the item's ray count.
+        if (bins * 3 * 4 * 2 + 4) as u64 > self.budget {
             return Err(GpuTraceError::TooManyBins {
                 bins,
                 budget: self.budget,
@@ -304,40 +317,68 @@ impl GpuTracer {
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
+        // Work items: `per_item` samples of one sender; when a sender has
+        // fewer than 64 (a view with a few paths per pixel), `rows` whole
+        // senders, each with its own output row, so that the 64 lanes are
+        // busy. Each sender's row is read back in any case: packing more
+        // would not read back less.
         let per_item = samples_per_item(n, bins);
-        let items_per_sender = n.div_ceil(per_item) as usize;
-        let max_items = (self.budget / row_bytes)
+        let sender_bytes = (bins * 3 * 4 * 2) as u64;
+        let rows = ((WORKGROUP / n) as u64)
+            .min(self.budget.saturating_sub(4) / sender_bytes)
+            .max(1) as usize;
+        // (first sender, first path, paths, senders) of every item.
+        let work: Vec<(usize, u32, u32, usize)> = if rows == 1 {
+            let slices = n.div_ceil(per_item);
+            (0..senders.len())
+                .flat_map(|s| {
+                    (0..slices).map(move |i| (s, i * per_item, per_item.min(n - i * per_item), 1))
+                })
+                .collect()
+        } else {
+            (0..senders.len())
+                .step_by(rows)
+                .map(|s| {
+                    let m = rows.min(senders.len() - s);
+                    (s, 0, m as u32 * n, m)
+                })
+                .collect()
+        };
+        let item_bytes = rows as u64 * sender_bytes + 4;
+        let max_items = (self.budget / item_bytes)
             .min(MAX_GROUPS)
-            .min((self.paths_per_dispatch / per_item as u64).max(1))
-            as usize;
+            .min((self.paths_per_dispatch / (rows as u64 * per_item as u64)).max(1))
+            .max(1) as usize;
         let mut acc = vec![0f64; senders.len() * bins * 3];
-        // Items in (sender, slice) order; a dispatch takes the next
-        // `max_items` of them.
-        let total_items = senders.len() * items_per_sender;
         let mut i0 = 0;
-        while i0 < total_items {
-            let i1 = (i0 + max_items).min(total_items);
-            // Item i belongs to sender i / items_per_sender.
-            let items: Vec<GpuItem> = (i0..i1)
-                .map(|i| {
-                    let slice = (i % items_per_sender) as u32;
-                    let k0 = slice * per_item;
-                    let s = i / items_per_sender;
-                    let (origin, dir, kind) = match senders[s] {
-                        Sender::Sensor { origin, normal } => (origin, normal, 0),
-                        Sender::Ray { origin, dir } => (origin, dir, 1),
-                    };
-                    GpuItem {
-                        origin: f3(&origin),
-                        kind,
-                        dir: f3(&dir),
-                        sender: (first + s) as u32,
-                        first: k0,
-                        count: per_item.min(n - k0),
-                        pad: [0; 2],
-                    }
+        while i0 < work.len() {
+            let i1 = (i0 + max_items).min(work.len());
+            let chunk = &work[i0..i1];
+            let s_lo = chunk[0].0;
+            let s_hi = chunk[chunk.len() - 1].0 + chunk[chunk.len() - 1].3;
+            let mut entries: Vec<GpuItem> = chunk
+                .iter()
+                .map(|&(s, k0, count, m)| GpuItem {
+                    sender: (chunk.len() + s - s_lo) as u32,
+                    first: k0,
+                    count,
+                    senders: m as u32,
+                    ..GpuItem::default()
                 })
                 .collect();
+            entries.extend((s_lo..s_hi).map(|s| {
+                let (origin, dir, kind) = match senders[s] {
+                    Sender::Sensor { origin, normal } => (origin, normal, 0),
+                    Sender::Ray { origin, dir } => (origin, dir, 1),
+                };
+                GpuItem {
+                    origin: f3(&origin),
+                    kind,
+                    dir: f3(&dir),
+                    sender: (first + s) as u32,
+                    ..GpuItem::default()
+                }
+            }));
             let p = GpuParams {
                 seed_lo: params.seed as u32,
                 seed_hi: (params.seed >> 32) as u32,
@@ -349,11 +390,12 @@ impl GpuTracer {
                 weight_limit: params.weight_limit as f32,
                 nu,
                 nv,
-                items: items.len() as u32,
+                items: chunk.len() as u32,
                 geometry,
-                pad: [0; 4],
+                rows: rows as u32,
+                pad: [0; 3],
             };
-            let half = items.len() * bins * 3;
+            let half = chunk.len() * rows * bins * 3;
             let bytes = self.kernel.run(
                 &[
                     Binding::Resident(&nodes),
@@ -363,11 +405,11 @@ impl GpuTracer {
                     Binding::Uniform(bytemuck::bytes_of(&p)),
                     Binding::Resident(&shades),
                     Binding::Resident(&materials),
-                    Binding::Input(bytemuck::cast_slice(&items)),
+                    Binding::Input(bytemuck::cast_slice(&entries)),
                     Binding::Resident(&sky),
-                    Binding::Output(((2 * half + items.len()) * 4) as u64),
+                    Binding::Output(((2 * half + chunk.len()) * 4) as u64),
                 ],
-                [items.len() as u32, 1, 1],
+                [chunk.len() as u32, 1, 1],
             )?;
             // The readback is bytes of no particular alignment: copy out.
             let sums: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
@@ -375,13 +417,16 @@ impl GpuTracer {
             let (comp, rays) = rest.split_at(half);
             stats.dispatches += 1;
             stats.rays += rays.iter().map(|r| r.to_bits() as u64).sum::<u64>();
-            stats.paths += items.iter().map(|i| i.count as u64).sum::<u64>();
-            for (j, item) in items.iter().enumerate() {
-                let s = item.sender as usize - first;
-                let dst = &mut acc[s * bins * 3..(s + 1) * bins * 3];
-                let row = j * bins * 3..(j + 1) * bins * 3;
-                for ((d, &v), &c) in dst.iter_mut().zip(&sum[row.clone()]).zip(&comp[row]) {
-                    *d += v as f64 - c as f64;
+            stats.paths += chunk.iter().map(|w| w.2 as u64).sum::<u64>();
+            let w = bins * 3;
+            for (j, &(s0, _, _, m)) in chunk.iter().enumerate() {
+                for r in 0..m {
+                    let s = s0 + r;
+                    let row = (j * rows + r) * w..(j * rows + r + 1) * w;
+                    let dst = &mut acc[s * w..(s + 1) * w];
+                    for ((d, &v), &c) in dst.iter_mut().zip(&sum[row.clone()]).zip(&comp[row]) {
+                        *d += v as f64 - c as f64;
+                    }
                 }
             }
             i0 = i1;

@@ -327,16 +327,14 @@ fn worst_z(
                 let (mb, vb) = stats(b, rows, &bins, c);
                 let mb = mb * scale;
                 let vb = vb * scale * scale;
-                let se = ((va + vb) / R as f64).sqrt();
+                // A group with no variance (a pixel that sees one mirror,
+                // a group no path reaches) still differs by f32 rounding:
+                // the error floor is 1e-6 relative.
+                let se = ((va + vb) / R as f64)
+                    .sqrt()
+                    .max(1e-6 * ma.abs().max(mb.abs()));
                 let d = (ma - mb).abs();
-                // Groups no path reaches are zero on both sides.
-                let z = if se > 0.0 {
-                    d / se
-                } else if d > 1e-9 {
-                    f64::INFINITY
-                } else {
-                    0.0
-                };
+                let z = if se > 0.0 { d / se } else { 0.0 };
                 if z > worst.0 {
                     worst = (
                         z,
@@ -470,6 +468,70 @@ fn gpu_and_cpu_agree_for_every_material_with_rays_and_a_surface_receiver() {
         ..TraceParams::default()
     };
     agree(&t, &senders, &rec, Some(&sky), &p);
+}
+
+/// A fan of view rays from the middle of the all-materials room, as the
+/// pixels of a small picture.
+fn pixels(count: usize) -> Vec<Sender> {
+    (0..count)
+        .map(|i| {
+            let a = i as f64 * 2.399_963; // golden angle: spread around
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / count as f64;
+            let r = (1.0 - z * z).sqrt();
+            Sender::Ray {
+                origin: [2.0, 2.0, 1.4],
+                dir: [r * a.cos(), r * a.sin(), z],
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn gpu_and_cpu_agree_for_view_pixels_with_few_paths_each() {
+    let (s, t) = scene(ALL_MATERIALS);
+    let lamp = s.primitives.iter().position(|p| p.name == "lamp").unwrap() as u32;
+    let sky = ReinhartSky::new(1).unwrap();
+    let (rec, _) = Receivers::sky(sky.clone()).with_surface(lamp);
+    // rfluxmtx-like: 4 paths per pixel, 21 pixels share a workgroup.
+    let p = TraceParams {
+        bounces: 3,
+        samples: 3,
+        ..TraceParams::default()
+    };
+    agree(&t, &pixels(90), &rec, Some(&sky), &p);
+}
+
+#[test]
+fn pixels_sharing_a_workgroup_give_the_bits_they_give_alone() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    let (s, t) = scene(ALL_MATERIALS);
+    let lamp = s.primitives.iter().position(|p| p.name == "lamp").unwrap() as u32;
+    let (rec, _) = Receivers::sky(ReinhartSky::new(1).unwrap()).with_surface(lamp);
+    let p = TraceParams {
+        bounces: 3,
+        samples: 3,
+        ..TraceParams::default()
+    };
+    let px = pixels(100);
+    let (all, st) = g.trace_counted(&t, 0, &px, &rec, &p).unwrap();
+    assert_eq!(st.paths, 300);
+    // Other packings: from pixel 7 on (the groups of 21 shift), and one
+    // workgroup per dispatch with a budget of 3 rows.
+    let tail = g.trace_from(&t, 7, &px[7..], &rec, &p).unwrap();
+    for r in 7..100 {
+        assert_eq!(all.row(r), tail.row(r - 7), "pixel {r}");
+    }
+    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+        .unwrap()
+        .with_limits((3 * rec.bins() * 3 * 4 * 2 + 4) as u64, 1);
+    let (chunked, st) = small.trace_counted(&t, 0, &px, &rec, &p).unwrap();
+    assert_eq!(all.data(), chunked.data());
+    assert_eq!(
+        st.dispatches, 34,
+        "3 pixels per workgroup, one per dispatch"
+    );
 }
 
 #[test]
