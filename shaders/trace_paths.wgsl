@@ -12,7 +12,8 @@
 //   5  shades     array<Shade>     storage, read   one per original triangle
 //   6  materials  array<Material>  storage, read   tracer materials
 //   7  items      array<Item>      storage, read   one per workgroup
-//   8  sky        array<vec4<f32>> storage, read   Reinhart tables (below)
+//   8  sky        array<vec4<f32>> storage, read   Reinhart, Klems and
+//                                                  window tables (below)
 //   9  sums       array<f32>       storage, read_write
 //
 // Entry point trace_paths, @workgroup_size(64). Workgroup i (i = wid.x +
@@ -47,16 +48,17 @@ struct Params {
                         //               and 5 then hold one unused element,
                         //               as bindings cannot be empty)
     rows: u32,          // bytes 48..52  output rows per work item
-    pad0: u32,          // bytes 52..64  padding
+    klems_base: u32,    // bytes 52..56  first Klems entry in `sky`
+    pad0: u32,          // bytes 56..64  padding
     pad1: u32,
-    pad2: u32,
 }
 
 // 32 bytes: what a hit on original triangle i needs.
 struct Shade {
     normal: vec3<f32>,  // bytes 0..12   unit plane normal (zero if degenerate)
     material: u32,      // bytes 12..16  index into `materials`
-    bin: u32,           // bytes 16..20  receiver bin, NO_BIN if none
+    bin: u32,           // bytes 16..20  receiver bin; NO_BIN none; PASS
+                        //               passed through; WINDOW | w window w
     pad0: u32,          // bytes 20..32  padding
     pad1: u32,
     pad2: u32,
@@ -102,6 +104,8 @@ struct Item {
 @group(0) @binding(9) var<storage, read_write> sums: array<f32>;
 
 const NO_BIN: u32 = 0xffffffffu;
+const PASS: u32 = 0xfffffffeu;
+const WINDOW: u32 = 0x80000000u;
 const PI: f32 = 3.14159265358979;
 // Paths end after this many events of any kind (tracer.rs MAX_DEPTH).
 const MAX_DEPTH: u32 = 256u;
@@ -231,6 +235,57 @@ fn sky_bin(d: vec3<f32>) -> u32 {
         j = (j + 1u) % count;
     }
     return start + j;
+}
+
+// ---- Window receivers: Klems full basis (accel klems.rs, window.rs). ----
+//
+// From sky[params.klems_base] on: 9 rings (x = cos of the ring's upper
+// theta bound, y and z its first patch and count as u32 bits), then the
+// 145 patches' lower phi boundaries (x, y = cos, sin; phi from local +X
+// toward +Y), then per window 4 entries: its frame rows X, Y, Z (Z the
+// interior side) and x = its first bin (u32 bits). As for the sky, theta
+// is decided against f64 cosines and phi against f64 boundary vectors.
+
+// r sin(phi of (x, y) - boundary): >= 0 at or past the boundary.
+fn past_phi(e: vec4<f32>, l: vec3<f32>) -> bool {
+    return e.x * l.y - e.y * l.x >= 0.0;
+}
+
+// The bin of a path reaching window w along `dir`, NO_BIN when it comes
+// from behind (absorbed).
+fn window_bin(w: u32, dir: vec3<f32>) -> u32 {
+    let kb = params.klems_base;
+    let fb = kb + 9u + 145u + 4u * w;
+    let d = -dir;
+    let l = vec3<f32>(dot(d, sky[fb].xyz), dot(d, sky[fb + 1u].xyz), dot(d, sky[fb + 2u].xyz));
+    if l.z <= 0.0 {
+        return NO_BIN;
+    }
+    var ring = 0u;
+    loop {
+        if ring < 8u && l.z <= sky[kb + ring].x {
+            ring += 1u;
+        } else {
+            break;
+        }
+    }
+    let first = bitcast<u32>(sky[kb + ring].y);
+    let count = bitcast<u32>(sky[kb + ring].z);
+    var phi = atan2(l.y, l.x);
+    if phi < 0.0 {
+        phi += 2.0 * PI;
+    }
+    let wd = 2.0 * PI / f32(count);
+    var k = u32(floor((phi + wd / 2.0) / wd)) % count;
+    if count > 1u {
+        let pb = kb + 9u + first;
+        if !past_phi(sky[pb + k], l) {
+            k = (k + count - 1u) % count;
+        } else if past_phi(sky[pb + (k + 1u) % count], l) {
+            k = (k + 1u) % count;
+        }
+    }
+    return bitcast<u32>(sky[fb + 3u].x) + first + k;
 }
 
 // ---- Scattering, as tracer.rs and material.rs. ----
@@ -386,8 +441,17 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
         }
         let shade = shades[hit.triangle];
         let pos = origin + dir * hit.t;
+        if shade.bin == PASS {
+            // A sending window's own surface: straight on, nothing else.
+            origin = pos;
+            continue;
+        }
         if shade.bin != NO_BIN {
-            end.bin = shade.bin;
+            if (shade.bin & WINDOW) != 0u {
+                end.bin = window_bin(shade.bin & ~WINDOW, dir);
+            } else {
+                end.bin = shade.bin;
+            }
             end.w = w;
             return end;
         }

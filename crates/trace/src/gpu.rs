@@ -49,6 +49,12 @@
 //! dimension), not the CPU's 64-bit SplitMix: the GPU agrees with the CPU
 //! in distribution, not path for path. f32 throughout.
 //!
+//! Receivers as the CPU's: the sky, surfaces, windows binned by the Klems
+//! patch of the direction back toward the path's origin (the V matrix),
+//! and passing surfaces. Not yet on the GPU (the CPU does them): BSDF
+//! materials that scatter paths (an error, [`GpuTraceError::Unsupported`]),
+//! window senders (D) and sun receivers (Cds).
+//!
 //! Differences from the CPU kept on purpose: a sensor with a zero normal
 //! sends no paths (the CPU's frame of a zero vector is NaN).
 
@@ -93,6 +99,10 @@ const MAX_GROUPS: u64 = 65535;
 
 /// A bin value meaning "no receiver" (the WGSL `NO_BIN`).
 const NO_BIN: u32 = u32::MAX;
+/// A shade bin: the triangle is passed straight through (the WGSL `PASS`).
+const PASS: u32 = u32::MAX - 1;
+/// A shade bin flag: a window receiver, index in the low bits (`WINDOW`).
+const WINDOW: u32 = 1 << 31;
 
 /// Uniform parameters; the WGSL `Params` mirrors it.
 #[repr(C)]
@@ -124,8 +134,10 @@ struct GpuParams {
     geometry: u32,
     /// Output rows per work item, one per sender it covers (bytes 48..52).
     rows: u32,
-    /// Padding to 64 bytes (bytes 52..64).
-    pad: [u32; 3],
+    /// First entry of the Klems tables in `sky` (bytes 52..56).
+    klems_base: u32,
+    /// Padding to 64 bytes (bytes 56..64).
+    pad: [u32; 2],
 }
 
 /// What a hit on one original triangle needs; the WGSL `Shade`.
@@ -201,6 +213,9 @@ pub enum GpuTraceError {
     /// The BVH is deeper than the shader's traversal stack.
     #[error(transparent)]
     TooDeep(#[from] TooDeep),
+    /// Something the kernel does not trace yet (the CPU does).
+    #[error("not supported by the GPU tracer yet: {0}")]
+    Unsupported(String),
     /// One output row does not fit the buffer budget.
     #[error("{bins} bins per row do not fit a {budget} byte GPU buffer")]
     TooManyBins {
@@ -292,8 +307,14 @@ impl GpuTracer {
                 budget: self.budget,
             });
         }
-        let mut flat = scene.accel().flatten()?;
-        let mut shades = shades(scene, receivers);
+        let mut flat = scene.accel.flatten()?;
+        if bins >= WINDOW as usize {
+            return Err(GpuTraceError::TooManyBins {
+                bins,
+                budget: self.budget,
+            });
+        }
+        let mut shades = shades(scene, receivers)?;
         // Bindings cannot be empty: an empty scene gets one element the
         // shader never reads (`geometry` tells it so).
         let geometry = !flat.nodes.is_empty() as u32;
@@ -302,7 +323,7 @@ impl GpuTracer {
             flat.triangles.push(GpuTriangle::default());
             shades.push(GpuShade::default());
         }
-        let materials: Vec<GpuMaterial> = scene.materials().iter().map(gpu_material).collect();
+        let materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
         // The scene goes to the device once for all dispatches of the call.
         let k = &self.kernel;
         let nodes = k.upload("trace nodes", bytemuck::cast_slice(&flat.nodes));
@@ -310,10 +331,11 @@ impl GpuTracer {
         let shades = k.upload("trace shades", bytemuck::cast_slice(&shades));
         let materials = k.upload("trace materials", bytemuck::cast_slice(&materials));
         let sky_n = receivers.sky_layout().map_or(0, |s| s.subdivision() as u32);
-        let sky = k.upload(
-            "trace sky",
-            bytemuck::cast_slice(&receivers.sky_layout().map_or(vec![[0.0; 4]], sky_table)),
-        );
+        // One table buffer: the sky's, then the Klems and window tables.
+        let mut tables = receivers.sky_layout().map_or(vec![[0.0; 4]], sky_table);
+        let klems_base = tables.len() as u32;
+        tables.extend(window_table(receivers));
+        let sky = k.upload("trace tables", bytemuck::cast_slice(&tables));
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
@@ -393,7 +415,8 @@ impl GpuTracer {
                 items: chunk.len() as u32,
                 geometry,
                 rows: rows as u32,
-                pad: [0; 3],
+                klems_base,
+                pad: [0; 2],
             };
             let half = chunk.len() * rows * bins * 3;
             let bytes = self.kernel.run(
@@ -464,20 +487,71 @@ impl TraceScene {
     }
 }
 
-/// The normal, material and receiver bin of every original triangle.
-fn shades(scene: &TraceScene, rec: &Receivers) -> Vec<GpuShade> {
-    scene
-        .normals()
-        .iter()
-        .zip(scene.tri_material())
-        .zip(scene.tri_scene_material())
-        .map(|((n, &m), &sm)| GpuShade {
-            normal: n.as_vec3().to_array(),
-            material: m,
-            bin: rec.bin_of_surface(sm).map_or(NO_BIN, |b| b as u32),
-            pad: [0; 3],
+/// The normal, material and receiver of every original triangle, in the
+/// CPU's order of precedence: passing, window, receiver surface. A
+/// triangle that would scatter with a BSDF material is refused (not on
+/// the GPU yet).
+fn shades(scene: &TraceScene, rec: &Receivers) -> Result<Vec<GpuShade>, GpuTraceError> {
+    let windows = rec.window_list();
+    (0..scene.normals.len())
+        .map(|i| {
+            let prim = scene.tri_primitive[i];
+            let bin = if rec.is_passing(prim) {
+                PASS
+            } else if let Some(w) = windows.iter().position(|(w, _)| w.contains(prim)) {
+                WINDOW | w as u32
+            } else if let Some(b) = rec.bin_of_surface(scene.tri_scene_material[i]) {
+                b as u32
+            } else {
+                let m = &scene.materials[scene.tri_material[i] as usize];
+                if let Material::Bsdf { file, .. } = m {
+                    return Err(GpuTraceError::Unsupported(format!(
+                        "BSDF material ({}) scattering paths",
+                        file.display()
+                    )));
+                }
+                NO_BIN
+            };
+            Ok(GpuShade {
+                normal: scene.normals[i].as_vec3().to_array(),
+                material: scene.tri_material[i],
+                bin,
+                pad: [0; 3],
+            })
         })
         .collect()
+}
+
+/// The shader's Klems and window tables (trace_paths.wgsl states the
+/// layout): ring cosines with first patch and count, each patch's lower
+/// phi boundary as (cos, sin), then each window's frame rows and first bin.
+fn window_table(rec: &Receivers) -> Vec<[f32; 4]> {
+    use daylight_accel::klems::{PATCHES_PER_RING, THETA_BOUNDS};
+    let mut t = Vec::new();
+    let mut first = 0;
+    for (r, &n) in PATCHES_PER_RING.iter().enumerate() {
+        t.push([
+            THETA_BOUNDS[r + 1].to_radians().cos() as f32,
+            f32::from_bits(first as u32),
+            f32::from_bits(n as u32),
+            0.0,
+        ]);
+        first += n;
+    }
+    for &n in &PATCHES_PER_RING {
+        for k in 0..n {
+            let lo = 2.0 * std::f64::consts::PI * (k as f64 - 0.5) / n as f64;
+            t.push([lo.cos() as f32, lo.sin() as f32, 0.0, 0.0]);
+        }
+    }
+    for (w, bin) in rec.window_list() {
+        let f = w.frame();
+        for row in f {
+            t.push([row[0] as f32, row[1] as f32, row[2] as f32, 0.0]);
+        }
+        t.push([f32::from_bits(*bin as u32), 0.0, 0.0, 0.0]);
+    }
+    t
 }
 
 fn f3(v: &[f64; 3]) -> [f32; 3] {
@@ -526,6 +600,9 @@ pub fn gpu_material(m: &Material) -> GpuMaterial {
             c0: f3(color),
             ..z
         },
+        // Never reached: `shades` refuses triangles that would scatter
+        // with it; as a receiver or passing surface its kind is not read.
+        Material::Bsdf { .. } => GpuMaterial { kind: 2, ..z },
     }
 }
 
