@@ -19,13 +19,15 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use daylight_accel::klems;
 use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
 use daylight_gpu::GpuContext;
 use daylight_matrix::Matrix;
 use daylight_scene::{parse_str, sensors::read_pts, ParseOptions};
 use daylight_sky::ReinhartSky;
 use daylight_trace::{
-    load_scene, CpuTracer, GpuTracer, Receivers, Sender, TraceBackend, TraceParams, TraceScene,
+    load_scene, window_of_material, CpuTracer, GpuTracer, Receivers, Sender, TraceBackend,
+    TraceParams, TraceScene, Window,
 };
 
 fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
@@ -309,8 +311,7 @@ fn stats(reps: &[Matrix], rows: &[usize], bins: &[usize], c: usize) -> (f64, f64
 fn worst_z(
     a: &[Matrix],
     b: &[Matrix],
-    rec: &Receivers,
-    sky: Option<&ReinhartSky>,
+    groups: &[(String, Vec<usize>)],
     scale: f64,
 ) -> (f64, String) {
     let mut worst = (0.0, String::new());
@@ -321,10 +322,10 @@ fn worst_z(
         .collect();
     row_sets.push(("all senders".into(), (0..a[0].rows()).collect()));
     for (who, rows) in &row_sets {
-        for (name, bins) in groups(rec, sky) {
+        for (name, bins) in groups {
             for c in 0..3 {
-                let (ma, va) = stats(a, rows, &bins, c);
-                let (mb, vb) = stats(b, rows, &bins, c);
+                let (ma, va) = stats(a, rows, bins, c);
+                let (mb, vb) = stats(b, rows, bins, c);
                 let mb = mb * scale;
                 let vb = vb * scale * scale;
                 // A group with no variance (a pixel that sees one mirror,
@@ -366,7 +367,7 @@ fn agree(
     t: &TraceScene,
     senders: &[Sender],
     rec: &Receivers,
-    sky: Option<&ReinhartSky>,
+    groups: &[(String, Vec<usize>)],
     p: &TraceParams,
 ) {
     let Some(g) = gpu() else {
@@ -374,7 +375,7 @@ fn agree(
     };
     let cpu = replicates(&CpuTracer, t, senders, rec, p, 1);
     let gpu = replicates(&g, t, senders, rec, p, 1001);
-    let (z, what) = worst_z(&cpu, &gpu, rec, sky, 1.0);
+    let (z, what) = worst_z(&cpu, &gpu, groups, 1.0);
     eprintln!("worst: {z:.2} standard errors ({what})");
     assert!(
         z < K,
@@ -395,7 +396,7 @@ fn gpu_and_cpu_agree_on_a_dc_of_the_demo_room() {
         samples: 1536,
         ..TraceParams::default()
     };
-    agree(&t, &senders, &rec, Some(&sky), &p);
+    agree(&t, &senders, &rec, &groups(&rec, Some(&sky)), &p);
 }
 
 #[test]
@@ -409,7 +410,7 @@ fn gpu_and_cpu_agree_with_the_black_override() {
         black: true,
         ..TraceParams::default()
     };
-    agree(&t, &senders, &rec, Some(&sky), &p);
+    agree(&t, &senders, &rec, &groups(&rec, Some(&sky)), &p);
 }
 
 /// A room with every material the tracer has, a glow receiver and a
@@ -467,7 +468,7 @@ fn gpu_and_cpu_agree_for_every_material_with_rays_and_a_surface_receiver() {
         samples: 256,
         ..TraceParams::default()
     };
-    agree(&t, &senders, &rec, Some(&sky), &p);
+    agree(&t, &senders, &rec, &groups(&rec, Some(&sky)), &p);
 }
 
 /// A fan of view rays from the middle of the all-materials room, as the
@@ -498,7 +499,7 @@ fn gpu_and_cpu_agree_for_view_pixels_with_few_paths_each() {
         samples: 3,
         ..TraceParams::default()
     };
-    agree(&t, &pixels(90), &rec, Some(&sky), &p);
+    agree(&t, &pixels(90), &rec, &groups(&rec, Some(&sky)), &p);
 }
 
 #[test]
@@ -549,9 +550,11 @@ fn the_agreement_test_detects_a_bias() {
     };
     let cpu = replicates(&CpuTracer, &t, &senders, &rec, &p, 1);
     let gpu = replicates(&g, &t, &senders, &rec, &p, 1001);
-    // The same GPU numbers 5% too bright are caught.
-    let (z, what) = worst_z(&cpu, &gpu, &rec, Some(&sky), 1.05);
-    assert!(z >= K, "a 5% bias passed: worst {z:.1} ({what})");
+    // The same GPU numbers 5% too bright or too dark are caught.
+    for f in [0.95, 1.05] {
+        let (z, what) = worst_z(&cpu, &gpu, &groups(&rec, Some(&sky)), f);
+        assert!(z >= K, "a bias x{f} passed: worst {z:.1} ({what})");
+    }
 }
 
 #[test]
@@ -638,4 +641,173 @@ fn empty_inputs_give_empty_or_zero_matrices() {
         .trace_from(&t, 0, &zero, &rec, &TraceParams::default())
         .unwrap();
     assert!(m.data().iter().all(|&v| v == 0.0));
+}
+
+/// The demo room's window (its glass polygon) as a V receiver.
+fn demo_window() -> (TraceScene, Vec<Sender>, Receivers) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
+    let (s, t) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
+    // The glass polygon faces out (-Y); its window group faces the room,
+    // as a V receiver must: the same polygon with its vertices reversed.
+    let (i, p) = s
+        .primitives
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.kind == "polygon" && p.name == "window")
+        .unwrap();
+    let mut v: Vec<[f64; 3]> = p.vertices().collect();
+    v.reverse();
+    let w = Window::new("window", &[(i as u32, p.name.clone(), v)], [0.0, 0.0, 1.0]).unwrap();
+    assert_eq!(w.frame()[2], [0.0, 1.0, 0.0]);
+    let (rec, _) = Receivers::none().with_window(w);
+    let (_, senders) = demo_room();
+    (t, senders, rec)
+}
+
+/// Klems rings as bin groups (9 of them), and all bins.
+fn ring_groups() -> Vec<(String, Vec<usize>)> {
+    let mut g = vec![("all".to_string(), (0..145).collect())];
+    let mut first = 0;
+    for (r, &n) in klems::PATCHES_PER_RING.iter().enumerate() {
+        g.push((format!("ring {r}"), (first..first + n).collect()));
+        first += n;
+    }
+    g
+}
+
+#[test]
+fn a_sensor_facing_a_large_window_sees_each_klems_patch_on_every_backend() {
+    let (s, t) = scene(
+        "void glow wglow 0 0 4 1 1 1 0
+         wglow polygon win 0 0 12  -1e4 0 -1e4  -1e4 0 1e4  1e4 0 1e4  1e4 0 -1e4",
+    );
+    let w = window_of_material(&s, "wglow", [0.0, 0.0, 1.0])
+        .unwrap()
+        .unwrap();
+    let (rec, _) = Receivers::none().with_window(w);
+    let sensor = Sender::Sensor {
+        origin: [0.0, 0.001, 1.0],
+        normal: [0.0, -1.0, 0.0],
+    };
+    let n = 1u32 << 16;
+    let params = TraceParams {
+        samples: n,
+        ..TraceParams::default()
+    };
+    for b in backends() {
+        let v = b.trace(&t, &[sensor], &rec, &params).unwrap();
+        let total: f64 = (0..145).map(|j| v.element(0, j)[0] as f64).sum();
+        assert!((total - PI).abs() < 1e-3, "{}: {total}", b.name());
+        for j in 0..145 {
+            let want = klems::patch(j).projected_solid_angle();
+            // Binomial bound, as for the sky patches.
+            let q = want / PI;
+            let se = PI * (q * (1.0 - q) / n as f64).sqrt();
+            let got = v.element(0, j)[1] as f64;
+            assert!(
+                (got - want).abs() < 5.0 * se,
+                "{} patch {j}: {got} vs {want} (se {se})",
+                b.name()
+            );
+        }
+    }
+}
+
+#[test]
+fn gpu_rays_land_in_the_cpus_klems_patch() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    // Rays from inside the demo room toward its window: one path each,
+    // no randomness on either side, so the bins must be the same.
+    let (t, _, rec) = demo_window();
+    let mut state = 0x2545_F491_4F6C_DD1Du64;
+    let mut u = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    // The window spans x 0.8..3.2, z 0.8..2.2 of the wall y = 0.
+    let rays: Vec<Sender> = (0..400)
+        .map(|_| {
+            let o = [0.3 + 3.4 * u(), 1.0 + 3.5 * u(), 0.2 + 2.6 * u()];
+            let target = [0.85 + 2.3 * u(), 0.0, 0.85 + 1.3 * u()];
+            Sender::Ray {
+                origin: o,
+                dir: [target[0] - o[0], target[1] - o[1], target[2] - o[2]],
+            }
+        })
+        .collect();
+    let p = TraceParams {
+        samples: 1,
+        bounces: 0,
+        ..TraceParams::default()
+    };
+    let cpu = t.trace(&rays, &rec, &p);
+    let gpu = g.trace_from(&t, 0, &rays, &rec, &p).unwrap();
+    let lit = |m: &Matrix, r: usize| -> Vec<usize> {
+        (0..145).filter(|&b| m.element(r, b)[0] != 0.0).collect()
+    };
+    for r in 0..rays.len() {
+        let c = lit(&cpu, r);
+        assert_eq!(c.len(), 1, "ray {r} reaches the window on the CPU");
+        assert_eq!(lit(&gpu, r), c, "ray {r}");
+    }
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_a_v_matrix_of_the_demo_room() {
+    let (t, senders, rec) = demo_window();
+    let p = TraceParams {
+        bounces: 2,
+        samples: 1536,
+        ..TraceParams::default()
+    };
+    agree(&t, &senders, &rec, &ring_groups(), &p);
+}
+
+#[test]
+fn passing_surfaces_are_transparent_and_bsdf_scattering_is_refused_on_the_gpu() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    // A black roof over the sensor: dark, until the roof passes paths.
+    let (s, t) = scene(
+        "void plastic black 0 0 5 0 0 0 0 0
+         black polygon roof 0 0 12  -5 -5 1  5 -5 1  5 5 1  -5 5 1",
+    );
+    let roof = s.primitives.iter().position(|p| p.name == "roof").unwrap() as u32;
+    let sky = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let p = TraceParams {
+        samples: 1024,
+        ..TraceParams::default()
+    };
+    let total = |m: &Matrix| -> f64 { (0..146).map(|b| m.element(0, b)[1] as f64).sum() };
+    let dark = total(&g.trace_from(&t, 0, &[UP], &sky, &p).unwrap());
+    let open = total(
+        &g.trace_from(&t, 0, &[UP], &sky.clone().passing(&[roof]), &p)
+            .unwrap(),
+    );
+    // Only the paths past the roof's edge reach the sky under it.
+    assert!(dark < 0.2 * PI, "{dark}");
+    assert!((open - PI).abs() < 1e-4 * PI, "{open}");
+    // A BSDF surface that would scatter the paths is an error, not a
+    // silently wrong matrix; as a window receiver it is fine.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let (s, t) = load_scene(
+        &[dir.join("window_blinds_bsdf.rad")],
+        &ParseOptions::default(),
+    )
+    .unwrap();
+    let sensor = Sender::Sensor {
+        origin: [1.0, 1.0, 1.5],
+        normal: [0.0, -1.0, 0.0],
+    };
+    let e = g.trace_from(&t, 0, &[sensor], &sky, &p).unwrap_err();
+    assert!(e.to_string().contains("not supported by the GPU"), "{e}");
+    let w = daylight_trace::bsdf_windows(&s).unwrap().remove(0);
+    let (v, _) = Receivers::none().with_window(w);
+    let m = g.trace_from(&t, 0, &[sensor], &v, &p).unwrap();
+    assert!(m.data().iter().any(|&x| x > 0.0));
 }
