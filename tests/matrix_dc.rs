@@ -130,3 +130,51 @@ fn auto_without_an_adapter_traces_on_the_cpu_with_a_notice() {
     assert!(!o.status.success());
     assert!(stderr(&o).contains("--backend cpu"), "{}", stderr(&o));
 }
+
+#[test]
+fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
+    let Some(ctx) = GpuContext::for_tests() else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
+    let mut got = Vec::new();
+    for backend in ["cpu", "gpu"] {
+        let out = dir.path().join(format!("cds-{backend}.mtx"));
+        let o = daylight(
+            dir.path(),
+            &[
+                "matrix",
+                "sun",
+                "--sensors",
+                pts.to_str().unwrap(),
+                "-m",
+                "2",
+                "--backend",
+                backend,
+                "-o",
+                out.to_str().unwrap(),
+                rad.to_str().unwrap(),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("Cds on {backend}")),
+            "{}",
+            stderr(&o)
+        );
+        got.push(io::read(&out).unwrap().0);
+    }
+    let (t, senders, _) = library_inputs();
+    let sky = ReinhartSky::new(2).unwrap();
+    let suns: Vec<[f64; 3]> = (0..sky.len())
+        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
+        .collect();
+    assert_eq!(got[0].data(), t.sun_coefficients(&senders, &suns).data());
+    let want = GpuTracer::new(&ctx)
+        .unwrap()
+        .sun_coefficients(&t, &senders, &suns)
+        .unwrap();
+    assert_eq!(got[1].data(), want.data());
+}

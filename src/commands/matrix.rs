@@ -194,6 +194,9 @@ struct SunArgs {
     /// Reinhart subdivision of the sun positions (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 6)]
     mf: usize,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 /// Runs the command.
@@ -402,10 +405,14 @@ fn sun(a: SunArgs) -> anyhow::Result<()> {
     let suns: Vec<[f64; 3]> = (0..sky.len())
         .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
         .collect();
+    let (engine, notice) = backend::select_trace(a.backend)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
     let start = std::time::Instant::now();
-    let m = tracer.sun_coefficients(&senders, &suns);
+    let m = engine.sun_coefficients(&tracer, &senders, &suns)?;
     report(
-        "Cds",
+        &format!("Cds on {}", engine.name()),
         &m,
         (senders.len() * suns.len()) as u64,
         start,

@@ -53,5 +53,8 @@ fn every_compiled_source_validates() {
         .iter()
         .map(|e| e.name.as_str())
         .collect();
-    assert_eq!(names, ["closest_hit", "any_hit", "trace_paths"]);
+    assert_eq!(
+        names,
+        ["closest_hit", "any_hit", "trace_paths", "sun_coefficients"]
+    );
 }

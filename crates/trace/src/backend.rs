@@ -36,6 +36,17 @@ pub trait TraceBackend {
     ) -> Result<Matrix, GpuTraceError> {
         self.trace_from(scene, 0, senders, receivers, params)
     }
+
+    /// As [`TraceScene::sun_coefficients`] (the Cds matrix); the default
+    /// body is the CPU's.
+    fn sun_coefficients(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+    ) -> Result<Matrix, GpuTraceError> {
+        Ok(scene.sun_coefficients(senders, suns))
+    }
 }
 
 /// The CPU reference ([`TraceScene::trace_from`], rayon over senders).
@@ -73,5 +84,14 @@ impl TraceBackend for GpuTracer {
         params: &TraceParams,
     ) -> Result<Matrix, GpuTraceError> {
         GpuTracer::trace_from(self, scene, first, senders, receivers, params)
+    }
+
+    fn sun_coefficients(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+    ) -> Result<Matrix, GpuTraceError> {
+        GpuTracer::sun_coefficients(self, scene, senders, suns)
     }
 }

@@ -51,9 +51,12 @@
 //!
 //! Receivers as the CPU's: the sky, surfaces, windows binned by the Klems
 //! patch of the direction back toward the path's origin (the V matrix),
-//! and passing surfaces. Not yet on the GPU (the CPU does them): BSDF
-//! materials that scatter paths (an error, [`GpuTraceError::Unsupported`]),
-//! window senders (D) and sun receivers (Cds).
+//! and passing surfaces; and the sun coefficients (Cds,
+//! [`GpuTracer::sun_coefficients`], shadow rays by a second entry point).
+//! Not yet on the GPU (the CPU does them): BSDF materials that scatter
+//! paths (an error, [`GpuTraceError::Unsupported`]), window senders (the
+//! D matrix) and sunlight through BSDF surfaces
+//! (`TraceScene::sun_coefficients_through`).
 //!
 //! Differences from the CPU kept on purpose: a sensor with a zero normal
 //! sends no paths (the CPU's frame of a zero vector is NaN).
@@ -237,9 +240,10 @@ pub struct TraceStats {
     pub dispatches: u64,
 }
 
-/// The compiled tracing kernel on one device, reusable across calls.
+/// The compiled tracing kernels on one device, reusable across calls.
 pub struct GpuTracer {
     kernel: Kernel,
+    sun_kernel: Kernel,
     adapter: String,
     budget: u64,
     paths_per_dispatch: u64,
@@ -249,8 +253,15 @@ impl GpuTracer {
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: &GpuContext) -> Result<GpuTracer, GpuTraceError> {
         let kernel = Kernel::new(ctx, TRACE_PATHS.file, TRACE_PATHS.source, "trace_paths")?;
+        let sun_kernel = Kernel::new(
+            ctx,
+            TRACE_PATHS.file,
+            TRACE_PATHS.source,
+            "sun_coefficients",
+        )?;
         Ok(GpuTracer {
             kernel,
+            sun_kernel,
             adapter: ctx.adapter_name(),
             budget: DEFAULT_BUDGET,
             paths_per_dispatch: PATHS_PER_DISPATCH,
@@ -469,6 +480,114 @@ impl GpuTracer {
             }
         }
         Ok((out, stats))
+    }
+}
+
+impl GpuTracer {
+    /// As [`TraceScene::sun_coefficients`], on the GPU: one invocation per
+    /// (sender, sun) pair, each writing its own element. Deterministic; it
+    /// differs from the CPU by f32 rounding, and where a shadow ray grazes
+    /// a triangle edge.
+    pub fn sun_coefficients(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+    ) -> Result<Matrix, GpuTraceError> {
+        let mut out = Matrix::zeros(senders.len(), suns.len(), 3);
+        if senders.is_empty() || suns.is_empty() {
+            return Ok(out);
+        }
+        let row_bytes = (suns.len() * 3 * 4) as u64;
+        if row_bytes > self.budget {
+            return Err(GpuTraceError::TooManyBins {
+                bins: suns.len(),
+                budget: self.budget,
+            });
+        }
+        let mut flat = scene.accel.flatten()?;
+        let mut shades: Vec<GpuShade> = (0..scene.normals.len())
+            .map(|i| GpuShade {
+                normal: scene.normals[i].as_vec3().to_array(),
+                material: scene.tri_material[i],
+                bin: NO_BIN,
+                pad: [0; 3],
+            })
+            .collect();
+        let geometry = !flat.nodes.is_empty() as u32;
+        if geometry == 0 {
+            flat.nodes.push(GpuNode::default());
+            flat.triangles.push(GpuTriangle::default());
+            shades.push(GpuShade::default());
+        }
+        let materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
+        let k = &self.sun_kernel;
+        let nodes = k.upload("sun nodes", bytemuck::cast_slice(&flat.nodes));
+        let triangles = k.upload("sun triangles", bytemuck::cast_slice(&flat.triangles));
+        let shades = k.upload("sun shades", bytemuck::cast_slice(&shades));
+        let materials = k.upload("sun materials", bytemuck::cast_slice(&materials));
+        let omega = crate::sun::sun_solid_angle(crate::sun::SUN_DIAMETER_DEG) as f32;
+        let table: Vec<[f32; 4]> = suns
+            .iter()
+            .map(|&s| {
+                let d = glam::DVec3::from(s).normalize_or_zero().as_vec3();
+                [d.x, d.y, d.z, omega]
+            })
+            .collect();
+        let suns_buf = k.upload("sun directions", bytemuck::cast_slice(&table));
+        // Senders per dispatch: the output within budget, the invocations
+        // within the dispatch grid.
+        let per = ((self.budget / row_bytes) as usize)
+            .min((MAX_GROUPS as usize * MAX_GROUPS as usize * WORKGROUP as usize) / suns.len())
+            .min(((self.paths_per_dispatch * 4) as usize / suns.len()).max(1))
+            .max(1);
+        for (c, chunk) in senders.chunks(per).enumerate() {
+            let entries: Vec<GpuItem> = chunk
+                .iter()
+                .map(|s| {
+                    let (origin, dir, kind) = match *s {
+                        Sender::Sensor { origin, normal } => (origin, normal, 0),
+                        Sender::Ray { origin, dir } => (origin, dir, 1),
+                    };
+                    GpuItem {
+                        origin: f3(&origin),
+                        kind,
+                        dir: f3(&dir),
+                        ..GpuItem::default()
+                    }
+                })
+                .collect();
+            let p = GpuParams {
+                bins: suns.len() as u32,
+                items: chunk.len() as u32,
+                geometry,
+                ..GpuParams::default()
+            };
+            let pairs = (chunk.len() * suns.len()) as u32;
+            let groups = pairs.div_ceil(WORKGROUP);
+            let gx = groups.min(MAX_GROUPS as u32);
+            let bytes = k.run(
+                &[
+                    Binding::Resident(&nodes),
+                    Binding::Resident(&triangles),
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Uniform(bytemuck::bytes_of(&p)),
+                    Binding::Resident(&shades),
+                    Binding::Resident(&materials),
+                    Binding::Input(bytemuck::cast_slice(&entries)),
+                    Binding::Resident(&suns_buf),
+                    Binding::Output(pairs as u64 * 12),
+                ],
+                [gx, groups.div_ceil(gx), 1],
+            )?;
+            let vals: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
+            let w = suns.len() * 3;
+            for (r, row) in vals.chunks_exact(w).enumerate() {
+                out.row_mut(c * per + r).copy_from_slice(row);
+            }
+        }
+        Ok(out)
     }
 }
 

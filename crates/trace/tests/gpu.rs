@@ -811,3 +811,53 @@ fn passing_surfaces_are_transparent_and_bsdf_scattering_is_refused_on_the_gpu() 
     let m = g.trace_from(&t, 0, &[sensor], &v, &p).unwrap();
     assert!(m.data().iter().any(|&x| x > 0.0));
 }
+
+#[test]
+fn gpu_sun_coefficients_equal_the_cpus() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    // The demo room (glass window) and the all-materials room (trans,
+    // mirror, metal): sensors and view rays, the 5185 MF:6 suns.
+    let sky = ReinhartSky::new(6).unwrap();
+    let suns: Vec<[f64; 3]> = (1..sky.len()).map(|p| sky.direction(p)).collect();
+    let (demo, mut senders) = demo_room();
+    senders.extend(pixels(20).iter().map(|s| match *s {
+        Sender::Ray { dir, .. } => Sender::Ray {
+            origin: [2.0, 2.5, 1.2],
+            dir,
+        },
+        other => other,
+    }));
+    let (_, all) = scene(ALL_MATERIALS);
+    for (name, t) in [("demo room", &demo), ("all materials", &all)] {
+        let cpu = t.sun_coefficients(&senders, &suns);
+        let gpu = g.sun_coefficients(t, &senders, &suns).unwrap();
+        let (mut off, mut lit) = (0, 0);
+        let (mut sc, mut sg) = (0f64, 0f64);
+        for (a, b) in cpu.data().iter().zip(gpu.data()) {
+            let (a, b) = (*a as f64, *b as f64);
+            sc += a;
+            sg += b;
+            lit += (a > 0.0) as usize;
+            // f32 rounding, or a shadow ray grazing an edge (0 vs not).
+            if (a - b).abs() > 1e-4 * a.abs().max(b.abs()) + 1e-9 {
+                off += 1;
+            }
+        }
+        assert!(lit > 1000, "{name}: the sun reaches {lit} pairs");
+        assert!(off * 1000 <= lit, "{name}: {off} of {lit} pairs differ");
+        assert!((sc - sg).abs() <= 1e-3 * sc, "{name}: sums {sc} vs {sg}");
+    }
+    // Chunked over senders: the same numbers.
+    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+        .unwrap()
+        .with_limits((suns.len() * 12 * 5) as u64, 1 << 20);
+    assert_eq!(
+        small
+            .sun_coefficients(&demo, &senders, &suns)
+            .unwrap()
+            .data(),
+        g.sun_coefficients(&demo, &senders, &suns).unwrap().data()
+    );
+}
