@@ -50,8 +50,8 @@ struct Params {
                         //               as bindings cannot be empty)
     rows: u32,          // bytes 48..52  output rows per work item
     klems_base: u32,    // bytes 52..56  first Klems entry in `sky`
-    pad0: u32,          // bytes 56..64  padding
-    pad1: u32,
+    window_base: u32,   // bytes 56..60  first sending-window entry in `sky`
+    pad0: u32,          // bytes 60..64  padding
 }
 
 // 32 bytes: what a hit on original triangle i needs.
@@ -84,7 +84,9 @@ struct Material {
 // (path q is sample q % samples of sender q / samples, counted from the
 // item's first sender): a slice of one sender's samples, or all samples of
 // `senders` senders, each with its own output row. Sender kind 0: a sensor
-// facing `dir`; kind 1: a radiance ray along `dir`.
+// facing `dir`; kind 1: a radiance ray along `dir`; kind 2: a Klems patch
+// of the sending window (the D matrix): origin = (cos^2 of its lower and
+// upper theta, its first phi), dir.x = its phi width.
 struct Item {
     origin: vec3<f32>,  // bytes 0..12   sender: origin
     kind: u32,          // bytes 12..16  sender: kind
@@ -574,6 +576,32 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
     return end;
 }
 
+// A point on the sending window from two uniform numbers, area-uniform
+// (window.rs Window::point). Its table at sky[params.window_base]: frame
+// rows X, Y, Z, then x = the triangle count (u32 bits), then 3 entries
+// per triangle, its vertices, the first with its cumulative area fraction
+// in w.
+fn window_point(u: f32, v: f32) -> vec3<f32> {
+    let wb = params.window_base;
+    let ntri = bitcast<u32>(sky[wb + 3u].x);
+    var k = 0u;
+    loop {
+        if k + 1u < ntri && sky[wb + 4u + 3u * k].w < u {
+            k += 1u;
+        } else {
+            break;
+        }
+    }
+    var lo = 0.0;
+    if k > 0u {
+        lo = sky[wb + 4u + 3u * (k - 1u)].w;
+    }
+    let t = wb + 4u + 3u * k;
+    let u1 = clamp((u - lo) / (sky[t].w - lo), 0.0, 1.0);
+    let su = sqrt(u1);
+    return sky[t].xyz * (1.0 - su) + sky[t + 1u].xyz * (su * (1.0 - v)) + sky[t + 2u].xyz * (su * v);
+}
+
 // Sample k of the item's sender: its first direction, then the path.
 fn sample_path(s: Item, k: u32) -> End {
     var r = rng_new(s.sender, k);
@@ -603,6 +631,34 @@ fn sample_path(s: Item, k: u32) -> End {
         }
         dir = cosine_sample(nrm, u, v);
         diffuse = 1u;
+    } else if s.kind == 2u {
+        // A Klems patch of the sending window: stratified in (cos^2
+        // theta, phi) as the sensors, a point on the window, and the path
+        // against the light's way into the room (window.rs trace_window).
+        let nu = params.nu;
+        let nv = params.nv;
+        var a: f32;
+        var b: f32;
+        if k < nu * nv {
+            a = (f32(k % nu) + rand(&r)) / f32(nu);
+            b = (f32(k / nu) + rand(&r)) / f32(nv);
+        } else {
+            a = rand(&r);
+            b = rand(&r);
+        }
+        let c2 = s.origin.x - a * (s.origin.x - s.origin.y);
+        let ct = sqrt(max(c2, 0.0));
+        let st = sqrt(max(1.0 - c2, 0.0));
+        var phi = s.origin.z + s.dir.x * b;
+        // Keep the angle where the driver's sin and cos are accurate.
+        if phi > PI {
+            phi -= 2.0 * PI;
+        }
+        let wb = params.window_base;
+        let travel = sky[wb].xyz * (st * cos(phi)) + sky[wb + 1u].xyz * (st * sin(phi)) + sky[wb + 2u].xyz * ct;
+        let u = rand(&r);
+        let v = rand(&r);
+        return follow(window_point(u, v), -travel, 0u, &r);
     } else {
         dir = normalize_or_zero(s.dir);
     }

@@ -183,6 +183,9 @@ struct DaylightArgs {
     /// Paths per Klems patch (rfluxmtx -c).
     #[arg(short = 'c', default_value_t = 1000)]
     c: u32,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 #[derive(clap::Args)]
@@ -380,15 +383,29 @@ fn daylight(a: DaylightArgs) -> anyhow::Result<()> {
     let (scene, tracer) = load(&a.scene)?;
     let groups = windows(&scene, &a.window)?;
     let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
+    let (engine, notice) = backend::select_trace(a.backend)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
+    let mut on = engine.name();
+    let p = params(&a.trace, a.c);
     let start = std::time::Instant::now();
     // One block of 145 rows per window group, stacked.
-    let blocks: Vec<_> = groups
-        .iter()
-        .map(|w| tracer.trace_window(w, &rec, &params(&a.trace, a.c)))
-        .collect();
+    let mut blocks = Vec::new();
+    for w in &groups {
+        blocks.push(match engine.trace_window(&tracer, w, &rec, &p) {
+            Ok(m) => m,
+            Err(e @ GpuTraceError::Unsupported(_)) if a.backend == Choice::Auto => {
+                eprintln!("daylight: {e}; tracing on the CPU");
+                on = "cpu".into();
+                tracer.trace_window(w, &rec, &p)
+            }
+            Err(e) => return Err(e.into()),
+        });
+    }
     let m = daylight::matrix::Matrix::stack_rows(&blocks)?;
     report(
-        "D",
+        &format!("D on {on}"),
         &m,
         m.rows() as u64 * a.c as u64,
         start,

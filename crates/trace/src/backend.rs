@@ -7,6 +7,7 @@ use daylight_matrix::Matrix;
 
 use crate::gpu::{GpuTraceError, GpuTracer};
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
+use crate::window::Window;
 
 /// An engine that traces contribution matrices. Only `name` and
 /// `trace_from` are required; the engines agree within Monte Carlo noise
@@ -35,6 +36,18 @@ pub trait TraceBackend {
         params: &TraceParams,
     ) -> Result<Matrix, GpuTraceError> {
         self.trace_from(scene, 0, senders, receivers, params)
+    }
+
+    /// As [`TraceScene::trace_window`] (the D matrix of a window); the
+    /// default body is the CPU's.
+    fn trace_window(
+        &self,
+        scene: &TraceScene,
+        window: &Window,
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        Ok(scene.trace_window(window, receivers, params))
     }
 
     /// As [`TraceScene::sun_coefficients`] (the Cds matrix); the default
@@ -84,6 +97,16 @@ impl TraceBackend for GpuTracer {
         params: &TraceParams,
     ) -> Result<Matrix, GpuTraceError> {
         GpuTracer::trace_from(self, scene, first, senders, receivers, params)
+    }
+
+    fn trace_window(
+        &self,
+        scene: &TraceScene,
+        window: &Window,
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        GpuTracer::trace_window(self, scene, window, receivers, params)
     }
 
     fn sun_coefficients(

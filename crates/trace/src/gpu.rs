@@ -51,12 +51,16 @@
 //!
 //! Receivers as the CPU's: the sky, surfaces, windows binned by the Klems
 //! patch of the direction back toward the path's origin (the V matrix),
-//! and passing surfaces; and the sun coefficients (Cds,
-//! [`GpuTracer::sun_coefficients`], shadow rays by a second entry point).
-//! Not yet on the GPU (the CPU does them): BSDF materials that scatter
-//! paths (an error, [`GpuTraceError::Unsupported`]), window senders (the
-//! D matrix) and sunlight through BSDF surfaces
-//! (`TraceScene::sun_coefficients_through`).
+//! and passing surfaces. Senders: sensors, rays, and a window's Klems
+//! patches (the D matrix, [`GpuTracer::trace_window`]). The sun
+//! coefficients (Cds, [`GpuTracer::sun_coefficients`]) are shadow rays by
+//! a second entry point. Not yet on the GPU (the CPU does them): BSDF
+//! materials that scatter paths (an error, [`GpuTraceError::Unsupported`],
+//! on which `auto` falls back to the CPU) and sunlight through BSDF
+//! surfaces (`TraceScene::sun_coefficients_through`). The D sender's
+//! directions use the driver's sin and cos (Vulkan allows an absolute
+//! error of about 5e-4), which moves a few paths across a sky patch edge:
+//! far below the noise of -c paths per patch.
 //!
 //! Differences from the CPU kept on purpose: a sensor with a zero normal
 //! sends no paths (the CPU's frame of a zero vector is NaN).
@@ -70,6 +74,7 @@ use daylight_sky::ReinhartSky;
 
 use crate::material::Material;
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
+use crate::window::Window;
 
 /// Paths one workgroup traces when the receivers have `bins` bins: 1.5 x
 /// bins rounded up to a multiple of 64, within 256 ..= 8192.
@@ -139,8 +144,10 @@ struct GpuParams {
     rows: u32,
     /// First entry of the Klems tables in `sky` (bytes 52..56).
     klems_base: u32,
-    /// Padding to 64 bytes (bytes 56..64).
-    pad: [u32; 2],
+    /// First entry of the sending window's table in `sky` (bytes 56..60).
+    window_base: u32,
+    /// Padding to 64 bytes (bytes 60..64).
+    pad: u32,
 }
 
 /// What a hit on one original triangle needs; the WGSL `Shade`.
@@ -305,6 +312,96 @@ impl GpuTracer {
         receivers: &Receivers,
         params: &TraceParams,
     ) -> Result<(Matrix, TraceStats), GpuTraceError> {
+        let n = params.samples.max(1);
+        let entries: Vec<(GpuItem, f64)> = senders
+            .iter()
+            .enumerate()
+            .map(|(s, x)| {
+                // Paths carry unit start weight: the estimator's scale.
+                let (origin, dir, kind, scale) = match *x {
+                    Sender::Sensor { origin, normal } => {
+                        (origin, normal, 0, std::f64::consts::PI / n as f64)
+                    }
+                    Sender::Ray { origin, dir } => (origin, dir, 1, 1.0 / n as f64),
+                };
+                let e = GpuItem {
+                    origin: f3(&origin),
+                    kind,
+                    dir: f3(&dir),
+                    sender: (first + s) as u32,
+                    ..GpuItem::default()
+                };
+                (e, scale)
+            })
+            .collect();
+        self.run_paths(scene, &entries, receivers, params, &[])
+    }
+
+    /// As [`TraceScene::trace_window`] (the D matrix of `window`), on the
+    /// GPU: one row per Klems patch, paths from points spread over the
+    /// window in directions stratified within the patch, the window's own
+    /// surfaces passed through. The random numbers are keyed by the patch.
+    pub fn trace_window(
+        &self,
+        scene: &TraceScene,
+        window: &Window,
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Result<Matrix, GpuTraceError> {
+        use daylight_accel::klems;
+        let rec = receivers.clone().passing(window.primitives());
+        let n = params.samples.max(1);
+        let entries: Vec<(GpuItem, f64)> = (0..klems::FULL_BASIS_PATCHES)
+            .map(|pi| {
+                let p = klems::patch(pi);
+                let width = 2.0 * std::f64::consts::PI / p.n as f64;
+                let phi0 = if p.n == 1 {
+                    0.0
+                } else {
+                    width * (p.k as f64 - 0.5)
+                };
+                let e = GpuItem {
+                    origin: [
+                        p.theta_lo.cos().powi(2) as f32,
+                        p.theta_hi.cos().powi(2) as f32,
+                        phi0 as f32,
+                    ],
+                    kind: 2,
+                    dir: [width as f32, 0.0, 0.0],
+                    sender: pi as u32,
+                    ..GpuItem::default()
+                };
+                (e, 1.0 / n as f64)
+            })
+            .collect();
+        // The window's frame rows, its triangle count, then each triangle's
+        // vertices (the first with its cumulative area fraction in w).
+        let f = window.frame();
+        let mut table: Vec<[f32; 4]> = f
+            .iter()
+            .map(|r| [r[0] as f32, r[1] as f32, r[2] as f32, 0.0])
+            .collect();
+        let (tris, cdf) = window.sampling();
+        table.push([f32::from_bits(tris.len() as u32), 0.0, 0.0, 0.0]);
+        for (t, &c) in tris.iter().zip(cdf) {
+            for (i, v) in t.iter().enumerate() {
+                let w = if i == 0 { c as f32 } else { 0.0 };
+                table.push([v.x as f32, v.y as f32, v.z as f32, w]);
+            }
+        }
+        Ok(self.run_paths(scene, &entries, &rec, params, &table)?.0)
+    }
+
+    /// Traces every (sender entry, scale): the entries' `sender` fields are
+    /// their random keys; `window` is the sending window's table, if any.
+    fn run_paths(
+        &self,
+        scene: &TraceScene,
+        senders: &[(GpuItem, f64)],
+        receivers: &Receivers,
+        params: &TraceParams,
+        window: &[[f32; 4]],
+    ) -> Result<(Matrix, TraceStats), GpuTraceError> {
         let bins = receivers.bins();
         let mut out = Matrix::zeros(senders.len(), bins, 3);
         let mut stats = TraceStats::default();
@@ -346,6 +443,8 @@ impl GpuTracer {
         let mut tables = receivers.sky_layout().map_or(vec![[0.0; 4]], sky_table);
         let klems_base = tables.len() as u32;
         tables.extend(window_table(receivers));
+        let window_base = tables.len() as u32;
+        tables.extend_from_slice(window);
         let sky = k.upload("trace tables", bytemuck::cast_slice(&tables));
         let n = params.samples.max(1);
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
@@ -399,19 +498,7 @@ impl GpuTracer {
                     ..GpuItem::default()
                 })
                 .collect();
-            entries.extend((s_lo..s_hi).map(|s| {
-                let (origin, dir, kind) = match senders[s] {
-                    Sender::Sensor { origin, normal } => (origin, normal, 0),
-                    Sender::Ray { origin, dir } => (origin, dir, 1),
-                };
-                GpuItem {
-                    origin: f3(&origin),
-                    kind,
-                    dir: f3(&dir),
-                    sender: (first + s) as u32,
-                    ..GpuItem::default()
-                }
-            }));
+            entries.extend(senders[s_lo..s_hi].iter().map(|(e, _)| *e));
             let p = GpuParams {
                 seed_lo: params.seed as u32,
                 seed_hi: (params.seed >> 32) as u32,
@@ -427,7 +514,8 @@ impl GpuTracer {
                 geometry,
                 rows: rows as u32,
                 klems_base,
-                pad: [0; 2],
+                window_base,
+                pad: 0,
             };
             let half = chunk.len() * rows * bins * 3;
             let bytes = self.kernel.run(
@@ -465,12 +553,7 @@ impl GpuTracer {
             }
             i0 = i1;
         }
-        // Paths carry unit start weight: the sender's estimator scale.
-        for (r, s) in senders.iter().enumerate() {
-            let scale = match s {
-                Sender::Sensor { .. } => std::f64::consts::PI / n as f64,
-                Sender::Ray { .. } => 1.0 / n as f64,
-            };
+        for (r, &(_, scale)) in senders.iter().enumerate() {
             for (d, &v) in out
                 .row_mut(r)
                 .iter_mut()

@@ -229,6 +229,12 @@ impl Window {
         Some(klems::patch_of(theta, l.y.atan2(l.x)))
     }
 
+    /// The triangles and their cumulative area fractions, for the GPU's
+    /// copy of [`Window::point`].
+    pub(crate) fn sampling(&self) -> (&[[DVec3; 3]], &[f64]) {
+        (&self.triangles, &self.cdf)
+    }
+
     /// A point on the window from two uniform numbers (area-uniform).
     fn point(&self, u: f64, v: f64) -> DVec3 {
         let k = self.cdf.partition_point(|&c| c < u).min(self.cdf.len() - 1);

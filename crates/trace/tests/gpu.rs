@@ -861,3 +861,79 @@ fn gpu_sun_coefficients_equal_the_cpus() {
         g.sun_coefficients(&demo, &senders, &suns).unwrap().data()
     );
 }
+
+/// Sums the rows of `m` within each group of rows.
+fn fold_rows(m: &Matrix, groups: &[(String, Vec<usize>)]) -> Matrix {
+    let mut out = Matrix::zeros(groups.len(), m.cols(), 3);
+    for (g, (_, rows)) in groups.iter().enumerate() {
+        for &r in rows {
+            for (d, &v) in out.row_mut(g).iter_mut().zip(m.row(r)) {
+                *d += v;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_daylight_matrices() {
+    let Some(g) = gpu() else {
+        return;
+    };
+    // The demo room's window (paths leave through it to the sky) and the
+    // all-materials room's pane (its frame faces out of the room, so the
+    // paths go in and bounce among every material). Rows are Klems
+    // patches, compared summed by ring.
+    let sky = ReinhartSky::new(1).unwrap();
+    let (demo, _, _) = demo_window();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
+    let (ds, _) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
+    let demo_w = window_of_material(&ds, "glass_mat", [0.0, 0.0, 1.0])
+        .unwrap()
+        .unwrap();
+    let (s, all) = scene(ALL_MATERIALS);
+    let pane = window_of_material(&s, "pane", [0.0, 0.0, 1.0])
+        .unwrap()
+        .unwrap();
+    let rings = ring_groups()[1..].to_vec();
+    let lamp = s.primitives.iter().position(|p| p.name == "lamp").unwrap() as u32;
+    let cases = [
+        ("demo room", &demo, demo_w, Receivers::sky(sky.clone())),
+        (
+            "all materials",
+            &all,
+            pane,
+            Receivers::sky(sky.clone()).with_surface(lamp).0,
+        ),
+    ];
+    for (name, t, w, rec) in cases {
+        let p = TraceParams {
+            bounces: 3,
+            samples: 32,
+            ..TraceParams::default()
+        };
+        let reps = |gpu: bool| -> Vec<Matrix> {
+            (0..R as u64)
+                .map(|i| {
+                    let p = TraceParams {
+                        seed: 1 + i + 1000 * gpu as u64,
+                        ..p
+                    };
+                    let m = if gpu {
+                        g.trace_window(t, &w, &rec, &p).unwrap()
+                    } else {
+                        t.trace_window(&w, &rec, &p)
+                    };
+                    assert_eq!((m.rows(), m.cols()), (145, rec.bins()));
+                    fold_rows(&m, &rings)
+                })
+                .collect()
+        };
+        let (cpu, gpu) = (reps(false), reps(true));
+        let (z, what) = worst_z(&cpu, &gpu, &groups(&rec, Some(&sky)), 1.0);
+        eprintln!("{name}: worst {z:.2} standard errors ({what})");
+        assert!(z < K, "{name}: D differs by {z:.1} standard errors: {what}");
+        let total: f64 = cpu[0].data().iter().map(|&v| v as f64).sum();
+        assert!(total > 0.0, "{name}: nothing reached the receivers");
+    }
+}
