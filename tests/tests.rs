@@ -14,5 +14,9 @@ mod run;
 mod gpu_kernels;
 // `daylight bsdf info | klems | eval` against the fixtures.
 mod bsdf_cli;
+// Numerical stability suite of issue 9, cross-crate cases (`stability_*`).
+mod stability;
+// `daylight metrics | glare | report` against evalglare and hand counts.
+mod metrics_cli;
 // `daylight matrix dc` on the CPU and GPU tracers.
 mod matrix_dc;

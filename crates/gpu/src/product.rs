@@ -1,6 +1,8 @@
 //! The batched product on the GPU, streamed over bands of rows and chunks
 //! of hours so that no buffer exceeds the device's storage-binding limit
 //! (128 MiB on lavapipe) whatever `N x 8760` is.
+//!
+//! Its accuracy is stated in the crate doc (`# Accuracy`).
 
 use bytemuck::{Pod, Zeroable};
 use daylight_matrix::product::BandFn;
@@ -36,6 +38,17 @@ pub struct GpuBackend {
 }
 
 impl GpuBackend {
+    /// The bound on `|c - exact| / sum_k |a_k b_k|` of one element of a
+    /// product with inner dimension `inner` (first order in `u = 2^-24`):
+    /// the products, 15 additions within a block of 16, and the levels of
+    /// the tree of block sums.
+    pub fn relative_error_bound(inner: usize) -> f64 {
+        const BLOCK: usize = 16; // BLOCK in shaders/matmul.wgsl
+        let blocks = inner.div_ceil(BLOCK).max(1);
+        let levels = blocks.next_power_of_two().trailing_zeros() as usize;
+        (BLOCK + levels + 1) as f64 / (1u64 << 24) as f64
+    }
+
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend, GpuError> {
         let module = ctx

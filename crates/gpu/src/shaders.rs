@@ -10,6 +10,12 @@ pub const MATMUL: Shader = Shader {
     source: include_str!("../../../shaders/matmul.wgsl"),
 };
 
+/// Per-hour reductions of annual glare (`shaders/glare_reduce.wgsl`).
+pub const GLARE_REDUCE: Shader = Shader {
+    file: "glare_reduce.wgsl",
+    source: include_str!("../../../shaders/glare_reduce.wgsl"),
+};
+
 /// Monte Carlo contribution tracing (`shaders/trace_paths.wgsl`), appended
 /// to the BVH traversal (`shaders/bvh_traverse.wgsl`) whose `trace`
 /// function and bindings 0 and 1 it uses: WGSL has no includes, so the two
@@ -33,4 +39,4 @@ pub struct Shader {
 }
 
 /// Every shader this crate runs.
-pub const ALL: &[Shader] = &[MATMUL, TRACE_PATHS];
+pub const ALL: &[Shader] = &[MATMUL, GLARE_REDUCE, TRACE_PATHS];

@@ -196,7 +196,63 @@ fn field_err(
     .at_line(line)
 }
 
-fn num<T: std::str::FromStr>(
+/// A number a weather field may hold; floats must be finite (the text
+/// "nan", "inf" or "1e39" read as an `f32` would poison every sky built
+/// from the record, far from the line that caused it).
+trait Field: std::str::FromStr {
+    fn finite(&self) -> bool;
+}
+
+impl Field for f32 {
+    fn finite(&self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Field for f64 {
+    fn finite(&self) -> bool {
+        // irradiances and angles are stored as f32 later
+        self.is_finite() && (*self as f32).is_finite()
+    }
+}
+
+macro_rules! integer_field {
+    ($($t:ty),*) => {$(
+        impl Field for $t {
+            fn finite(&self) -> bool {
+                true
+            }
+        }
+    )*};
+}
+integer_field!(u32, i32);
+
+/// Irradiances above this (W/m2, 700 times the solar constant) are not
+/// data but garbage; near `f32::MAX` they would overflow the sky to
+/// infinity, so they are errors at their line.
+pub const MAX_IRRADIANCE: f64 = 1e6;
+
+/// An irradiance field: a finite number of at most [`MAX_IRRADIANCE`].
+fn irradiance<T: Field + Into<f64> + Copy>(
+    line: usize,
+    fields: &[&str],
+    index: usize,
+    name: &'static str,
+) -> Result<T, SkyError> {
+    let v: T = num(line, fields, index, name)?;
+    if v.into() > MAX_IRRADIANCE {
+        return Err(field_err(
+            line,
+            index + 1,
+            name,
+            "above 1e6 W/m2, not an irradiance",
+            fields[index].trim(),
+        ));
+    }
+    Ok(v)
+}
+
+fn num<T: Field>(
     line: usize,
     fields: &[&str],
     index: usize,
@@ -209,8 +265,13 @@ fn num<T: std::str::FromStr>(
         })
         .at_line(line)
     })?;
-    s.parse::<T>()
-        .map_err(|_| field_err(line, index + 1, name, "not a number", s))
+    let v = s
+        .parse::<T>()
+        .map_err(|_| field_err(line, index + 1, name, "not a number", s))?;
+    if !v.finite() {
+        return Err(field_err(line, index + 1, name, "not a finite number", s));
+    }
+    Ok(v)
 }
 
 fn check_date(line: usize, month: u32, day: u32, month_field: usize) -> Result<(), SkyError> {
@@ -267,7 +328,9 @@ pub fn parse_wea(text: &str) -> Result<Weather, SkyError> {
             .next()
             .unwrap_or("")
             .parse::<f64>()
-            .map_err(|_| field_err(n + 1, 2, key, "not a number", v))
+            .ok()
+            .filter(|x| x.is_finite() && (*x as f32).is_finite())
+            .ok_or_else(|| field_err(n + 1, 2, key, "not a finite number", v))
     };
     let latitude = hnum(1, "latitude")?;
     let longitude_west = hnum(2, "longitude")?;
@@ -325,8 +388,8 @@ pub fn parse_wea(text: &str) -> Result<Weather, SkyError> {
         check_date(line, month, day, 1)?;
         let hour = num::<f32>(line, &f, 2, "hour")? as f64;
         check_hour(line, hour, 3)?;
-        let mut direct = num::<f32>(line, &f, 3, "direct irradiance")?;
-        let diffuse = num::<f32>(line, &f, 4, "diffuse horizontal irradiance")?;
+        let mut direct = irradiance::<f32>(line, &f, 3, "direct irradiance")?;
+        let diffuse = irradiance::<f32>(line, &f, 4, "diffuse horizontal irradiance")?;
         if direct_kind == DirectKind::Horizontal {
             // Radiance's loader makes global = direct + diffuse, then direct = global - diffuse.
             direct = (direct + diffuse) - diffuse;
@@ -595,7 +658,7 @@ pub fn parse_tmy3(text: &str) -> Result<Weather, SkyError> {
         // hour-ending stamps: the interval is the hour before
         let hour = hh as f64 - 1. + mm as f64 / 60. + 0.5;
         let mut irr = |index: usize, name: &'static str| -> Result<f64, SkyError> {
-            let v: f64 = num(line, &f, index, name)?;
+            let v: f64 = irradiance(line, &f, index, name)?;
             if v <= -9900. {
                 warnings.add(WarningKind::MissingIrradiance, line);
                 return Ok(0.);

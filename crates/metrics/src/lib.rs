@@ -1,0 +1,31 @@
+//! daylight-metrics: what people read off an annual simulation.
+//!
+//! - [`illuminance`]: DA, cDA, UDI, sDA and ASE per sensor and per grid,
+//!   with occupancy schedules ([`schedule`]).
+//! - [`glare`]: evalglare's glare evaluation of a luminance picture
+//!   ([`hdr`] reads Radiance pictures), and [`annual`] glare for every
+//!   hour of a year straight from a view's coefficient matrix and a sky
+//!   matrix, on any product backend (CPU or GPU), without writing pictures.
+//! - [`plot`] and [`report`]: false-colour maps, temporal maps, luminance
+//!   pictures with legends, and a one-page HTML report.
+//!
+//! Where definitions differ between tools, the choice made here is stated
+//! in the module that owns it: thresholds and their inclusiveness, and
+//! how DA / UDI / sDA / ASE compare with honeybee, frads and IES LM-83, in
+//! [`illuminance`]; the occupancy default in [`schedule`]; where
+//! evalglare 3.06 (what pyradiance 1.3.1 ships, the reference of the
+//! tests) differs from its older published source and from DESIGN.md
+//! (default threshold 2000 cd/m2, luminance-weighted source centroids,
+//! background (Ev - Ev_dir) / pi, no low-light correction), in [`glare`].
+#![warn(missing_docs)]
+
+pub mod annual;
+pub mod error;
+pub mod glare;
+pub mod hdr;
+pub mod illuminance;
+pub mod plot;
+pub mod report;
+pub mod schedule;
+
+pub use error::{ErrorKind, MetricsError, Result};
