@@ -20,3 +20,5 @@ mod stability;
 mod metrics_cli;
 // `daylight matrix dc` on the CPU and GPU tracers.
 mod matrix_dc;
+// `daylight matrix view --images`: one picture per Klems patch.
+mod matrix_cli;
