@@ -18,5 +18,7 @@ mod bsdf_cli;
 mod stability;
 // `daylight metrics | glare | report` against evalglare and hand counts.
 mod metrics_cli;
+// `daylight matrix dc` on the CPU and GPU tracers.
+mod matrix_dc;
 // `daylight matrix view --images`: one picture per Klems patch.
 mod matrix_cli;

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use daylight::backend::{self, Choice};
 use daylight::matrix::io::{self};
 use daylight::matrix::{Format, Header};
 use daylight_scene::sensors::read_pts;
@@ -11,8 +12,8 @@ use daylight_scene::view::View;
 use daylight_scene::{ParseOptions, Scene};
 use daylight_sky::ReinhartSky;
 use daylight_trace::{
-    bsdf_windows, load_scene, window_of_material, Receivers, Sender, TraceParams, TraceScene,
-    Window,
+    bsdf_windows, load_scene, window_of_material, GpuTraceError, Receivers, Sender, TraceParams,
+    TraceScene, Window,
 };
 
 /// Arguments of `daylight matrix`.
@@ -132,6 +133,10 @@ struct DcArgs {
     /// Paths per sensor (-ad).
     #[arg(long, default_value_t = 4096)]
     ad: u32,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu. The
+    /// two agree within Monte Carlo noise, not path for path.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 #[derive(clap::Args)]
@@ -159,6 +164,9 @@ struct ViewArgs {
     /// Paths per sensor (-ad) or per pixel (-c).
     #[arg(long, default_value_t = 4096)]
     ad: u32,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
     /// With --view: also write one .hdr image per column (per Klems patch
     /// of each window) into this folder, as rfluxmtx -o view_%03d.hdr.
     #[arg(long, requires = "view")]
@@ -179,6 +187,9 @@ struct DaylightArgs {
     /// Paths per Klems patch (rfluxmtx -c).
     #[arg(short = 'c', default_value_t = 1000)]
     c: u32,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 #[derive(clap::Args)]
@@ -190,6 +201,9 @@ struct SunArgs {
     /// Reinhart subdivision of the sun positions (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 6)]
     mf: usize,
+    /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
+    #[arg(long, default_value = "auto")]
+    backend: Choice,
 }
 
 /// Runs the command.
@@ -301,6 +315,30 @@ fn report(
     );
 }
 
+/// Traces on the backend `choice` picks, printing its notice; `auto` also
+/// falls back to the CPU, with a notice, for what the GPU does not trace
+/// yet. Returns the matrix and the backend's name.
+fn trace_on(
+    choice: Choice,
+    tracer: &TraceScene,
+    senders: &[Sender],
+    rec: &Receivers,
+    params: &TraceParams,
+) -> anyhow::Result<(daylight::matrix::Matrix, String)> {
+    let (engine, notice) = backend::select_trace(choice)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
+    match engine.trace(tracer, senders, rec, params) {
+        Ok(m) => Ok((m, engine.name())),
+        Err(e @ GpuTraceError::Unsupported(_)) if choice == Choice::Auto => {
+            eprintln!("daylight: {e}; tracing on the CPU");
+            Ok((tracer.trace(senders, rec, params), "cpu".into()))
+        }
+        Err(e) => Err(e.into()),
+    }
+}
+
 fn dc(a: DcArgs) -> anyhow::Result<()> {
     let (_, tracer) = load(&a.scene)?;
     let senders = senders(&Senders {
@@ -310,9 +348,9 @@ fn dc(a: DcArgs) -> anyhow::Result<()> {
     })?;
     let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
     let start = std::time::Instant::now();
-    let m = tracer.trace(&senders, &rec, &params(&a.trace, a.ad));
+    let (m, on) = trace_on(a.backend, &tracer, &senders, &rec, &params(&a.trace, a.ad))?;
     report(
-        "DC",
+        &format!("DC on {on}"),
         &m,
         senders.len() as u64 * a.ad as u64,
         start,
@@ -329,9 +367,9 @@ fn view(a: ViewArgs) -> anyhow::Result<()> {
         rec = rec.with_window(w).0;
     }
     let start = std::time::Instant::now();
-    let m = tracer.trace(&senders, &rec, &params(&a.trace, a.ad));
+    let (m, on) = trace_on(a.backend, &tracer, &senders, &rec, &params(&a.trace, a.ad))?;
     report(
-        "V",
+        &format!("V on {on}"),
         &m,
         senders.len() as u64 * a.ad as u64,
         start,
@@ -378,15 +416,29 @@ fn daylight(a: DaylightArgs) -> anyhow::Result<()> {
     let (scene, tracer) = load(&a.scene)?;
     let groups = windows(&scene, &a.window)?;
     let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
+    let (engine, notice) = backend::select_trace(a.backend)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
+    let mut on = engine.name();
+    let p = params(&a.trace, a.c);
     let start = std::time::Instant::now();
     // One block of 145 rows per window group, stacked.
-    let blocks: Vec<_> = groups
-        .iter()
-        .map(|w| tracer.trace_window(w, &rec, &params(&a.trace, a.c)))
-        .collect();
+    let mut blocks = Vec::new();
+    for w in &groups {
+        blocks.push(match engine.trace_window(&tracer, w, &rec, &p) {
+            Ok(m) => m,
+            Err(e @ GpuTraceError::Unsupported(_)) if a.backend == Choice::Auto => {
+                eprintln!("daylight: {e}; tracing on the CPU");
+                on = "cpu".into();
+                tracer.trace_window(w, &rec, &p)
+            }
+            Err(e) => return Err(e.into()),
+        });
+    }
     let m = daylight::matrix::Matrix::stack_rows(&blocks)?;
     report(
-        "D",
+        &format!("D on {on}"),
         &m,
         m.rows() as u64 * a.c as u64,
         start,
@@ -403,10 +455,14 @@ fn sun(a: SunArgs) -> anyhow::Result<()> {
     let suns: Vec<[f64; 3]> = (0..sky.len())
         .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
         .collect();
+    let (engine, notice) = backend::select_trace(a.backend)?;
+    if let Some(n) = notice {
+        eprintln!("daylight: {n}");
+    }
     let start = std::time::Instant::now();
-    let m = tracer.sun_coefficients(&senders, &suns);
+    let m = engine.sun_coefficients(&tracer, &senders, &suns)?;
     report(
-        "Cds",
+        &format!("Cds on {}", engine.name()),
         &m,
         (senders.len() * suns.len()) as u64,
         start,

@@ -18,13 +18,21 @@
 //! - Surfaces reflect from both sides; `void` surfaces are invisible.
 //! - Random numbers are hashed from (seed, sender, sample, dimension), so a
 //!   run repeats exactly for the same seed whatever the thread count.
+//!
+//! Two engines trace the same paths ([`TraceBackend`]): the CPU reference
+//! (rayon, f64, [`CpuTracer`]) and a WGSL kernel ([`GpuTracer`], f32,
+//! module [`gpu`]); they agree within Monte Carlo noise, not path for path.
 
+mod backend;
+pub mod gpu;
 mod material;
 mod rng;
 mod sun;
 mod tracer;
 mod window;
 
+pub use backend::{CpuTracer, TraceBackend};
+pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
 pub use sun::{sun_solid_angle, SUN_DIAMETER_DEG};

@@ -470,6 +470,23 @@ impl TraceScene {
     }
 }
 
+// Read access for the GPU backend (gpu.rs), which builds its buffers from
+// the same receivers.
+impl Receivers {
+    pub(crate) fn sky_layout(&self) -> Option<&ReinhartSky> {
+        self.sky.as_ref()
+    }
+    pub(crate) fn bin_of_surface(&self, material: u32) -> Option<usize> {
+        self.surface_bin(material)
+    }
+    pub(crate) fn window_list(&self) -> &[(Window, usize)] {
+        &self.windows
+    }
+    pub(crate) fn is_passing(&self, primitive: u32) -> bool {
+        self.passes(primitive)
+    }
+}
+
 /// A BSDF surface's frame: +Z its normal, +Y the up vector made
 /// perpendicular, +X = Y x Z (Radiance's BSDF material).
 #[derive(Clone, Copy, Debug)]
