@@ -41,6 +41,8 @@ enum Command {
     Glare(commands::glare::Args),
     /// A one-page HTML report of a results folder.
     Report(commands::report::Args),
+    /// Studies: what accuracy costs in time (`daylight study accuracy CONFIG`).
+    Study(commands::study::Args),
 }
 
 fn main() {
@@ -59,6 +61,7 @@ fn main() {
         Command::Metrics(a) => commands::metrics::run(a),
         Command::Glare(a) => commands::glare::run(a),
         Command::Report(a) => commands::report::run(a),
+        Command::Study(a) => commands::study::run(a),
     };
     if let Err(e) = result {
         eprintln!("daylight: error: {e:#}");

@@ -18,3 +18,5 @@ mod bsdf_cli;
 mod stability;
 // `daylight metrics | glare | report` against evalglare and hand counts.
 mod metrics_cli;
+// The accuracy study on a tiny ladder (`daylight study accuracy`).
+mod study;

@@ -10,4 +10,5 @@ pub mod report;
 pub mod run;
 pub mod scene;
 pub mod sky;
+pub mod study;
 pub mod timestep;

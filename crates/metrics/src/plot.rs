@@ -32,6 +32,12 @@ fn font_ready() {
     });
 }
 
+/// Registers the embedded font as plotters' "sans-serif", once, for
+/// charts drawn outside this module (the accuracy study's plot).
+pub fn register_font() {
+    font_ready();
+}
+
 /// Ramp stops (viridis at 0, 1/4, 1/2, 3/4, 1).
 const STOPS: [[u8; 3]; 5] = [
     [68, 1, 84],

@@ -26,7 +26,7 @@ mod run;
 
 use std::path::{Path, PathBuf};
 
-pub use plan::{Plan, Unit, UnitKind};
+pub use plan::{Grid, GridKind, Plan, Unit, UnitKind};
 pub use run::{Observer, StageReport, Summary};
 
 /// Errors of a project: each names the file (and key or line) involved.
@@ -107,6 +107,30 @@ impl Project {
         })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(Project { path, dir, config })
+    }
+
+    /// The configuration as read (after any overrides below).
+    pub fn config(&self) -> &config::Config {
+        &self.config
+    }
+
+    /// The `[simulation]` table, to override settings before [`Project::plan`]
+    /// (the accuracy study runs one project at many settings this way). The
+    /// values are not checked until `plan`.
+    pub fn simulation_mut(&mut self) -> &mut config::Simulation {
+        &mut self.config.simulation
+    }
+
+    /// The `[[views]]`, to override their resolution, samples or hours
+    /// before [`Project::plan`].
+    pub fn views_mut(&mut self) -> &mut [config::ViewSpec] {
+        &mut self.config.views
+    }
+
+    /// Sets the results folder (its `cache/` included); a relative path is
+    /// relative to the configuration file's folder, as `output.dir` is.
+    pub fn set_output_dir(&mut self, dir: impl AsRef<Path>) {
+        self.config.output.dir = dir.as_ref().display().to_string();
     }
 
     /// Resolves the configuration into a plan (reads the scene, sensors

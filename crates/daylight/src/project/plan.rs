@@ -112,6 +112,10 @@ pub struct Unit {
     pub cached: bool,
     /// Estimated seconds (0 when cached).
     pub estimate_s: f64,
+    /// Paths (or shadow rays, for sun coefficients) the unit starts when
+    /// computed: senders x samples; 0 for skies and products. The
+    /// accuracy study reports it beside each setting's time.
+    pub paths: u64,
 }
 
 impl Unit {
@@ -607,6 +611,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             description: what,
             cached: false,
             estimate_s: 1.0,
+            paths: 0,
         };
         u.cached = u.cache_file(&cache_dir).exists();
         u
@@ -684,21 +689,24 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         .map(|w| format!("{:?} {:?};", w.window.primitives(), w.window.frame()))
         .collect();
     let sun_text = format!("{suns:?}");
-    let mut push_traced = |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64| {
-        let key = hash(key_parts);
-        let mut u = Unit {
-            kind,
-            key,
-            description,
-            cached: false,
-            estimate_s: cost,
+    let has_bsdf = scene.primitives.iter().any(|m| m.kind == "BSDF");
+    let mut push_traced =
+        |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64, paths: u64| {
+            let key = hash(key_parts);
+            let mut u = Unit {
+                kind,
+                key,
+                description,
+                cached: false,
+                estimate_s: cost,
+                paths,
+            };
+            u.cached = u.cache_file(&cache_dir).exists();
+            if u.cached {
+                u.estimate_s = 0.0;
+            }
+            units.push(u);
         };
-        u.cached = u.cache_file(&cache_dir).exists();
-        if u.cached {
-            u.estimate_s = 0.0;
-        }
-        units.push(u);
-    };
     for (gi, (g, bytes)) in grids.iter().enumerate() {
         let per_unit = match g.kind {
             GridKind::Sensors => SENSORS_PER_UNIT,
@@ -731,6 +739,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     what("DC"),
                     paths / PATHS_PER_SECOND,
+                    paths as u64,
                 );
                 continue;
             }
@@ -750,6 +759,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 ],
                 what("V"),
                 paths / PATHS_PER_SECOND,
+                paths as u64,
             );
             if five {
                 push_traced(
@@ -768,6 +778,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     format!("Vd {} {start}..{end}: black room, one bounce", g.name),
                     paths / PATHS_PER_SECOND / 4.0,
+                    paths as u64,
                 );
                 push_traced(
                     UnitKind::Sun {
@@ -785,6 +796,14 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
                     (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,
+                    // A shadow ray per sender and sun, and through BSDF
+                    // materials up to 1024 paths per sender (trace's sun.rs).
+                    ((end - start) * suns.len()) as u64
+                        + if has_bsdf {
+                            ((end - start) as u64) * u64::from(gp.samples.clamp(1, 1024))
+                        } else {
+                            0
+                        },
                 );
             }
         }
@@ -809,6 +828,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 dparams.bounces
             ),
             145.0 * dparams.samples as f64 / PATHS_PER_SECOND,
+            145 * u64::from(dparams.samples),
         );
         if five {
             push_traced(
@@ -819,6 +839,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 &[b"dd v1", &scene_bytes, text.as_bytes()],
                 format!("Dd {}: black outside", w.window.name()),
                 145.0 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+                145 * u64::from(dparams.samples),
             );
         }
     }
@@ -841,6 +862,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             description: format!("{what}: {formula}, night hours skipped"),
             cached: false,
             estimate_s: 0.1,
+            paths: 0,
         });
     }
     for w in &windows {
