@@ -175,7 +175,7 @@ pub const REFERENCE_SEED: u64 = 0x5eed_0f_7e7e;
 /// The presets of the pipeline as (name, bounces, samples, MF), as in
 /// `daylight::project` (plan.rs); the study's rungs of group "preset".
 pub const PRESETS: [(&str, u32, u32, usize); 3] = [
-    ("draft", 2, 1024, 1),
+    ("draft", 4, 1024, 1),
     ("standard", 4, 8192, 1),
     ("high", 6, 65536, 1),
 ];

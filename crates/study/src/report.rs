@@ -4,9 +4,9 @@
 //! PNG (plotters' bitmap backend, the metrics crate's embedded font) and
 //! SVG (plotters' SVG backend; text as `<text>`, so no font is embedded).
 //!
-//! The chart's axes are logarithmic: x is a rung's wall time in seconds
-//! (tracing, sky and products), y its relative RMSE of hourly illuminance
-//! in percent. Circles are rungs with CPU products, triangles GPU
+//! x is a rung's wall time in seconds (tracing, sky and products), on a
+//! log axis; y its relative RMSE of hourly illuminance in percent, linear
+//! from 0. Circles are rungs with CPU products, triangles GPU
 //! products; the front is the red line through ringed points, each
 //! labelled with its rung.
 
@@ -147,25 +147,21 @@ where
 {
     root.fill(&WHITE).map_err(plot_err)?;
     let pts = drawn(study);
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    let (mut x0, mut x1, mut y1) = (f64::MAX, f64::MIN, f64::MIN);
     for &(_, _, x, y) in &pts {
         x0 = x0.min(x);
         x1 = x1.max(x);
-        y0 = y0.min(y);
         y1 = y1.max(y);
     }
     if pts.is_empty() {
-        (x0, x1, y0, y1) = (0.1, 10.0, 0.1, 10.0);
+        (x0, x1, y1) = (0.1, 10.0, 10.0);
     }
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 18))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
-        .build_cartesian_2d(
-            (x0 / 1.5..x1 * 1.5).log_scale(),
-            (y0 / 1.5..y1 * 1.5).log_scale(),
-        )
+        .build_cartesian_2d((x0 / 1.5..x1 * 1.5).log_scale(), 0.0..y1 * 1.15)
         .map_err(plot_err)?;
     chart
         .configure_mesh()
@@ -216,11 +212,12 @@ where
                 .map_err(plot_err)?;
         }
     }
+    // Labels on the front's CPU rows only: a GPU row sits on its CPU twin.
     for &i in &study.front {
-        if let Some(&(_, r, x, y)) = pts.iter().find(|p| p.0 == i) {
+        if let Some(&(_, r, x, y)) = pts.iter().find(|p| p.0 == i && p.1.products == "cpu") {
             chart
                 .draw_series(std::iter::once(Text::new(
-                    format!("{} ({})", r.rung, r.products),
+                    format!(" {}", r.rung),
                     (x, y),
                     ("sans-serif", 12).into_font().color(&BLACK),
                 )))
@@ -242,7 +239,7 @@ where
     }
     root.draw(&Text::new(
         "o CPU products, ^ GPU products, red: Pareto front".to_string(),
-        (80, h_of(root) - 18),
+        (w_of(root) - 430, h_of(root) - 75),
         ("sans-serif", 12).into_font().color(&BLACK),
     ))
     .map_err(plot_err)?;

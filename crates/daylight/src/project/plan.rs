@@ -420,10 +420,12 @@ fn record_of(weather: &Weather, text: &str) -> Option<usize> {
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     let c = &p.config;
     let sim = &c.simulation;
-    // Presets: until the accuracy study picks them from its Pareto front,
-    // they follow common Radiance practice for annual daylight.
+    // Presets: standard and high follow common Radiance practice; draft
+    // is the accuracy study's Pareto point ad1024 (benches/results/
+    // accuracy-demo-room.md): -ab 4 at 1024 samples costs what -ab 2 does
+    // and its DA error is 0.02 against 2.6 percentage points.
     let (ab, ad, mf) = match sim.preset {
-        Preset::Draft => (2, 1024, 1),
+        Preset::Draft => (4, 1024, 1),
         Preset::Standard => (4, 8192, 1),
         Preset::High => (6, 65536, 1),
     };
