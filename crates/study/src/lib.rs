@@ -170,7 +170,7 @@ pub struct Ladder {
 }
 
 /// The default [`Ladder::reference_seed`].
-pub const REFERENCE_SEED: u64 = 0x5eed_0f_7e7e;
+pub const REFERENCE_SEED: u64 = 0x005e_ed0f_7e7e;
 
 /// The presets of the pipeline as (name, bounces, samples, MF), as in
 /// `daylight::project` (plan.rs); the study's rungs of group "preset".
