@@ -22,3 +22,5 @@ mod metrics_cli;
 mod matrix_dc;
 // `daylight matrix view --images`: one picture per Klems patch.
 mod matrix_cli;
+// The accuracy study on a tiny ladder (`daylight study accuracy`).
+mod study;

@@ -112,6 +112,10 @@ pub struct Unit {
     pub cached: bool,
     /// Estimated seconds (0 when cached).
     pub estimate_s: f64,
+    /// Paths (or shadow rays, for sun coefficients) the unit starts when
+    /// computed: senders x samples; 0 for skies and products. The
+    /// accuracy study reports it beside each setting's time.
+    pub paths: u64,
 }
 
 impl Unit {
@@ -416,10 +420,12 @@ fn record_of(weather: &Weather, text: &str) -> Option<usize> {
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     let c = &p.config;
     let sim = &c.simulation;
-    // Presets: until the accuracy study picks them from its Pareto front,
-    // they follow common Radiance practice for annual daylight.
+    // Presets: standard and high follow common Radiance practice; draft
+    // is the accuracy study's Pareto point ad1024 (benches/results/
+    // accuracy-demo-room.md): -ab 4 at 1024 samples costs what -ab 2 does
+    // and its DA error is 0.02 against 2.6 percentage points.
     let (ab, ad, mf) = match sim.preset {
-        Preset::Draft => (2, 1024, 1),
+        Preset::Draft => (4, 1024, 1),
         Preset::Standard => (4, 8192, 1),
         Preset::High => (6, 65536, 1),
     };
@@ -607,6 +613,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             description: what,
             cached: false,
             estimate_s: 1.0,
+            paths: 0,
         };
         u.cached = u.cache_file(&cache_dir).exists();
         u
@@ -684,21 +691,24 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         .map(|w| format!("{:?} {:?};", w.window.primitives(), w.window.frame()))
         .collect();
     let sun_text = format!("{suns:?}");
-    let mut push_traced = |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64| {
-        let key = hash(key_parts);
-        let mut u = Unit {
-            kind,
-            key,
-            description,
-            cached: false,
-            estimate_s: cost,
+    let has_bsdf = scene.primitives.iter().any(|m| m.kind == "BSDF");
+    let mut push_traced =
+        |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64, paths: u64| {
+            let key = hash(key_parts);
+            let mut u = Unit {
+                kind,
+                key,
+                description,
+                cached: false,
+                estimate_s: cost,
+                paths,
+            };
+            u.cached = u.cache_file(&cache_dir).exists();
+            if u.cached {
+                u.estimate_s = 0.0;
+            }
+            units.push(u);
         };
-        u.cached = u.cache_file(&cache_dir).exists();
-        if u.cached {
-            u.estimate_s = 0.0;
-        }
-        units.push(u);
-    };
     for (gi, (g, bytes)) in grids.iter().enumerate() {
         let per_unit = match g.kind {
             GridKind::Sensors => SENSORS_PER_UNIT,
@@ -731,6 +741,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     what("DC"),
                     paths / PATHS_PER_SECOND,
+                    paths as u64,
                 );
                 continue;
             }
@@ -750,6 +761,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 ],
                 what("V"),
                 paths / PATHS_PER_SECOND,
+                paths as u64,
             );
             if five {
                 push_traced(
@@ -768,6 +780,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     format!("Vd {} {start}..{end}: black room, one bounce", g.name),
                     paths / PATHS_PER_SECOND / 4.0,
+                    paths as u64,
                 );
                 push_traced(
                     UnitKind::Sun {
@@ -785,6 +798,14 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                     ],
                     format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
                     (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,
+                    // A shadow ray per sender and sun, and through BSDF
+                    // materials up to 1024 paths per sender (trace's sun.rs).
+                    ((end - start) * suns.len()) as u64
+                        + if has_bsdf {
+                            ((end - start) as u64) * u64::from(gp.samples.clamp(1, 1024))
+                        } else {
+                            0
+                        },
                 );
             }
         }
@@ -809,6 +830,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 dparams.bounces
             ),
             145.0 * dparams.samples as f64 / PATHS_PER_SECOND,
+            145 * u64::from(dparams.samples),
         );
         if five {
             push_traced(
@@ -819,6 +841,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 &[b"dd v1", &scene_bytes, text.as_bytes()],
                 format!("Dd {}: black outside", w.window.name()),
                 145.0 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+                145 * u64::from(dparams.samples),
             );
         }
     }
@@ -841,6 +864,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             description: format!("{what}: {formula}, night hours skipped"),
             cached: false,
             estimate_s: 0.1,
+            paths: 0,
         });
     }
     for w in &windows {
