@@ -251,6 +251,13 @@ impl TraceScene {
         // own cell; the few beyond the grid are placed at random.
         let nu = ((n as f64).sqrt().floor() as u32).max(1);
         let nv = (n / nu).max(1);
+        // A sensor without a direction measures nothing (a zero row, as
+        // the GPU tracer gives), instead of NaN directions.
+        if let Sender::Sensor { normal, .. } = *s {
+            if DVec3::from(normal).normalize_or_zero() == DVec3::ZERO {
+                return acc;
+            }
+        }
         for k in 0..n {
             let mut rng = Sampler::new(p.seed, index, k as u64);
             let (origin, dir, weight, diffuse_events) = match *s {

@@ -166,3 +166,15 @@ fn tracing_in_pieces_equals_tracing_at_once() {
     assert_eq!(whole.row(1), head.row(1));
     assert_eq!(whole.row(4), tail.row(2));
 }
+
+#[test]
+fn a_sensor_without_a_direction_gets_a_zero_row() {
+    let (_, t) = scene("");
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let s = Sender::Sensor {
+        origin: [0.0; 3],
+        normal: [0.0; 3],
+    };
+    let dc = t.trace(&[s], &rec, &TraceParams::default());
+    assert!(dc.data().iter().all(|&v| v == 0.0));
+}
