@@ -396,3 +396,34 @@ fn an_interrupted_run_resumes_from_its_cache() {
         "the same seed gives the same D"
     );
 }
+
+#[test]
+fn the_gpu_tracer_runs_the_pipeline_and_agrees_with_the_cpu() {
+    if daylight::gpu::GpuContext::for_tests().is_none() {
+        return;
+    }
+    let total = |tracer: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = demo(
+            dir.path(),
+            &format!("preset = \"draft\"\nsamples = 8192\ntracer = \"{tracer}\""),
+        );
+        let summary = Project::from_config(&cfg)
+            .unwrap()
+            .plan()
+            .unwrap()
+            .run(&mut Quiet)
+            .unwrap();
+        let (m, _) = io::read(dir.path().join("results/desk.ill.mtx")).unwrap();
+        (
+            m.data().iter().map(|&v| v as f64).sum::<f64>(),
+            summary.stages[1].key.clone(),
+        )
+    };
+    let (cpu, cpu_key) = total("cpu");
+    let (gpu, gpu_key) = total("gpu");
+    // 12 sensors x 8192 paths: the annual totals differ by noise (about
+    // 0.5% measured); the tracer is part of the cache key.
+    assert!((cpu - gpu).abs() < 0.03 * cpu, "cpu {cpu:.0} gpu {gpu:.0}");
+    assert_ne!(cpu_key, gpu_key);
+}

@@ -48,6 +48,13 @@ pub fn sun_solid_angle(diameter_deg: f64) -> f64 {
 }
 
 impl TraceScene {
+    /// Whether any surface has a BSDF material.
+    pub fn has_bsdf(&self) -> bool {
+        self.materials
+            .iter()
+            .any(|m| matches!(m, Material::Bsdf { .. }))
+    }
+
     /// As [`TraceScene::sun_coefficients`], and sunlight scattered by BSDF
     /// surfaces: `params.samples` (at most 1024) hemisphere samples per
     /// sensor find them. Without BSDF materials this is

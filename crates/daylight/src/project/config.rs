@@ -157,6 +157,8 @@ pub struct Simulation {
     /// auto | gpu | cpu.
     #[serde(default)]
     pub backend: BackendName,
+    /// The tracer: cpu (default), gpu or auto.
+    pub tracer: Option<BackendName>,
 }
 
 /// The method.

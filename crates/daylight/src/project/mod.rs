@@ -75,6 +75,9 @@ pub enum ProjectError {
     /// The backend.
     #[error(transparent)]
     Backend(#[from] crate::backend::BackendError),
+    /// The GPU tracer.
+    #[error(transparent)]
+    Trace(#[from] daylight_trace::GpuTraceError),
     /// Writing results.
     #[error("{path}: {source}")]
     Io {

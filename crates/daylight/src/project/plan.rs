@@ -199,6 +199,7 @@ pub struct Plan {
     /// Tracing parameters of the sensor grids.
     pub params: TraceParams,
     pub(crate) backend: Choice,
+    pub(crate) tracer_choice: Choice,
     /// Results folder.
     pub out_dir: PathBuf,
     /// Cache folder.
@@ -507,6 +508,9 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             })
         }
     };
+    // The tracer is part of every traced matrix's key: the CPU and GPU
+    // tracers agree in expectation, not bit for bit.
+    let tracer_choice = choice(sim.tracer.unwrap_or(BackendName::Cpu));
     let two_phase = method.0 == Method::TwoPhase;
     let five = method.0 == Method::FivePhase;
     let windows = if two_phase { Vec::new() } else { windows };
@@ -715,7 +719,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             GridKind::View { .. } => PIXELS_PER_UNIT,
         };
         let gp = g.params;
-        let param_text = format!("{gp:?} mf {mf}");
+        let param_text = format!("{gp:?} mf {mf} tracer {tracer_choice:?}");
         for start in (0..g.senders.len()).step_by(per_unit) {
             let end = (start + per_unit).min(g.senders.len());
             let range = format!("{start}..{end}");
@@ -810,13 +814,14 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             }
         }
     }
+    let dparams_tracer = tracer_choice;
     let dparams = TraceParams {
         bounces: params.bounces.min(2),
         samples: (params.samples / 8).clamp(256, 4000),
         ..params
     };
     for (wi, w) in windows.iter().enumerate() {
-        let text = format!("{dparams:?} mf {mf} {wi} {window_text}");
+        let text = format!("{dparams:?} mf {mf} {wi} {window_text} tracer {dparams_tracer:?}");
         push_traced(
             UnitKind::Daylight {
                 window: wi,
@@ -879,11 +884,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     if suns.is_empty() && five {
         warnings.push("no sun faces a window: the five-phase sun term is zero".into());
     }
-    let backend = match sim.backend {
-        BackendName::Auto => Choice::Auto,
-        BackendName::Gpu => Choice::Gpu,
-        BackendName::Cpu => Choice::Cpu,
-    };
+    let backend = choice(sim.backend);
     Ok(Plan {
         config_path: p.path.clone(),
         method,
@@ -897,12 +898,21 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         sun_hours,
         params,
         backend,
+        tracer_choice,
         out_dir,
         cache_dir,
         units,
         warnings,
         notes,
     })
+}
+
+fn choice(b: BackendName) -> Choice {
+    match b {
+        BackendName::Auto => Choice::Auto,
+        BackendName::Gpu => Choice::Gpu,
+        BackendName::Cpu => Choice::Cpu,
+    }
 }
 
 impl Plan {

@@ -9,7 +9,7 @@ use daylight_matrix::io;
 use daylight_matrix::product::Backend;
 use daylight_matrix::{Format, Header, Matrix};
 use daylight_sky::{sky_matrix, ReinhartSky};
-use daylight_trace::{Receivers, TraceParams};
+use daylight_trace::{CpuTracer, GpuTraceError, Receivers, TraceBackend, TraceParams};
 
 use super::config::{ImageFormat, Method};
 use super::plan::{GridKind, Plan, SkyKind, UnitKind};
@@ -163,6 +163,10 @@ impl Plan {
         if let Some(n) = notice {
             obs.start(&n, 0);
         }
+        let (tracer, notice) = crate::backend::select_trace(self.tracer_choice)?;
+        if let Some(n) = notice {
+            obs.start(&n, 0);
+        }
         for u in &self.units {
             let start = Instant::now();
             obs.start(&u.description, 1);
@@ -172,7 +176,7 @@ impl Plan {
                     false
                 }
                 _ => {
-                    let (m, cached) = self.matrix_unit(u, obs)?;
+                    let (m, cached) = self.matrix_unit(u, tracer.as_ref(), obs)?;
                     match u.kind {
                         UnitKind::Sky(SkyKind::Full) => res.sky = Some(m),
                         UnitKind::Sky(SkyKind::Direct) => res.sky_direct = Some(m),
@@ -239,6 +243,7 @@ impl Plan {
     fn matrix_unit(
         &self,
         u: &super::plan::Unit,
+        tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
         let path = u.cache_file(&self.cache_dir);
@@ -250,7 +255,15 @@ impl Plan {
                 }
             }
         }
-        let m = self.compute(u, obs)?;
+        let m = match self.compute(u, tracer, obs) {
+            // What the GPU tracer does not trace yet (paths scattered by a
+            // BSDF), the CPU does: the same matrix in expectation.
+            Err(ProjectError::Trace(GpuTraceError::Unsupported(why))) => {
+                obs.start(&format!("{why}: this unit traces on the CPU"), 0);
+                self.compute(u, &CpuTracer, obs)?
+            }
+            r => r?,
+        };
         io::write(&path, &m, &self.header(&u.description), Format::Float)?;
         Ok((m, false))
     }
@@ -275,6 +288,7 @@ impl Plan {
     fn compute(
         &self,
         u: &super::plan::Unit,
+        tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<Matrix, ProjectError> {
         let sky_rec = || -> Result<Receivers, ProjectError> {
@@ -287,6 +301,7 @@ impl Plan {
             }
             r
         };
+        let what = &u.description;
         Ok(match &u.kind {
             UnitKind::Sky(SkyKind::Full) => sky_matrix(&self.weather, &self.sky)?.into_matrix(),
             UnitKind::Sky(SkyKind::Direct) => {
@@ -294,7 +309,7 @@ impl Plan {
             }
             UnitKind::Dc { grid, senders } => {
                 let p = self.grids[*grid].params;
-                self.trace_rows(*grid, senders.clone(), &sky_rec()?, &p, &u.description, obs)
+                self.trace_rows(tracer, *grid, senders.clone(), &sky_rec()?, &p, what, obs)?
             }
             UnitKind::View {
                 grid,
@@ -307,13 +322,14 @@ impl Plan {
                     p.bounces = 1;
                 }
                 self.trace_rows(
+                    tracer,
                     *grid,
                     senders.clone(),
                     &windows_rec(),
                     &p,
-                    &u.description,
+                    what,
                     obs,
-                )
+                )?
             }
             UnitKind::Daylight { window, direct } => {
                 let mut p = TraceParams {
@@ -324,15 +340,19 @@ impl Plan {
                 if *direct {
                     p.black = true;
                 }
-                self.tracer
-                    .trace_window(&self.windows[*window].window, &sky_rec()?, &p)
+                tracer.trace_window(&self.tracer, &self.windows[*window].window, &sky_rec()?, &p)?
             }
             UnitKind::Sun { grid, senders } => {
                 let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
                 let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
                 let s = &self.grids[*grid].senders[senders.clone()];
                 let p = self.grids[*grid].params;
-                self.tracer.sun_coefficients_through(s, &dirs, &p)
+                if self.tracer.has_bsdf() {
+                    // Sunlight scattered by BSDF surfaces: CPU only for now.
+                    self.tracer.sun_coefficients_through(s, &dirs, &p)
+                } else {
+                    tracer.sun_coefficients(&self.tracer, s, &dirs)?
+                }
             }
             UnitKind::Product { .. } => unreachable!("products are not cached"),
         })
@@ -340,29 +360,31 @@ impl Plan {
 
     /// Rows of a grid's senders, traced in pieces for progress (the rows
     /// do not depend on the piece size).
+    #[allow(clippy::too_many_arguments)]
     fn trace_rows(
         &self,
+        tracer: &dyn TraceBackend,
         grid: usize,
         range: std::ops::Range<usize>,
         rec: &Receivers,
         params: &TraceParams,
         what: &str,
         obs: &mut dyn Observer,
-    ) -> Matrix {
+    ) -> Result<Matrix, ProjectError> {
         let senders = &self.grids[grid].senders[range.clone()];
-        let piece = 16;
+        // Pieces big enough to keep a GPU busy, small enough for progress.
+        let piece = 256;
         let mut m = Matrix::zeros(senders.len(), rec.bins(), 3);
         obs.start(what, senders.len() as u64);
         for (i, chunk) in senders.chunks(piece).enumerate() {
-            let part = self
-                .tracer
-                .trace_from(range.start + i * piece, chunk, rec, params);
+            let part =
+                tracer.trace_from(&self.tracer, range.start + i * piece, chunk, rec, params)?;
             for r in 0..part.rows() {
                 m.row_mut(i * piece + r).copy_from_slice(part.row(r));
             }
             obs.progress((i * piece + chunk.len()) as u64);
         }
-        m
+        Ok(m)
     }
 
     /// E = V T D S summed over windows and shading states, for the sky
