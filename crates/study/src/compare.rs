@@ -14,9 +14,10 @@
 //!   mean DA (300 lux), of the worst sensor's DA and of sDA, in percentage
 //!   points, over the default office schedule (8:00 to 18:00) and the
 //!   default thresholds of `daylight_metrics::illuminance`.
-//! - ASE needs direct-sun-only illuminance, which the pipeline does not
-//!   write yet (the five-phase direct term stays inside the product), so
-//!   it is `None` (n/a).
+//! - `ase_pp`: absolute difference of ASE (1000 lux from the direct sun
+//!   alone for more than 250 occupied hours), in percentage points, from
+//!   the five-phase direct-sun output (`<grid>.direct.ill.mtx`); `None`
+//!   (n/a) for methods without one.
 //! - `dgp_rmse`, `dgp_max`: root mean square and largest absolute
 //!   difference of DGP over the study's view hours, each picture
 //!   evaluated as evalglare does (`daylight_metrics::glare`); `None` when
@@ -35,6 +36,8 @@ use crate::StudyError;
 pub struct Outputs {
     /// `(grid name, sensors x steps lux)`, in config order.
     pub grids: Vec<(String, Annual)>,
+    /// The direct sun alone per grid (five-phase), in the same order.
+    pub direct: Vec<Option<Annual>>,
     /// `(view name, DGP per study hour)`, in config order.
     pub dgp: Vec<(String, Vec<f64>)>,
 }
@@ -75,7 +78,8 @@ pub fn compare(run: &Outputs, reference: &Outputs) -> Result<Errors, StudyError>
     let (mut sq, mut sum_ref, mut n) = (0.0f64, 0.0f64, 0usize);
     let mut max_annual = 0.0f64;
     let (mut da_pp, mut da_max_pp, mut sda_pp) = (0.0f64, 0.0f64, 0.0f64);
-    for ((name, e), (_, r)) in run.grids.iter().zip(&reference.grids) {
+    let mut ase_pp: Option<f64> = None;
+    for (gi, ((name, e), (_, r))) in run.grids.iter().zip(&reference.grids).enumerate() {
         if e.sensors() != r.sensors() || e.steps() != r.steps() {
             return Err(StudyError::Mismatch(format!(
                 "grid {name}: {} sensors x {} steps against the reference's {} x {}",
@@ -107,8 +111,17 @@ pub fn compare(run: &Outputs, reference: &Outputs) -> Result<Errors, StudyError>
         }
         let schedule = Schedule::office(r.steps());
         let t = Thresholds::default();
-        let me = grid_metrics(e, None, &schedule, &t)?;
-        let mr = grid_metrics(r, None, &schedule, &t)?;
+        let (de, dr) = (
+            run.direct.get(gi).and_then(Option::as_ref),
+            reference.direct.get(gi).and_then(Option::as_ref),
+        );
+        let both = de.is_some() && dr.is_some();
+        let me = grid_metrics(e, de.filter(|_| both), &schedule, &t)?;
+        let mr = grid_metrics(r, dr.filter(|_| both), &schedule, &t)?;
+        if let (Some(a), Some(b)) = (me.ase, mr.ase) {
+            let d = 100.0 * (a - b).abs();
+            ase_pp = Some(ase_pp.map_or(d, |x: f64| x.max(d)));
+        }
         da_pp = da_pp.max(100.0 * (me.da - mr.da).abs());
         sda_pp = sda_pp.max(100.0 * (me.sda - mr.sda).abs());
         for (a, b) in me.sensors.iter().zip(&mr.sensors) {
@@ -142,7 +155,7 @@ pub fn compare(run: &Outputs, reference: &Outputs) -> Result<Errors, StudyError>
         da_pp,
         da_max_pp,
         sda_pp,
-        ase_pp: None,
+        ase_pp,
         dgp_rmse: views.then(|| (dsq / dn.max(1) as f64).sqrt()),
         dgp_max: views.then_some(dmax),
     })
@@ -162,6 +175,7 @@ mod tests {
         v[12 + 10] = s1[1];
         Outputs {
             grids: vec![("g".into(), Annual::from_sensor_major(2, 12, v).unwrap())],
+            direct: vec![None],
             dgp: vec![("v".into(), dgp)],
         }
     }

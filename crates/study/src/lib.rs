@@ -256,7 +256,7 @@ impl Ladder {
         };
         let mut notes = vec![
             "Klems against tensor-tree BSDFs for the sun: not run; it needs one device as both a Klems and a tensor-tree file, and the example scenes ship one (the office's blinds30.xml is Klems only).".to_string(),
-            "ASE: n/a; it needs direct-sun-only illuminance, which the pipeline does not write yet (the five-phase direct term stays inside the product).".to_string(),
+            "ASE: from the five-phase direct-sun output; n/a for two- and three-phase scenes, which have none.".to_string(),
             "Rays: paths started by the traced units (senders x samples, window D paths, sun shadow rays), as the plan counts them.".to_string(),
         ];
         if views.is_empty() {
@@ -407,6 +407,7 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
     }
     let mut out = Outputs {
         grids: Vec::new(),
+        direct: Vec::new(),
         dgp: Vec::new(),
     };
     for g in &plan.grids {
@@ -416,6 +417,15 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
                 let (m, _) = daylight_matrix::io::read(&path).map_err(ProjectError::from)?;
                 let a = Annual::from_matrix(&m, Layout::HoursBySensors, m.rows())?;
                 out.grids.push((g.name.clone(), a));
+                // Five-phase runs write the direct sun alone (for ASE).
+                let path = plan.out_dir.join(format!("{}.direct.ill.mtx", g.name));
+                let direct = if path.exists() {
+                    let (m, _) = daylight_matrix::io::read(&path).map_err(ProjectError::from)?;
+                    Some(Annual::from_matrix(&m, Layout::HoursBySensors, m.rows())?)
+                } else {
+                    None
+                };
+                out.direct.push(direct);
             }
             daylight::project::GridKind::View { .. } => {
                 let prefix = format!("{}_", g.name);
