@@ -504,6 +504,30 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     let two_phase = method.0 == Method::TwoPhase;
     let five = method.0 == Method::FivePhase;
     let windows = if two_phase { Vec::new() } else { windows };
+    if five {
+        // Cds is traced through the scene's own BSDF material (the sun
+        // needs the fenestration itself, not its Klems T): a T from another
+        // file changes the sky terms but not the sun term.
+        for (g, w) in c.windows.iter().zip(&windows) {
+            let traced = bsdf_file_of(&scene, &g.material);
+            for (name, xml) in &w.states {
+                let same = traced
+                    .as_ref()
+                    .is_some_and(|t| std::fs::read(t).ok() == std::fs::read(xml).ok());
+                if !same {
+                    warnings.push(format!(
+                        "window {}: state {name:?} takes T from {}, but Cds is traced through \
+                         the scene material's BSDF ({}): the five-phase sun term keeps that one",
+                        g.name,
+                        xml.display(),
+                        traced
+                            .as_ref()
+                            .map_or("none".into(), |t| t.display().to_string())
+                    ));
+                }
+            }
+        }
+    }
 
     // Grids: sensors, then views.
     let mut grids = Vec::new();
@@ -668,9 +692,12 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     // senders and the tracing parameters; not on the weather nor on the T
     // of the products. Sun coefficients also see the BSDF files the
     // scene's materials name (the direct sun is traced through them).
+    // Paths enter the keys relative to the config's folder, so that the
+    // cache is found whichever folder `daylight run` starts in.
     let mut scene_bytes = Vec::new();
     for f in &scene.files {
-        scene_bytes.extend_from_slice(f.display().to_string().as_bytes());
+        let named = f.strip_prefix(&p.dir).unwrap_or(f);
+        scene_bytes.extend_from_slice(named.display().to_string().as_bytes());
         scene_bytes.extend_from_slice(&read_bytes(f)?);
     }
     let mut material_bytes = Vec::new();

@@ -131,16 +131,41 @@ fn stack(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
 
 /// `dst[:, cols[j]] += sign * src[:, j]`.
 fn scatter_add(dst: &mut Matrix, src: &Matrix, cols: &[usize], sign: f32) {
-    let nc = dst.ncomp();
+    debug_assert_eq!(dst.ncomp(), src.ncomp());
     for r in 0..dst.rows() {
         for (j, &c) in cols.iter().enumerate() {
-            let s = src.element(r, j).to_vec();
+            let s = src.element(r, j);
             for (d, v) in dst.element_mut(r, c).iter_mut().zip(s) {
                 *d += sign * v;
             }
         }
-        debug_assert_eq!(nc, src.ncomp());
     }
+}
+
+/// Blocks with the same rows side by side: `[A | B | ...]`.
+fn side_by_side(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
+    if let [only] = blocks {
+        return Ok(only.clone());
+    }
+    let rows = blocks.first().map_or(0, Matrix::rows);
+    let cols: usize = blocks.iter().map(Matrix::cols).sum();
+    let mut m = Matrix::zeros(rows, cols, 3);
+    for r in 0..rows {
+        let mut at = 0;
+        for b in blocks {
+            if b.rows() != rows || b.ncomp() != 3 {
+                return Err(daylight_matrix::MatrixError::dimensions(format!(
+                    "side by side: {} next to {rows} rows",
+                    b.shape()
+                ))
+                .into());
+            }
+            let row = b.row(r);
+            m.row_mut(r)[at..at + row.len()].copy_from_slice(row);
+            at += row.len();
+        }
+    }
+    Ok(m)
 }
 
 impl Plan {
@@ -163,12 +188,18 @@ impl Plan {
         if let Some(n) = notice {
             obs.start(&n, 0);
         }
+        // T of every shading state, read once for all the products.
+        let mut ts: Option<Vec<Vec<Matrix>>> = None;
         for u in &self.units {
             let start = Instant::now();
             obs.start(&u.description, 1);
             let cached = match &u.kind {
                 UnitKind::Product { grid } => {
-                    outputs.extend(self.product(*grid, &res, backend.as_ref())?);
+                    if ts.is_none() {
+                        ts = Some(self.transmissions()?);
+                    }
+                    let ts = ts.as_deref().unwrap_or_default();
+                    outputs.extend(self.product(*grid, &res, ts, backend.as_ref())?);
                     false
                 }
                 _ => {
@@ -365,23 +396,50 @@ impl Plan {
         m
     }
 
-    /// E = V T D S summed over windows and shading states, for the sky
-    /// columns `cols` (record indices).
-    fn three_phase(
+    /// The Klems T of every window's shading states, read once per run
+    /// (`[window][state]`).
+    fn transmissions(&self) -> Result<Vec<Vec<Matrix>>, ProjectError> {
+        self.windows
+            .iter()
+            .map(|w| {
+                w.states
+                    .iter()
+                    .map(|(_, xml)| {
+                        daylight_bsdf::klems_transmission_matrix(xml).map_err(|e| {
+                            ProjectError::Config {
+                                path: self.config_path.clone(),
+                                message: format!("window {}: {e}", w.window.name()),
+                            }
+                        })
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The sum over `terms` of `sign V T D S`, over windows and shading
+    /// states, for the sky columns `cols` (record indices). Each term is
+    /// (V, the D of each window, its sky, sign): three-phase is one term,
+    /// five-phase's V T D S - Vd T Dd Sd two. The terms of one state are
+    /// one product, `[V T D | -Vd T Dd] . [S; Sd]`: the small `V T D`
+    /// factors first, then a single pass over the hours, with no
+    /// separate direct-only product to subtract afterwards.
+    fn phases(
         &self,
-        v: &Matrix,
-        d: &[Option<Matrix>],
-        sky: &Matrix,
+        terms: &[(&Matrix, &[Option<Matrix>], &Matrix, f32)],
+        ts: &[Vec<Matrix>],
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<Matrix, ProjectError> {
-        let mut e = Matrix::zeros(v.rows(), cols.len(), 3);
+        let rows = terms.first().map_or(0, |t| t.0.rows());
+        let mut e: Option<Matrix> = None;
+        let all_hours = terms
+            .iter()
+            .all(|t| cols.len() == t.2.cols() && cols.iter().enumerate().all(|(j, &c)| j == c));
         for (wi, w) in self.windows.iter().enumerate() {
-            let vw = v.select_columns(
-                &(wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect::<Vec<_>>(),
-            );
-            let dw = d[wi].as_ref().expect("D units come before the products");
-            for (si, (_, xml)) in w.states.iter().enumerate() {
+            let patches: Vec<usize> =
+                (wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect();
+            for (si, t) in ts[wi].iter().enumerate() {
                 // The columns of this state's hours.
                 let mine: Vec<usize> = (0..cols.len())
                     .filter(|&j| w.schedule[cols[j]] == si)
@@ -389,23 +447,48 @@ impl Plan {
                 if mine.is_empty() {
                     continue;
                 }
-                let t = daylight_bsdf::klems_transmission_matrix(xml).map_err(|e| {
-                    ProjectError::Config {
-                        path: self.config_path.clone(),
-                        message: format!("window {}: {e}", w.window.name()),
+                let every = all_hours && mine.len() == cols.len();
+                let hours: Vec<usize> = mine.iter().map(|&j| cols[j]).collect();
+                let mut factors = Vec::with_capacity(terms.len());
+                let mut skies = Vec::with_capacity(terms.len());
+                for (v, d, sky, sign) in terms {
+                    let vw = if self.windows.len() == 1 {
+                        (*v).clone()
+                    } else {
+                        v.select_columns(&patches)
+                    };
+                    let dw = d[wi].as_ref().expect("D units come before the products");
+                    let mut vtd = backend.multiply(&vw, &backend.multiply(t, dw)?)?;
+                    if *sign != 1.0 {
+                        vtd.data_mut().iter_mut().for_each(|x| *x *= sign);
                     }
-                })?;
-                let vtd = backend.multiply(&vw, &backend.multiply(&t, dw)?)?;
-                let s = sky.select_columns(&mine.iter().map(|&j| cols[j]).collect::<Vec<_>>());
-                scatter_add(&mut e, &backend.multiply(&vtd, &s)?, &mine, 1.0);
+                    factors.push(vtd);
+                    skies.push(if every {
+                        (*sky).clone()
+                    } else {
+                        sky.select_columns(&hours)
+                    });
+                }
+                let a = side_by_side(&factors)?;
+                let b = Matrix::stack_rows(&skies)?;
+                let part = backend.multiply(&a, &b)?;
+                match e.as_mut() {
+                    None if every => e = Some(part),
+                    None => {
+                        let mut z = Matrix::zeros(rows, cols.len(), 3);
+                        scatter_add(&mut z, &part, &mine, 1.0);
+                        e = Some(z);
+                    }
+                    Some(z) => scatter_add(z, &part, &mine, 1.0),
+                }
             }
         }
-        Ok(e)
+        Ok(e.unwrap_or_else(|| Matrix::zeros(rows, cols.len(), 3)))
     }
 
-    /// Cds . Ssun for the sky columns `cols`: a gather, each hour's one sun.
-    fn sun_term(&self, cds: &Matrix, cols: &[usize]) -> Matrix {
-        let mut e = Matrix::zeros(cds.rows(), cols.len(), 3);
+    /// Adds Cds . Ssun for the sky columns `cols` to `e`: a gather, each
+    /// hour's one sun.
+    fn add_sun_term(&self, e: &mut Matrix, cds: &Matrix, cols: &[usize]) {
         let col_of: std::collections::HashMap<usize, usize> =
             self.suns.iter().enumerate().map(|(i, &p)| (p, i)).collect();
         let by_record: std::collections::HashMap<usize, &daylight_sky::SunEntry> =
@@ -421,11 +504,10 @@ impl Plan {
                 let k = cds.element(r, c);
                 let out = e.element_mut(r, j);
                 for ch in 0..3 {
-                    out[ch] = k[ch] * sun.rgb[ch];
+                    out[ch] = (out[ch] as f64 + k[ch] as f64 * sun.rgb[ch] as f64) as f32;
                 }
             }
         }
-        e
     }
 
     /// The hourly values of a grid (RGB radiance or irradiance) for the
@@ -434,6 +516,7 @@ impl Plan {
         &self,
         grid: usize,
         res: &Results,
+        ts: &[Vec<Matrix>],
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<Matrix, ProjectError> {
@@ -444,14 +527,20 @@ impl Plan {
                 backend.multiply(&dc, &sky.select_columns(cols))?
             }
             Method::ThreePhase => {
-                self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?
+                let v = stack(&res.v[grid])?;
+                self.phases(&[(&v, &res.d, sky, 1.0)], ts, cols, backend)?
             }
             _ => {
-                let e3 = self.three_phase(&stack(&res.v[grid])?, &res.d, sky, cols, backend)?;
                 let sd = res.sky_direct.as_ref().expect("the direct sky comes first");
-                let e3d = self.three_phase(&stack(&res.vd[grid])?, &res.dd, sd, cols, backend)?;
-                let esun = self.sun_term(&stack(&res.cds[grid])?, cols);
-                Matrix::five_phase(&e3, &e3d, &esun)?
+                let (v, vd) = (stack(&res.v[grid])?, stack(&res.vd[grid])?);
+                let mut e = self.phases(
+                    &[(&v, &res.d, sky, 1.0), (&vd, &res.dd, sd, -1.0)],
+                    ts,
+                    cols,
+                    backend,
+                )?;
+                self.add_sun_term(&mut e, &stack(&res.cds[grid])?, cols);
+                e
             }
         })
     }
@@ -461,6 +550,7 @@ impl Plan {
         &self,
         grid: usize,
         res: &Results,
+        ts: &[Vec<Matrix>],
         backend: &dyn Backend,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
@@ -469,7 +559,9 @@ impl Plan {
         match &g.kind {
             GridKind::Sensors => {
                 let steps: Vec<usize> = (0..self.weather.records.len()).collect();
-                let e = self.hourly(grid, res, &steps, backend)?.to_photometric()?;
+                let e = self
+                    .hourly(grid, res, ts, &steps, backend)?
+                    .to_photometric()?;
                 let ill = e.transpose(); // hours x sensors, as .ill files
                 let mtx = self.out_dir.join(format!("{}.ill.mtx", g.name));
                 io::write(
@@ -493,7 +585,7 @@ impl Plan {
                 if hours.is_empty() {
                     return Ok(written);
                 }
-                let e = self.hourly(grid, res, hours, backend)?;
+                let e = self.hourly(grid, res, ts, hours, backend)?;
                 for (j, &rec) in hours.iter().enumerate() {
                     let r = &self.weather.records[rec];
                     let ext = match format {
