@@ -201,11 +201,22 @@ impl Accel {
     }
 }
 
+/// How far, in barycentric units, a triangle reaches past its edges: a few
+/// f32 roundings of the coordinates (about 1e-7 each), a few micrometres
+/// on a metre-sized polygon.
+const EDGE_TOLERANCE: f32 = 1e-6;
+
 /// Möller-Trumbore as obvhs's `Triangle::intersect`, with one change: the
 /// edges are inclusive. obvhs tests the barycentric sign bits, so a ray
 /// through an edge shared by two triangles, where a coordinate comes out as
 /// -0.0, misses both (a zenith ray through the diagonal of a square roof
 /// went through it). `>= 0.0` counts -0.0 as on the edge and rejects NaN.
+/// That is not enough in f32: the two triangles of a shared edge compute
+/// its barycentric coordinate from different vertices, and a ray exactly
+/// through the edge can come out at -1e-8 in both (a sensor on a 0.5 m
+/// grid saw a 45-degree sun through the edge between the office window
+/// and its wall). Each triangle therefore reaches [`EDGE_TOLERANCE`] past
+/// its edges: a closest-hit query may find both, never neither.
 fn intersect(t: &OTri, ray: &ORay) -> f32 {
     let e1 = t.v0 - t.v1;
     let e2 = t.v2 - t.v0;
@@ -216,7 +227,7 @@ fn intersect(t: &OTri, ray: &ORay) -> f32 {
     let u = r.dot(e2) * inv_det;
     let v = r.dot(e1) * inv_det;
     let w = 1.0 - u - v;
-    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
+    if inv_det != 0.0 && u >= -EDGE_TOLERANCE && v >= -EDGE_TOLERANCE && w >= -EDGE_TOLERANCE {
         let t = n.dot(c) * inv_det;
         if t >= ray.tmin && t <= ray.tmax {
             return t;
