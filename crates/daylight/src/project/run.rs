@@ -422,8 +422,9 @@ impl Plan {
     /// (V, the D of each window, its sky, sign): three-phase is one term,
     /// five-phase's V T D S - Vd T Dd Sd two. The terms of one state are
     /// one product, `[V T D | -Vd T Dd] . [S; Sd]`: the small `V T D`
-    /// factors first, then a single pass over the hours, with no
-    /// separate direct-only product to subtract afterwards.
+    /// factors first (always on the CPU), then a single pass over the
+    /// hours on `backend`, with no separate direct-only product to
+    /// subtract afterwards.
     fn phases(
         &self,
         terms: &[(&Matrix, &[Option<Matrix>], &Matrix, f32)],
@@ -458,7 +459,10 @@ impl Plan {
                         v.select_columns(&patches)
                     };
                     let dw = d[wi].as_ref().expect("D units come before the products");
-                    let mut vtd = backend.multiply(&vw, &backend.multiply(t, dw)?)?;
+                    // The factors are at most a few thousand rows by 146:
+                    // on the CPU they cost less than one GPU submission.
+                    let cpu = daylight_matrix::product::CpuBackend::default();
+                    let mut vtd = cpu.multiply(&vw, &cpu.multiply(t, dw)?)?;
                     if *sign != 1.0 {
                         vtd.data_mut().iter_mut().for_each(|x| *x *= sign);
                     }
