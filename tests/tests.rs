@@ -10,6 +10,8 @@ mod timestep;
 mod product;
 // `daylight run`: the pipeline against Radiance, its plan, cache and errors.
 mod run;
+// Three-, five-phase and view luminance of the office against Radiance's pipeline.
+mod radiance_phases;
 // WGSL kernels of other crates on the GPU against their CPU references.
 mod gpu_kernels;
 // `daylight bsdf info | klems | eval` against the fixtures.

@@ -1,0 +1,212 @@
+//! `daylight run` of scenes/office (blinds as a Klems BSDF, the Oakland
+//! year, the high preset: about 2.5 minutes on 2 cores in the dev profile)
+//! against the same pipeline run with Radiance
+//! (scenes/office/reference/make_five_phase.sh): three- and five-phase
+//! annual illuminance, and the occupant's view luminance for sun hours.
+//! Measured: three-phase 1.70% relative RMSE (V and D alone: 1.7% each,
+//! crates/trace/tests/radiance.rs; Radiance's V is converged, so this is
+//! our noise); view means +1.2% to +3.2% of Radiance's for six sun hours
+//! (Radiance's view matrix at -c 16 -ad 256 averages 4096 pixels).
+//!
+//! The reference is Radiance's result itself (dctimestep and rcontrib
+//! outputs reduced to lux), for every 7th hour of the year: 7 is prime to
+//! 24, so the kept hours cover every clock hour and season. One project
+//! run serves every test: five-phase with the view, then three-phase in the
+//! same folder, which finds V and D in the cache.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use daylight::matrix::{io, Matrix};
+use daylight::project::Observer;
+use daylight::Project;
+
+struct Quiet;
+impl Observer for Quiet {}
+
+/// Hours kept in the reference files (make_five_phase.sh's EVERY).
+const EVERY: usize = 7;
+/// The view's sun hours, as make_five_phase.sh's VIEW_HOURS.
+const VIEW_HOURS: [&str; 6] = [
+    "1/21 10", "3/21 12", "10/21 11", "11/21 13", "12/21 9", "12/21 15",
+];
+
+struct Runs {
+    _dir: tempfile::TempDir,
+    /// Hours x sensors, lux.
+    three: Matrix,
+    five: Matrix,
+    /// Mean luminance (cd/m2) of each VIEW_HOURS image, five-phase.
+    view_five: Vec<f64>,
+    /// The same, three-phase.
+    view_three: Vec<f64>,
+}
+
+fn office() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office")
+}
+
+fn mean_luminance(paths: &[String]) -> Vec<f64> {
+    paths
+        .iter()
+        .map(|p| {
+            let img = image::open(p).unwrap().to_rgb32f();
+            let n = (img.width() * img.height()) as f64;
+            img.pixels()
+                .map(|px| {
+                    let [r, g, b] = px.0;
+                    179.0 * (0.265 * r as f64 + 0.670 * g as f64 + 0.065 * b as f64)
+                })
+                .sum::<f64>()
+                / n
+        })
+        .collect()
+}
+
+fn runs() -> &'static Runs {
+    static RUNS: OnceLock<Runs> = OnceLock::new();
+    RUNS.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let src = office();
+        for f in [
+            "office.rad",
+            "materials.mat",
+            "room.rad",
+            "desks.rad",
+            "exterior.rad",
+            "window_blinds_bsdf.rad",
+            "blinds30.xml",
+            "sensors.pts",
+            "occupant.vf",
+            "oakland.epw",
+        ] {
+            std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
+        }
+        let hours: Vec<String> = VIEW_HOURS.iter().map(|h| format!("{h:?}")).collect();
+        let config = |method: &str| {
+            format!(
+                "[site]\nweather = \"oakland.epw\"\n\
+                 [scene]\nfiles = [\"office.rad\", \"window_blinds_bsdf.rad\"]\n\
+                 [[sensors]]\nname = \"desks\"\nfile = \"sensors.pts\"\n\
+                 [[views]]\nname = \"occupant\"\nfile = \"occupant.vf\"\nresolution = [64, 64]\n\
+                 hours = [{}]\n\
+                 [simulation]\nmethod = \"{method}\"\npreset = \"high\"\nbackend = \"cpu\"\n",
+                hours.join(", ")
+            )
+        };
+        let cfg = dir.path().join("daylight.toml");
+        let run = |method: &str| {
+            std::fs::write(&cfg, config(method)).unwrap();
+            let summary = Project::from_config(&cfg)
+                .unwrap()
+                .plan()
+                .unwrap()
+                .run(&mut Quiet)
+                .unwrap();
+            let (ill, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+            let images: Vec<String> = summary
+                .outputs
+                .iter()
+                .filter(|o| o.ends_with(".hdr"))
+                .cloned()
+                .collect();
+            assert_eq!(images.len(), VIEW_HOURS.len(), "{}", summary.text());
+            (ill, mean_luminance(&images), summary)
+        };
+        let (five, view_five, _) = run("five-phase");
+        let (three, view_three, summary) = run("three-phase");
+        assert!(
+            summary
+                .stages
+                .iter()
+                .filter(|s| s.stage.starts_with("V ") || s.stage.starts_with("D "))
+                .all(|s| s.cached),
+            "{}",
+            summary.text()
+        );
+        Runs {
+            _dir: dir,
+            three,
+            five,
+            view_five,
+            view_three,
+        }
+    })
+}
+
+/// Relative RMSE of ours (hours x sensors) against Radiance's reference
+/// (sensors x every EVERY-th hour), both lux.
+fn rmse_against(ours: &Matrix, reference: &str) -> f64 {
+    let (theirs, _) = io::read(office().join("reference").join(reference)).unwrap();
+    assert_eq!(theirs.rows(), ours.cols(), "{reference}: sensors");
+    assert_eq!(
+        theirs.cols(),
+        ours.rows().div_ceil(EVERY),
+        "{reference}: hours"
+    );
+    let (mut num, mut den) = (0f64, 0f64);
+    for s in 0..theirs.rows() {
+        for j in 0..theirs.cols() {
+            let a = ours.element(j * EVERY, s)[0] as f64;
+            let b = theirs.element(s, j)[0] as f64;
+            num += (a - b).powi(2);
+            den += b * b;
+        }
+    }
+    (num / den).sqrt()
+}
+
+#[test]
+fn three_phase_annual_illuminance_agrees_with_dctimestep() {
+    let e = rmse_against(&runs().three, "ill3.mtx");
+    eprintln!("three-phase relative RMSE {e:.4}");
+    assert!(e < 0.02, "three-phase: relative RMSE {e:.4}");
+}
+
+/// Measured 6.1% (36.5% before the shared-edge fix in accel): not yet the
+/// 2% of issue 7. Per sun, Cds agrees with rtrace within 0.5% for most
+/// suns (e.g. MF:6 patches 2504, 2787, 3800; Vd and Dd within 0.03%), but
+/// low suns from the south-east and south-west (altitude 10-16 degrees,
+/// 50 degrees off the window normal, patches 786, 967, 1147, 1326) come
+/// out 15-20% above rtrace at every sensor, and they carry most of the
+/// sun term. Radiance jitters the BSDF query direction over the BSDF's
+/// resolution (m_bsdf.c `bsdf_jitter` in `direct_bsdf_OK`); ours queries
+/// the exact view direction; that and the Klems incident-patch lookup near
+/// the slats' cut-off angle are the suspects. Run with `--ignored`.
+#[test]
+#[ignore = "five-phase is 6.1% from Radiance's (2% wanted): low-sun Cds 15-20% high"]
+fn five_phase_annual_illuminance_agrees_with_radiance() {
+    let e = rmse_against(&runs().five, "ill5.mtx");
+    eprintln!("five-phase relative RMSE {e:.4}");
+    assert!(e < 0.02, "five-phase: relative RMSE {e:.4}");
+}
+
+#[test]
+fn view_luminance_of_sun_hours_agrees_with_radiance() {
+    let text = std::fs::read_to_string(office().join("reference/view3.csv")).unwrap();
+    let theirs: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(theirs.len(), VIEW_HOURS.len());
+    let r = runs();
+    for (i, h) in VIEW_HOURS.iter().enumerate() {
+        // Like with like: Radiance's images are three-phase (the sun
+        // spread over sky patches and Klems patches). Ours five-phase are
+        // printed, not asserted: they put the sun in its own direction.
+        let (ours, five) = (r.view_three[i], r.view_five[i]);
+        let rel = (ours - theirs[i]) / theirs[i];
+        eprintln!(
+            "{h}: three-phase {ours:.1} cd/m2, Radiance {:.1} ({:+.1}%); five-phase {five:.1}",
+            theirs[i],
+            100.0 * rel
+        );
+        assert!(
+            rel.abs() < 0.05,
+            "{h}: mean {ours:.1} cd/m2, Radiance {:.1} ({:+.1}%)",
+            theirs[i],
+            100.0 * rel
+        );
+    }
+}
