@@ -163,18 +163,20 @@ fn three_phase_annual_illuminance_agrees_with_dctimestep() {
     assert!(e < 0.02, "three-phase: relative RMSE {e:.4}");
 }
 
-/// Measured 6.1% (36.5% before the shared-edge fix in accel): not yet the
-/// 2% of issue 7. Per sun, Cds agrees with rtrace within 0.5% for most
-/// suns (e.g. MF:6 patches 2504, 2787, 3800; Vd and Dd within 0.03%), but
-/// low suns from the south-east and south-west (altitude 10-16 degrees,
-/// 50 degrees off the window normal, patches 786, 967, 1147, 1326) come
-/// out 15-20% above rtrace at every sensor, and they carry most of the
-/// sun term. Radiance jitters the BSDF query direction over the BSDF's
-/// resolution (m_bsdf.c `bsdf_jitter` in `direct_bsdf_OK`); ours queries
-/// the exact view direction; that and the Klems incident-patch lookup near
-/// the slats' cut-off angle are the suspects. Run with `--ignored`.
+/// Measured 2.65%, not yet the 2% of issue 7 (36.5% before the
+/// shared-edge fix in accel, 6.1% with ours at 1024 Cds samples and
+/// Radiance's at -ad 1024, 5.0% with Radiance's at -ad 4096). What is
+/// left is Monte Carlo noise in Cds on both sides: f of the blinds peaks
+/// at 5.5/sr in one Klems patch for the low south-east and south-west
+/// suns that carry most of the sun term, so a sensor's value rests on the
+/// few hemisphere samples that see that patch. Per sun, the sums over the
+/// sensors agree within 2% (0.6% weighted by sun hours; Vd and Dd within
+/// 0.03%). Radiance's own Cds moves by 16% for those suns between -ad 1024
+/// and -ad 16384 -as 0 (MF:6 patch 1147: 0.0120, 0.0134 at -as 0, 0.0144);
+/// a reference at -ad 16384 (about 20 minutes here) should close the gap.
+/// Run with `--ignored`.
 #[test]
-#[ignore = "five-phase is 6.1% from Radiance's (2% wanted): low-sun Cds 15-20% high"]
+#[ignore = "five-phase is 2.65% from Radiance's (2% wanted): Cds noise of the reference"]
 fn five_phase_annual_illuminance_agrees_with_radiance() {
     let e = rmse_against(&runs().five, "ill5.mtx");
     eprintln!("five-phase relative RMSE {e:.4}");

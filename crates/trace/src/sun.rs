@@ -49,7 +49,7 @@ pub fn sun_solid_angle(diameter_deg: f64) -> f64 {
 
 impl TraceScene {
     /// As [`TraceScene::sun_coefficients`], and sunlight scattered by BSDF
-    /// surfaces: `params.samples` (at most 1024) hemisphere samples per
+    /// surfaces: `params.samples` (at most 8192) hemisphere samples per
     /// sensor find them. Without BSDF materials this is
     /// `sun_coefficients`.
     pub fn sun_coefficients_through(
@@ -71,7 +71,7 @@ impl TraceScene {
             .iter()
             .map(|&s| DVec3::from(s).normalize_or_zero())
             .collect();
-        let n = params.samples.clamp(1, 1024);
+        let n = params.samples.clamp(1, 8192);
         let rows: Vec<Vec<f64>> = senders
             .par_iter()
             .enumerate()

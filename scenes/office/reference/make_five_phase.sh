@@ -17,7 +17,7 @@
 #   Vd   rfluxmtx -I+ -ab 1 -ad 65536, every material black
 #   Dd   rfluxmtx -c 2000 -ab 0, every material black
 #   Sd   gendaymtx -d -m 1;  S: gendaymtx -m 1;  Ssun: gendaymtx -5 .533 -m 6
-#   Cds  rtrace -I+ -ab 1 -ad 1024 -dc 1 -dt 0 -dj 0 -aa 0, one run per
+#   Cds  rtrace -I+ -ab 1 -ad 4096 -lw 1e-6 -dc 1 -dt 0 -dj 0 -aa 0, one run per
 #        sun (a `light` of radiance 1 1 1, 0.533 degrees), black room and
 #        exterior with the BSDF window, as the five-phase tutorial's
 #        rcontrib would compute it (rcontrib itself loses the light the
@@ -107,15 +107,20 @@ echo "suns traced: $(wc -l < "$T/suns.txt") of $(wc -l < "$T/occurs.txt") occurr
 # most of the sunlight that the BSDF window scatters in this build, and
 # all of it for suns above about 50 degrees (sun 3800, altitude 50 deg:
 # rcontrib -V+ 1.6e-8, rtrace 1.98e-5 summed over the sensors; lowering
-# -lw changes nothing), while rtrace agrees with itself from -ad 1024 to
-# 16384 within 0.4%.
+# -lw changes nothing). rtrace needs -ad 4096: for the low suns whose
+# light through the slats peaks in one Klems patch (patch 1147) it gives
+# 0.0120 at -ad 1024, 0.0134 at -ad 1024 -as 0, 0.0143 at -ad 4096 and
+# 0.0144 at -ad 16384 -as 0 (lux per unit sun radiance, summed over the
+# sensors); for smooth ones (2504) -ad 1024 already agrees with 16384
+# within 0.4%. Per sensor the -ad 4096 values still carry noise (the
+# five-phase test's 2.65%); about 4 minutes here for the 556 suns.
 (cd .. && oconv "$T/black.rad" window_blinds_bsdf.rad) > "$T/cds_base.oct"
 if [ ! -s "$T/cds_rt.txt" ]; then
     : > "$T/cds_rt.part"
     while read -r bin dx dy dz; do
         printf 'void light solar 0 0 3 1 1 1\nsolar source sun 0 0 4 %s %s %s 0.533\n' "$dx" "$dy" "$dz" > "$T/sun1.rad"
         (cd .. && oconv -i "$T/cds_base.oct" "$T/sun1.rad") > "$T/sun1.oct"
-        (cd .. && nice rtrace -h -I+ -ab 1 -ad 1024 -lw 1e-4 -aa 0 -dc 1 -dt 0 -dj 0 -n 2 "$T/sun1.oct" < sensors.pts) >> "$T/cds_rt.part"
+        (cd .. && nice rtrace -h -I+ -ab 1 -ad 4096 -lw 1e-6 -aa 0 -dc 1 -dt 0 -dj 0 -n 2 "$T/sun1.oct" < sensors.pts) >> "$T/cds_rt.part"
     done < "$T/suns.txt"
     mv "$T/cds_rt.part" "$T/cds_rt.txt"
 fi
