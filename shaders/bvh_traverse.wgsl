@@ -57,6 +57,8 @@ const STACK_SIZE: u32 = 64u;
 const FAR: f32 = 3.40282347e38;
 const F32_EPSILON: f32 = 1.1920929e-7;
 const SIGN_BIT: u32 = 0x80000000u;
+// How far a triangle reaches past its edges (crates/accel/src/bvh.rs).
+const EDGE_TOLERANCE: f32 = 1e-6;
 
 fn safe_inverse(x: f32) -> f32 {
     if abs(x) <= F32_EPSILON {
@@ -93,9 +95,10 @@ fn tri_t(t: Tri, o: vec3<f32>, d: vec3<f32>, tmin: f32, tmax: f32) -> f32 {
     let u = dot3(r, e2) * inv_det;
     let v = dot3(r, e1) * inv_det;
     let w = 1.0 - u - v;
-    // Inclusive edges (a barycentric -0.0 counts as on the triangle), so
-    // a ray through an edge shared by two triangles hits one of them.
-    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
+    // Each triangle reaches EDGE_TOLERANCE (barycentric) past its edges,
+    // as the CPU's: a ray through an edge shared by two triangles hits at
+    // least one of them despite f32 rounding.
+    if inv_det != 0.0 && u >= -EDGE_TOLERANCE && v >= -EDGE_TOLERANCE && w >= -EDGE_TOLERANCE {
         let tt = dot3(n, c) * inv_det;
         if tt >= tmin && tt <= tmax {
             return tt;

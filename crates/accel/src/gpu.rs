@@ -255,7 +255,11 @@ fn tri_t(t: &GpuTriangle, o: [f32; 3], d: [f32; 3], tmin: f32, tmax: f32) -> f32
     let u = dot(r, e2) * inv_det;
     let v = dot(r, e1) * inv_det;
     let w = 1.0 - u - v;
-    if inv_det != 0.0 && u >= 0.0 && v >= 0.0 && w >= 0.0 {
+    if inv_det != 0.0
+        && u >= -crate::bvh::EDGE_TOLERANCE
+        && v >= -crate::bvh::EDGE_TOLERANCE
+        && w >= -crate::bvh::EDGE_TOLERANCE
+    {
         let tt = dot(n, c) * inv_det;
         if tt >= tmin && tt <= tmax {
             return tt;
