@@ -73,6 +73,7 @@ use daylight_matrix::Matrix;
 use daylight_sky::ReinhartSky;
 
 use crate::material::Material;
+use crate::rng::Stratified;
 use crate::tracer::{Receivers, Sender, TraceParams, TraceScene};
 use crate::window::Window;
 
@@ -447,8 +448,7 @@ impl GpuTracer {
         tables.extend_from_slice(window);
         let sky = k.upload("trace tables", bytemuck::cast_slice(&tables));
         let n = params.samples.max(1);
-        let nu = ((n as f64).sqrt().floor() as u32).max(1);
-        let nv = (n / nu).max(1);
+        let Stratified { nu, nv } = Stratified::new(n);
         // Work items: `per_item` samples of one sender; when a sender has
         // fewer than 64 (a view with a few paths per pixel), `rows` whole
         // senders, each with its own output row, so that the 64 lanes are

@@ -32,6 +32,42 @@ impl Sampler {
     }
 }
 
+/// A jittered grid of `nu x nv` cells, about square, for `n` samples of
+/// two dimensions: sample `k` falls in its own cell, and the few beyond
+/// the grid (`n - nu nv`) are placed at random. The CPU and GPU tracers
+/// share the grid's shape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Stratified {
+    /// Cells along the first dimension.
+    pub nu: u32,
+    /// Cells along the second dimension.
+    pub nv: u32,
+}
+
+impl Stratified {
+    /// The grid for `n` samples (at least one cell).
+    pub fn new(n: u32) -> Stratified {
+        let n = n.max(1);
+        let nu = ((n as f64).sqrt().floor() as u32).max(1);
+        Stratified {
+            nu,
+            nv: (n / nu).max(1),
+        }
+    }
+
+    /// Sample `k`'s two numbers in [0, 1), jittered within its cell.
+    pub fn sample(&self, k: u32, rng: &mut Sampler) -> (f64, f64) {
+        if k < self.nu * self.nv {
+            (
+                ((k % self.nu) as f64 + rng.uniform()) / self.nu as f64,
+                ((k / self.nu) as f64 + rng.uniform()) / self.nv as f64,
+            )
+        } else {
+            (rng.uniform(), rng.uniform())
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -32,7 +32,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::material::Material;
-use crate::rng::Sampler;
+use crate::rng::{Sampler, Stratified};
 use crate::tracer::{
     cosine_sample, rows_to_matrix, BsdfFrame, Sender, TraceParams, TraceScene, MAX_DEPTH,
     RAY_EPSILON,
@@ -87,18 +87,10 @@ impl TraceScene {
                 match *s {
                     Sender::Sensor { origin, normal } => {
                         let nrm = DVec3::from(normal).normalize_or_zero();
-                        let nu = ((n as f64).sqrt().floor() as u32).max(1);
-                        let nv = (n / nu).max(1);
+                        let grid = Stratified::new(n);
                         for k in 0..n {
                             let mut rng = Sampler::new(params.seed ^ 0x5u64, i as u64, k as u64);
-                            let (u, v) = if k < nu * nv {
-                                (
-                                    ((k % nu) as f64 + rng.uniform()) / nu as f64,
-                                    ((k / nu) as f64 + rng.uniform()) / nv as f64,
-                                )
-                            } else {
-                                (rng.uniform(), rng.uniform())
-                            };
+                            let (u, v) = grid.sample(k, &mut rng);
                             let d = cosine_sample(nrm, u, v);
                             self.bsdf_sun(
                                 DVec3::from(origin),

@@ -10,7 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::material::{Material, MaterialError};
-use crate::rng::Sampler;
+use crate::rng::{Sampler, Stratified};
 use crate::window::Window;
 use daylight_accel::klems::FULL_BASIS_PATCHES;
 
@@ -249,8 +249,7 @@ impl TraceScene {
         // cells in (sin^2 of zenith angle, azimuth), about square: sky
         // patches span similar ranges of both. Every sample falls in its
         // own cell; the few beyond the grid are placed at random.
-        let nu = ((n as f64).sqrt().floor() as u32).max(1);
-        let nv = (n / nu).max(1);
+        let grid = Stratified::new(n);
         // A sensor without a direction measures nothing (a zero row, as
         // the GPU tracer gives), instead of NaN directions.
         if let Sender::Sensor { normal, .. } = *s {
@@ -263,14 +262,7 @@ impl TraceScene {
             let (origin, dir, weight, diffuse_events) = match *s {
                 Sender::Sensor { origin, normal } => {
                     let nrm = DVec3::from(normal).normalize_or_zero();
-                    let (u, v) = if k < nu * nv {
-                        (
-                            ((k % nu) as f64 + rng.uniform()) / nu as f64,
-                            ((k / nu) as f64 + rng.uniform()) / nv as f64,
-                        )
-                    } else {
-                        (rng.uniform(), rng.uniform())
-                    };
+                    let (u, v) = grid.sample(k, &mut rng);
                     (
                         DVec3::from(origin),
                         cosine_sample(nrm, u, v),

@@ -24,7 +24,7 @@ use daylight_matrix::Matrix;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::rng::Sampler;
+use crate::rng::{Sampler, Stratified};
 use crate::tracer::{rows_to_matrix, Receivers, TraceParams, TraceScene};
 
 /// Why a window group is not usable.
@@ -276,8 +276,7 @@ impl TraceScene {
     ) -> Matrix {
         let rec = receivers.clone().passing(window.primitives());
         let n = params.samples.max(1);
-        let nu = ((n as f64).sqrt().floor() as u32).max(1);
-        let nv = (n / nu).max(1);
+        let grid = Stratified::new(n);
         let rows: Vec<Vec<f64>> = (0..FULL_BASIS_PATCHES)
             .into_par_iter()
             .map(|pi| {
@@ -287,14 +286,7 @@ impl TraceScene {
                 let mut acc = vec![0f64; rec.bins() * 3];
                 for k in 0..n {
                     let mut rng = Sampler::new(params.seed, pi as u64, k as u64);
-                    let (a, b) = if k < nu * nv {
-                        (
-                            ((k % nu) as f64 + rng.uniform()) / nu as f64,
-                            ((k / nu) as f64 + rng.uniform()) / nv as f64,
-                        )
-                    } else {
-                        (rng.uniform(), rng.uniform())
-                    };
+                    let (a, b) = grid.sample(k, &mut rng);
                     let c2 = c2lo - a * (c2lo - c2hi);
                     let (ct, st) = (c2.max(0.0).sqrt(), (1.0 - c2).max(0.0).sqrt());
                     let phi = if p.n == 1 {
