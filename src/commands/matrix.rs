@@ -378,14 +378,7 @@ fn view(a: ViewArgs) -> anyhow::Result<()> {
     if let (Some(dir), Some(vf)) = (&a.images, &a.senders.view) {
         let (x, y) = resolution(&a.senders.res)?;
         let text = std::fs::read_to_string(vf).with_context(|| vf.display().to_string())?;
-        let args: String = text
-            .lines()
-            .find(|l| l.contains("-v"))
-            .unwrap_or("")
-            .split_whitespace()
-            .skip_while(|w| !w.starts_with('-'))
-            .collect::<Vec<_>>()
-            .join(" ");
+        let args = daylight::images::view_args(&text);
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
         for c in 0..m.cols() {
             let pixels: Vec<f32> = (0..m.rows())

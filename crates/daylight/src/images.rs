@@ -4,6 +4,19 @@
 
 pub use crate::project::config::ImageFormat;
 
+/// The view options of a view file's text (its first line with `-v`
+/// options, without the program name), as a VIEW= line carries them.
+pub fn view_args(vf_text: &str) -> String {
+    vf_text
+        .lines()
+        .find(|l| l.contains("-v"))
+        .unwrap_or("")
+        .split_whitespace()
+        .skip_while(|w| !w.starts_with('-'))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// RGB radiance pixels (scanlines from the top) as an image file: Radiance
 /// RGBE with the view in its header (so evalglare and pcomb know the
 /// projection), or 32-bit float OpenEXR.

@@ -32,6 +32,8 @@ mod tracer;
 mod window;
 
 pub use backend::{CpuTracer, TraceBackend};
+/// Klems full-basis patches: the bins of one window group.
+pub use daylight_accel::klems::FULL_BASIS_PATCHES;
 pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;

@@ -27,7 +27,7 @@ use daylight_sky::weather::{self, Weather};
 use daylight_sky::{sun_compact, ReinhartSky, SkyOptions, SunEntry};
 use daylight_trace::{
     bsdf_windows, load_scene, window_of_material, Sender, TraceParams, TraceScene, Window,
-    SUN_DIAMETER_DEG,
+    FULL_BASIS_PATCHES, SUN_DIAMETER_DEG,
 };
 
 use super::config::{BackendName, ImageFormat, Method, Preset};
@@ -45,7 +45,7 @@ const PATHS_PER_SECOND: f64 = 6e5;
 /// Shadow rays per second for sun coefficients (estimate only).
 const SUN_RAYS_PER_SECOND: f64 = 4e6;
 /// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
-const SUN_SUBDIVISION: usize = 6;
+pub(crate) const SUN_SUBDIVISION: usize = 6;
 
 /// Which sky a sky unit makes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -200,6 +200,8 @@ pub struct Plan {
     pub params: TraceParams,
     pub(crate) backend: Choice,
     pub(crate) tracer_choice: Choice,
+    /// Tracing parameters of the daylight matrices D (and Dd).
+    pub(crate) daylight_params: TraceParams,
     /// Results folder.
     pub out_dir: PathBuf,
     /// Cache folder.
@@ -395,16 +397,11 @@ fn bsdf_up_of(scene: &Scene, name: &str) -> Option<[f64; 3]> {
     (v.len() == 3).then(|| [v[0], v[1], v[2]])
 }
 
-/// The view options of a .vf file (its first line without the program
-/// name), for an image header's VIEW= line.
+/// The view options of a .vf file, for an image header's VIEW= line.
 fn view_args(path: &Path) -> Result<String, ProjectError> {
-    let text = String::from_utf8_lossy(&read_bytes(path)?).to_string();
-    let line = text.lines().find(|l| l.contains("-v")).unwrap_or("");
-    Ok(line
-        .split_whitespace()
-        .skip_while(|w| !w.starts_with('-'))
-        .collect::<Vec<_>>()
-        .join(" "))
+    Ok(crate::images::view_args(&String::from_utf8_lossy(
+        &read_bytes(path)?,
+    )))
 }
 
 /// The weather record of "month/day hour".
@@ -841,14 +838,13 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             }
         }
     }
-    let dparams_tracer = tracer_choice;
     let dparams = TraceParams {
         bounces: params.bounces.min(2),
         samples: (params.samples / 8).clamp(256, 4000),
         ..params
     };
     for (wi, w) in windows.iter().enumerate() {
-        let text = format!("{dparams:?} mf {mf} {wi} {window_text} tracer {dparams_tracer:?}");
+        let text = format!("{dparams:?} mf {mf} {wi} {window_text} tracer {tracer_choice:?}");
         push_traced(
             UnitKind::Daylight {
                 window: wi,
@@ -856,13 +852,13 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             },
             &[b"d v1", &scene_bytes, text.as_bytes()],
             format!(
-                "D {}: 145 patches x {} paths, -ab {}",
+                "D {}: {FULL_BASIS_PATCHES} patches x {} paths, -ab {}",
                 w.window.name(),
                 dparams.samples,
                 dparams.bounces
             ),
-            145.0 * dparams.samples as f64 / PATHS_PER_SECOND,
-            145 * u64::from(dparams.samples),
+            FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND,
+            FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
         );
         if five {
             push_traced(
@@ -872,8 +868,8 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 },
                 &[b"dd v1", &scene_bytes, text.as_bytes()],
                 format!("Dd {}: black outside", w.window.name()),
-                145.0 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
-                145 * u64::from(dparams.samples),
+                FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+                FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
             );
         }
     }
@@ -926,6 +922,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         params,
         backend,
         tracer_choice,
+        daylight_params: dparams,
         out_dir,
         cache_dir,
         units,

@@ -12,13 +12,9 @@ use daylight_sky::{sky_matrix, ReinhartSky};
 use daylight_trace::{CpuTracer, GpuTraceError, Receivers, TraceBackend, TraceParams};
 
 use super::config::{ImageFormat, Method};
-use super::plan::{GridKind, Plan, SkyKind, UnitKind};
+use super::plan::{GridKind, Plan, SkyKind, UnitKind, SUN_SUBDIVISION};
 use super::ProjectError;
-
-/// Klems full-basis patches per window group.
-const FULL_BASIS_PATCHES: usize = 145;
-/// Reinhart subdivision of the five-phase suns.
-const SUN_SUBDIVISION: usize = 6;
+use daylight_trace::FULL_BASIS_PATCHES;
 
 /// Progress reports of a run; every method has a default that ignores it.
 pub trait Observer {
@@ -363,11 +359,7 @@ impl Plan {
                 )?
             }
             UnitKind::Daylight { window, direct } => {
-                let mut p = TraceParams {
-                    bounces: self.params.bounces.min(2),
-                    samples: (self.params.samples / 8).clamp(256, 4000),
-                    ..self.params
-                };
+                let mut p = self.daylight_params;
                 if *direct {
                     p.black = true;
                 }
