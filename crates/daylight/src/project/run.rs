@@ -561,11 +561,13 @@ impl Plan {
                     cols,
                     backend,
                 )?;
-                let cds = stack(&res.cds[grid])?;
-                self.add_sun_term(&mut e, &cds, cols);
-                // The direct sun alone as well (for ASE): the same gather.
+                // The direct sun is gathered once: added to E and kept
+                // alone (for ASE).
                 let mut esun = Matrix::zeros(e.rows(), cols.len(), 3);
-                self.add_sun_term(&mut esun, &cds, cols);
+                self.add_sun_term(&mut esun, &stack(&res.cds[grid])?, cols);
+                for (x, y) in e.data_mut().iter_mut().zip(esun.data()) {
+                    *x += y;
+                }
                 (e, Some(esun))
             }
         })
