@@ -84,13 +84,20 @@ fn each_backend_writes_its_library_trace() {
         .trace_gpu(&GpuTracer::new(&ctx).unwrap(), &senders, &rec, &PARAMS)
         .unwrap();
     assert_eq!(gpu.data(), want.data());
-    // auto picks the GPU when there is one, without a notice.
+    // auto picks a hardware GPU without a notice; a software adapter
+    // (lavapipe on CI) it skips for the faster CPU, saying so once.
     let (auto, err) = run_dc(dir.path(), "auto");
-    assert_eq!(auto.data(), gpu.data());
-    assert!(
-        !err.contains("using the CPU") && !err.contains("on the CPU"),
-        "{err}"
-    );
+    if ctx.is_software() {
+        assert_eq!(auto.data(), cpu.data());
+        assert!(err.contains("only a software GPU adapter"), "{err}");
+        assert_eq!(err.lines().filter(|l| l.contains("on the CPU")).count(), 1);
+    } else {
+        assert_eq!(auto.data(), gpu.data());
+        assert!(
+            !err.contains("using the CPU") && !err.contains("on the CPU"),
+            "{err}"
+        );
+    }
     // The two backends' grand totals agree (3072 paths each: a few percent).
     let total = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
     let (a, b) = (total(&cpu), total(&gpu));

@@ -8,7 +8,11 @@ use daylight_trace::{CpuTracer, GpuTracer, TraceBackend};
 /// What the user asked for (`--backend auto|gpu|cpu`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Choice {
-    /// The GPU when an adapter exists, else the CPU (with a notice).
+    /// The GPU when a hardware adapter exists, else the CPU (with a
+    /// notice). A software adapter (llvmpipe) counts as none: on the same
+    /// cores it is slower than the CPU paths, for the products
+    /// (benches/results/pipeline.md, timestep.md) and for tracing
+    /// (crates/trace/benches/results/trace.md); `gpu` still uses it.
     #[default]
     Auto,
     /// The GPU, or an error.
@@ -43,6 +47,20 @@ pub enum BackendError {
     Trace(#[from] daylight_trace::GpuTraceError),
 }
 
+/// The device `auto` uses: a hardware adapter, or why there is none (the
+/// notice's reason).
+fn auto_device() -> Result<GpuContext, String> {
+    match GpuContext::request() {
+        Ok(Some(ctx)) if ctx.is_software() => Err(format!(
+            "only a software GPU adapter ({}), slower than the CPU here",
+            ctx.adapter_name()
+        )),
+        Ok(Some(ctx)) => Ok(ctx),
+        Ok(None) => Err("no GPU adapter found".into()),
+        Err(e) => Err(format!("GPU unavailable ({e})")),
+    }
+}
+
 /// The backend for `choice`, and a one-line notice when `auto` fell back
 /// to the CPU (the caller prints it).
 pub fn select(choice: Choice) -> Result<(Box<dyn Backend>, Option<String>), BackendError> {
@@ -63,8 +81,8 @@ pub fn select_with_device(choice: Choice) -> Result<WithDevice, BackendError> {
             let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
             Ok((Box::new(GpuBackend::new(ctx.clone())?), Some(ctx), None))
         }
-        Choice::Auto => match GpuContext::request() {
-            Ok(Some(ctx)) => match GpuBackend::new(ctx.clone()) {
+        Choice::Auto => match auto_device() {
+            Ok(ctx) => match GpuBackend::new(ctx.clone()) {
                 Ok(g) => Ok((Box::new(g), Some(ctx), None)),
                 Err(e) => Ok((
                     Box::new(CpuBackend::new()),
@@ -72,15 +90,10 @@ pub fn select_with_device(choice: Choice) -> Result<WithDevice, BackendError> {
                     Some(format!("GPU unusable ({e}); using the CPU")),
                 )),
             },
-            Ok(None) => Ok((
+            Err(why) => Ok((
                 Box::new(CpuBackend::new()),
                 None,
-                Some("no GPU adapter found; using the CPU".into()),
-            )),
-            Err(e) => Ok((
-                Box::new(CpuBackend::new()),
-                None,
-                Some(format!("GPU unavailable ({e}); using the CPU")),
+                Some(format!("{why}; using the CPU")),
             )),
         },
     }
@@ -97,21 +110,17 @@ pub fn select_trace(
             let ctx = GpuContext::request()?.ok_or(BackendError::NoAdapter)?;
             Ok((Box::new(GpuTracer::new(&ctx)?), None))
         }
-        Choice::Auto => match GpuContext::request() {
-            Ok(Some(ctx)) => match GpuTracer::new(&ctx) {
+        Choice::Auto => match auto_device() {
+            Ok(ctx) => match GpuTracer::new(&ctx) {
                 Ok(g) => Ok((Box::new(g), None)),
                 Err(e) => Ok((
                     Box::new(CpuTracer),
                     Some(format!("GPU unusable ({e}); tracing on the CPU")),
                 )),
             },
-            Ok(None) => Ok((
+            Err(why) => Ok((
                 Box::new(CpuTracer),
-                Some("no GPU adapter found; tracing on the CPU".into()),
-            )),
-            Err(e) => Ok((
-                Box::new(CpuTracer),
-                Some(format!("GPU unavailable ({e}); tracing on the CPU")),
+                Some(format!("{why}; tracing on the CPU")),
             )),
         },
     }

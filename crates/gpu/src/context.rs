@@ -122,6 +122,13 @@ impl GpuContext {
         format!("{} ({:?})", self.info.name, self.info.backend)
     }
 
+    /// Whether the adapter is a software rasteriser running on the CPU
+    /// (Mesa's llvmpipe/lavapipe, WARP, SwiftShader), as the driver reports
+    /// its device type.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
     /// Waits for all submitted work, then reports any error wgpu raised.
     pub(crate) fn wait(&self, context: &str) -> Result<(), GpuError> {
         self.device
