@@ -225,6 +225,7 @@ fn changing_only_the_bsdf_reuses_every_traced_matrix() {
         .unwrap();
     assert!(first.stages.iter().all(|s| !s.cached), "{}", first.text());
     let (blinds, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let (blinds_sun, _) = io::read(dir.path().join("results/desks.direct.ill.mtx")).unwrap();
 
     let text = std::fs::read_to_string(&cfg)
         .unwrap()
@@ -249,14 +250,101 @@ fn changing_only_the_bsdf_reuses_every_traced_matrix() {
         second.text()
     );
     let (clear, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    let (clear_sun, _) = io::read(dir.path().join("results/desks.direct.ill.mtx")).unwrap();
     let sum = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
-    // Clear glass lets far more light in than closed-ish blinds.
+    // Clear glass lets far more light in than closed-ish blinds, the
+    // direct sun too: the cached Cds takes the new BSDF.
     assert!(
         sum(&clear) > 1.5 * sum(&blinds),
         "{} vs {}",
         sum(&clear),
         sum(&blinds)
     );
+    assert!(
+        sum(&clear_sun) > 1.5 * sum(&blinds_sun),
+        "direct sun {} vs {}",
+        sum(&clear_sun),
+        sum(&blinds_sun)
+    );
+    // The same as a run from scratch with the clear BSDF.
+    std::fs::remove_dir_all(dir.path().join("results")).unwrap();
+    let fresh = Project::from_config(&cfg)
+        .unwrap()
+        .plan()
+        .unwrap()
+        .run(&mut Quiet)
+        .unwrap();
+    assert!(fresh.stages.iter().all(|s| !s.cached), "{}", fresh.text());
+    for (name, swapped) in [
+        ("desks.ill.mtx", &clear),
+        ("desks.direct.ill.mtx", &clear_sun),
+    ] {
+        let (m, _) = io::read(dir.path().join("results").join(name)).unwrap();
+        assert_eq!(m.data(), swapped.data(), "{name}");
+    }
+}
+
+#[test]
+fn shading_states_follow_their_schedule_in_every_five_phase_term() {
+    // Blinds down on even time steps, up (clear) on odd ones: each hour of
+    // the scheduled run equals that hour of the run with its state alone,
+    // the direct sun included (one Cds, re-weighted per state).
+    let dir = tempfile::tempdir().unwrap();
+    let run = |windows: &str| {
+        let cfg = office(
+            dir.path(),
+            &format!("{windows}{FAST}[output]\ndirect_sun = true\n"),
+        );
+        Project::from_config(&cfg)
+            .unwrap()
+            .plan()
+            .unwrap()
+            .run(&mut Quiet)
+            .unwrap();
+        let read = |f: &str| io::read(dir.path().join("results").join(f)).unwrap().0;
+        (read("desks.ill.mtx"), read("desks.direct.ill.mtx"))
+    };
+    let one = |xml: &str| {
+        format!("[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\nbsdf = \"{xml}\"\n")
+    };
+    let blinds = run(&one("blinds30.xml"));
+    let clear = run(&one("clear.xml"));
+    let steps = blinds.0.rows();
+    let schedule: String = (0..steps)
+        .map(|i| if i % 2 == 0 { "down\n" } else { "up\n" })
+        .collect();
+    std::fs::write(dir.path().join("shades.csv"), schedule).unwrap();
+    let both = run(
+        "[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\n\
+         states = [{ name = \"up\", bsdf = \"clear.xml\" }, { name = \"down\", bsdf = \"blinds30.xml\" }]\n\
+         schedule = \"shades.csv\"\n",
+    );
+    let (mut sun_hours, mut lit) = (0, [0usize; 2]);
+    for (k, (got, a, b)) in [
+        (&both.0, &blinds.0, &clear.0),
+        (&both.1, &blinds.1, &clear.1),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        assert_eq!(got.rows(), steps);
+        for h in 0..steps {
+            let want = if h % 2 == 0 { a } else { b };
+            for (x, y) in got.row(h).iter().zip(want.row(h)) {
+                assert!(
+                    (x - y).abs() <= 1e-5 * y.abs().max(1e-3),
+                    "{} hour {h}: {x} vs {y}",
+                    ["illuminance", "direct sun"][k]
+                );
+            }
+            lit[k] += got.row(h).iter().any(|&v| v > 0.0) as usize;
+            if k == 1 && a.row(h) != b.row(h) {
+                sun_hours += 1;
+            }
+        }
+    }
+    // Both states have sun hours, and the BSDF changes their direct sun.
+    assert!(lit[1] >= 4 && sun_hours >= 4, "{lit:?} {sun_hours}");
 }
 
 #[test]

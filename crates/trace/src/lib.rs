@@ -37,7 +37,10 @@ pub use daylight_accel::klems::FULL_BASIS_PATCHES;
 pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;
-pub use sun::{sun_solid_angle, SUN_DIAMETER_DEG};
+pub use sun::{
+    patch_factors, sun_solid_angle, SunHour, SunMatrixError, WindowSunCoefficients, NO_WINDOW,
+    SUN_DIAMETER_DEG,
+};
 pub use tracer::{Receivers, Sender, TraceParams, TraceScene};
 pub use window::{bsdf_windows, window_of_material, Window, WindowError};
 

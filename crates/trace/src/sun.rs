@@ -21,12 +21,23 @@
 //!   direct calculation through a BSDF material does; a pixel that sees a
 //!   BSDF surface gets the same without sampling.
 //!
+//! - Kept per window patch ([`TraceScene::sun_coefficients_by_patch`]):
+//!   where a sample meets a BSDF surface of a window group, the BSDF is
+//!   left out and the rest (`w tau |cos| omega`) is binned by the Klems
+//!   patch the light leaves toward the sender (V's bin), so that any BSDF,
+//!   or an hourly choice among shading states, is applied afterwards
+//!   ([`WindowSunCoefficients::apply`]) without tracing again: a BSDF-only
+//!   change re-uses Cds. For a Klems BSDF this equals tracing through it
+//!   (f is constant over an outgoing patch); a tensor tree's value is
+//!   averaged over each outgoing patch.
+//!
 //! The units match the five-phase sun sky matrix (gendaymtx `-5 0.533`),
 //! which divides each sun's radiance by the same disk solid angle.
 
 use std::f64::consts::PI;
 
 use daylight_accel::Ray;
+use daylight_bsdf::Bsdf;
 use daylight_matrix::Matrix;
 use glam::DVec3;
 use rayon::prelude::*;
@@ -37,6 +48,9 @@ use crate::tracer::{
     cosine_sample, rows_to_matrix, BsdfFrame, Sender, TraceParams, TraceScene, MAX_DEPTH,
     RAY_EPSILON,
 };
+use crate::window::Window;
+use daylight_accel::klems::{self, FULL_BASIS_PATCHES};
+use std::collections::BTreeMap;
 
 /// The sun's apparent diameter in degrees (gendaymtx `-5 0.533`).
 pub const SUN_DIAMETER_DEG: f64 = 0.533;
@@ -66,24 +80,83 @@ impl TraceScene {
         params: &TraceParams,
     ) -> Matrix {
         let mut m = self.sun_coefficients(senders, suns);
-        if !self
-            .materials
-            .iter()
-            .any(|m| matches!(m, Material::Bsdf { .. }))
-        {
+        if !self.has_bsdf() {
             return m;
         }
+        let split = self.scattered_sun(senders, suns, params, &[]);
+        for (r, (row, _)) in split.iter().enumerate() {
+            for (dst, &v) in m.row_mut(r).iter_mut().zip(row) {
+                *dst += v as f32;
+            }
+        }
+        m
+    }
+
+    /// As [`TraceScene::sun_coefficients_through`], but the light that a
+    /// BSDF surface of one of `windows` scatters toward the sender is kept
+    /// without the BSDF, per window and outgoing Klems patch (see the
+    /// module doc); light scattered by other BSDF surfaces is included as
+    /// `sun_coefficients_through` does. The windows' own BSDF materials are
+    /// never evaluated.
+    pub fn sun_coefficients_by_patch(
+        &self,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        params: &TraceParams,
+        windows: &[Window],
+    ) -> WindowSunCoefficients {
+        let direct = self.sun_coefficients(senders, suns);
+        let split = if self.has_bsdf() {
+            self.scattered_sun(senders, suns, params, windows)
+        } else {
+            vec![(Vec::new(), BTreeMap::new()); senders.len()]
+        };
+        let mut rows = Vec::new();
+        let mut data: Vec<f32> = Vec::new();
+        for (r, (row, bins)) in split.iter().enumerate() {
+            rows.push([r as u32, NO_WINDOW, 0]);
+            let d = direct.row(r);
+            if row.is_empty() {
+                data.extend_from_slice(d);
+            } else {
+                data.extend(d.iter().zip(row).map(|(&a, &b)| (a as f64 + b) as f32));
+            }
+            for (&(w, p), g) in bins {
+                rows.push([r as u32, w, p]);
+                data.extend(g.iter().map(|&v| v as f32));
+            }
+        }
+        let mut values = Matrix::zeros(rows.len(), suns.len(), 3);
+        values.data_mut().copy_from_slice(&data);
+        WindowSunCoefficients { rows, values }
+    }
+
+    /// The sunlight scattered by BSDF surfaces toward each sender: the
+    /// coefficients of surfaces outside `windows` (RGB per sun, empty when
+    /// none), and the unweighted light of each (window, patch) bin.
+    fn scattered_sun(
+        &self,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        params: &TraceParams,
+        windows: &[Window],
+    ) -> Vec<SenderSun> {
         let omega = sun_solid_angle(SUN_DIAMETER_DEG);
         let suns: Vec<DVec3> = suns
             .iter()
             .map(|&s| DVec3::from(s).normalize_or_zero())
             .collect();
         let n = params.samples.clamp(1, 8192);
-        let rows: Vec<Vec<f64>> = senders
+        senders
             .par_iter()
             .enumerate()
             .map(|(i, s)| {
-                let mut row = vec![0f64; suns.len() * 3];
+                let mut acc = SunAccumulator {
+                    suns: &suns,
+                    windows,
+                    row: Vec::new(),
+                    bins: BTreeMap::new(),
+                };
                 match *s {
                     Sender::Sensor { origin, normal } => {
                         let nrm = DVec3::from(normal).normalize_or_zero();
@@ -92,36 +165,25 @@ impl TraceScene {
                             let mut rng = Sampler::new(params.seed ^ 0x5u64, i as u64, k as u64);
                             let (u, v) = grid.sample(k, &mut rng);
                             let d = cosine_sample(nrm, u, v);
-                            self.bsdf_sun(
-                                DVec3::from(origin),
-                                d,
-                                &suns,
-                                PI / n as f64 * omega,
-                                &mut row,
-                            );
+                            self.bsdf_sun(DVec3::from(origin), d, PI / n as f64 * omega, &mut acc);
                         }
                     }
                     Sender::Ray { origin, dir } => {
                         let d = DVec3::from(dir).normalize_or_zero();
                         if d != DVec3::ZERO {
-                            self.bsdf_sun(DVec3::from(origin), d, &suns, omega, &mut row);
+                            self.bsdf_sun(DVec3::from(origin), d, omega, &mut acc);
                         }
                     }
                 }
-                row
+                (acc.row, acc.bins)
             })
-            .collect();
-        for (r, row) in rows.iter().enumerate() {
-            for (dst, &v) in m.row_mut(r).iter_mut().zip(row) {
-                *dst += v as f32;
-            }
-        }
-        m
+            .collect()
     }
 
     /// Follows a view direction through specular surfaces; where it meets
-    /// a BSDF surface, adds every sun's scattered light times `scale`.
-    fn bsdf_sun(&self, origin: DVec3, dir: DVec3, suns: &[DVec3], scale: f64, row: &mut [f64]) {
+    /// a BSDF surface, adds every sun's scattered light times `scale` to
+    /// `acc` (unweighted, per patch, for the surfaces of its windows).
+    fn bsdf_sun(&self, origin: DVec3, dir: DVec3, scale: f64, acc: &mut SunAccumulator) {
         let (mut o, mut w) = (origin, DVec3::ONE);
         for _ in 0..MAX_DEPTH {
             let Some(hit) = self.accel.closest_hit(&Ray::new(
@@ -141,11 +203,36 @@ impl TraceScene {
                     w *= DVec3::from(t);
                 }
                 Material::Bsdf { bsdf, up, .. } => {
+                    let prim = self.tri_primitive[tri];
+                    let bin = acc.windows.iter().enumerate().find_map(|(wi, win)| {
+                        win.contains(prim)
+                            .then(|| win.patch_of_outgoing(-dir).map(|p| (wi as u32, p as u32)))
+                            .flatten()
+                    });
+                    if let Some(bin) = bin {
+                        let nsuns = acc.suns.len();
+                        let g = acc.bins.entry(bin).or_insert_with(|| vec![0.0; nsuns * 3]);
+                        for (j, &sun) in acc.suns.iter().enumerate() {
+                            let c = sun.dot(geometric).abs();
+                            if c == 0.0 || sun == DVec3::ZERO {
+                                continue;
+                            }
+                            let tau = self.transmittance(pos, sun);
+                            let v = w * tau * (c * scale);
+                            g[j * 3] += v.x;
+                            g[j * 3 + 1] += v.y;
+                            g[j * 3 + 2] += v.z;
+                        }
+                        return;
+                    }
                     let Some(f) = BsdfFrame::new(geometric, DVec3::from(*up)) else {
                         return;
                     };
                     let view = f.to_local(-dir);
-                    for (j, &sun) in suns.iter().enumerate() {
+                    if acc.row.is_empty() {
+                        acc.row = vec![0.0; acc.suns.len() * 3];
+                    }
+                    for (j, &sun) in acc.suns.iter().enumerate() {
                         let inc = f.to_local(sun);
                         if inc.z == 0.0 || sun == DVec3::ZERO {
                             continue;
@@ -156,9 +243,9 @@ impl TraceScene {
                         }
                         let tau = self.transmittance(pos, sun);
                         let c = w * tau * (v * inc.z.abs() * scale);
-                        row[j * 3] += c.x;
-                        row[j * 3 + 1] += c.y;
-                        row[j * 3 + 2] += c.z;
+                        acc.row[j * 3] += c.x;
+                        acc.row[j * 3 + 1] += c.y;
+                        acc.row[j * 3 + 2] += c.z;
                     }
                     return;
                 }
@@ -280,4 +367,223 @@ impl TraceScene {
         }
         DVec3::ZERO
     }
+}
+
+/// One sender's scattered sun: the coefficients of BSDF surfaces outside
+/// the windows (RGB per sun; empty when none) and the unweighted bins.
+type SenderSun = (Vec<f64>, BTreeMap<(u32, u32), Vec<f64>>);
+
+/// Where [`TraceScene::bsdf_sun`] adds a sender's light.
+struct SunAccumulator<'a> {
+    suns: &'a [DVec3],
+    windows: &'a [Window],
+    row: Vec<f64>,
+    bins: BTreeMap<(u32, u32), Vec<f64>>,
+}
+
+/// An hour for [`WindowSunCoefficients::apply`]: its output column, its
+/// sun's column and the sun's RGB radiance.
+pub type SunHour = (usize, usize, [f32; 3]);
+
+/// The window of a [`WindowSunCoefficients`] row that holds a sender's
+/// light not scattered by a window BSDF.
+pub const NO_WINDOW: u32 = u32::MAX;
+
+/// Sun coefficients with the window BSDFs not yet applied
+/// ([`TraceScene::sun_coefficients_by_patch`]).
+///
+/// Each sender has one row with window [`NO_WINDOW`]: its coefficients
+/// for the light that reaches it other than through a window BSDF (the
+/// direct beam, and BSDF surfaces of no window group). It then has one row
+/// per (window, outgoing Klems patch) that sunlight reached through:
+/// `w tau |cos theta_sun| omega` per sun, which the BSDF value
+/// f(sun, patch) multiplies.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowSunCoefficients {
+    /// (sender, window or [`NO_WINDOW`], patch) of each row of `values`,
+    /// senders in order, each sender's [`NO_WINDOW`] row first.
+    pub rows: Vec<[u32; 3]>,
+    /// One row per entry of `rows`, one column per sun, RGB.
+    pub values: Matrix,
+}
+
+/// Why a matrix is not a [`WindowSunCoefficients`] file.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("not a per-patch sun coefficient matrix: {0}")]
+pub struct SunMatrixError(String);
+
+impl WindowSunCoefficients {
+    /// Coefficients with no window light: one [`NO_WINDOW`] row per row
+    /// of `cds` (senders x suns).
+    pub fn direct(cds: Matrix) -> WindowSunCoefficients {
+        let rows = (0..cds.rows() as u32).map(|r| [r, NO_WINDOW, 0]).collect();
+        WindowSunCoefficients { rows, values: cds }
+    }
+
+    /// Number of senders.
+    pub fn senders(&self) -> usize {
+        self.rows.iter().filter(|r| r[1] == NO_WINDOW).count()
+    }
+
+    /// One matrix for files: column 0 holds each row's (sender, window,
+    /// patch) as R, G, B (integers, exact in f32 below 2^24; the window
+    /// [`NO_WINDOW`] as -1), the suns follow.
+    pub fn to_matrix(&self) -> Matrix {
+        let suns = self.values.cols();
+        let mut m = Matrix::zeros(self.rows.len(), suns + 1, 3);
+        for (r, id) in self.rows.iter().enumerate() {
+            let row = m.row_mut(r);
+            row[0] = id[0] as f32;
+            row[1] = if id[1] == NO_WINDOW {
+                -1.0
+            } else {
+                id[1] as f32
+            };
+            row[2] = id[2] as f32;
+            row[3..].copy_from_slice(self.values.row(r));
+        }
+        m
+    }
+
+    /// The inverse of [`WindowSunCoefficients::to_matrix`].
+    pub fn from_matrix(m: &Matrix) -> Result<WindowSunCoefficients, SunMatrixError> {
+        if m.ncomp() != 3 || m.cols() == 0 {
+            return Err(SunMatrixError(format!(
+                "{} columns of {} components",
+                m.cols(),
+                m.ncomp()
+            )));
+        }
+        let mut rows = Vec::with_capacity(m.rows());
+        let mut values = Matrix::zeros(m.rows(), m.cols() - 1, 3);
+        let mut next = 0u32;
+        for r in 0..m.rows() {
+            let row = m.row(r);
+            let int =
+                |v: f32| (v >= 0.0 && v.fract() == 0.0 && v < 16_777_216.0).then_some(v as u32);
+            let sender = int(row[0]);
+            let window = if row[1] == -1.0 {
+                Some(NO_WINDOW)
+            } else {
+                int(row[1])
+            };
+            let patch = int(row[2]).filter(|&p| (p as usize) < FULL_BASIS_PATCHES);
+            let (Some(s), Some(w), Some(p)) = (sender, window, patch) else {
+                return Err(SunMatrixError(format!(
+                    "row {r}: bad index {:?}",
+                    &row[..3]
+                )));
+            };
+            // Senders in order, each opening with its own row.
+            let in_order = if w == NO_WINDOW {
+                s == next
+            } else {
+                s + 1 == next
+            };
+            if !in_order {
+                return Err(SunMatrixError(format!("row {r}: sender {s} out of order")));
+            }
+            if w == NO_WINDOW {
+                next += 1;
+            }
+            rows.push([s, w, p]);
+            values.row_mut(r).copy_from_slice(&row[3..]);
+        }
+        Ok(WindowSunCoefficients { rows, values })
+    }
+
+    /// Adds `scale(sun column, hour's RGB)`-weighted coefficients to `out`:
+    /// for each hour `j` with sun column `suns[j]` and RGB `rgb[j]`, and
+    /// each sender `s`, `out[first + s][j] += sum over s's rows of value x
+    /// f x rgb`, where f is 1 for the [`NO_WINDOW`] row and
+    /// `factor(window, patch, sun column)` otherwise.
+    pub fn apply(
+        &self,
+        out: &mut Matrix,
+        first: usize,
+        hours: &[SunHour],
+        factor: &dyn Fn(u32, u32, usize) -> f64,
+    ) {
+        for &(j, c, rgb) in hours {
+            for (r, &[s, w, p]) in self.rows.iter().enumerate() {
+                let k = self.values.element(r, c);
+                if k.iter().all(|&x| x == 0.0) {
+                    continue;
+                }
+                let f = if w == NO_WINDOW { 1.0 } else { factor(w, p, c) };
+                if f == 0.0 {
+                    continue;
+                }
+                let o = out.element_mut(first + s as usize, j);
+                for ch in 0..3 {
+                    o[ch] = (o[ch] as f64 + k[ch] as f64 * f * rgb[ch] as f64) as f32;
+                }
+            }
+        }
+    }
+
+    /// Cds itself for one BSDF per window (`bsdfs[window]`, the window's
+    /// frame from `windows`): one row per sender, one column per sun.
+    pub fn resolve(&self, windows: &[Window], bsdfs: &[&Bsdf], suns: &[[f64; 3]]) -> Matrix {
+        let tables: Vec<Vec<f64>> = windows
+            .iter()
+            .zip(bsdfs)
+            .map(|(w, b)| patch_factors(b, w, suns))
+            .collect();
+        let n = suns.len();
+        let mut out = Matrix::zeros(self.senders(), n, 3);
+        let hours: Vec<SunHour> = (0..n).map(|c| (c, c, [1.0; 3])).collect();
+        self.apply(&mut out, 0, &hours, &|w, p, c| {
+            tables[w as usize][p as usize * n + c]
+        });
+        out
+    }
+}
+
+/// The BSDF factor of every (outgoing Klems patch, sun) of a window, `p *
+/// suns.len() + sun`: f(sun, out) averaged over a 4 x 4 grid of outgoing
+/// directions inside the patch, uniform in projected solid angle (for a
+/// Klems BSDF every point gives the patch's value). Both directions are in
+/// the window's frame, the sun's as it is (toward the sun), the outgoing
+/// one into the room; 0 for suns parallel to the window.
+pub fn patch_factors(bsdf: &Bsdf, window: &Window, suns: &[[f64; 3]]) -> Vec<f64> {
+    const N: usize = 4;
+    let [x, y, z] = window.frame().map(DVec3::from);
+    let local = |d: DVec3| DVec3::new(d.dot(x), d.dot(y), d.dot(z));
+    let outs: Vec<Vec<[f64; 3]>> = (0..FULL_BASIS_PATCHES)
+        .map(|p| {
+            let pa = klems::patch(p);
+            let w = 2.0 * PI / pa.n as f64;
+            let (c0, c1) = (pa.theta_lo.cos().powi(2), pa.theta_hi.cos().powi(2));
+            let mut v = Vec::with_capacity(N * N);
+            for a in 0..N {
+                let ct = (c0 + (c1 - c0) * (a as f64 + 0.5) / N as f64).sqrt();
+                let st = (1.0 - ct * ct).max(0.0).sqrt();
+                for b in 0..N {
+                    let phi = (pa.k as f64 - 0.5 + (b as f64 + 0.5) / N as f64) * w;
+                    v.push([st * phi.cos(), st * phi.sin(), ct]);
+                }
+            }
+            v
+        })
+        .collect();
+    let incs: Vec<Option<[f64; 3]>> = suns
+        .iter()
+        .map(|&s| {
+            let l = local(DVec3::from(s).normalize_or_zero());
+            (l.z != 0.0 && l.is_finite()).then(|| l.to_array())
+        })
+        .collect();
+    let mut t = vec![0.0; FULL_BASIS_PATCHES * suns.len()];
+    t.par_chunks_mut(suns.len())
+        .enumerate()
+        .for_each(|(p, row)| {
+            for (j, inc) in incs.iter().enumerate() {
+                if let Some(inc) = inc {
+                    row[j] =
+                        outs[p].iter().map(|&o| bsdf.eval(*inc, o)).sum::<f64>() / (N * N) as f64;
+                }
+            }
+        });
+    t
 }

@@ -284,3 +284,125 @@ fn black_room_three_phase_equals_tracing_through_the_bsdf() {
         );
     }
 }
+
+/// Office sensors and suns for the per-patch sun tests: the south window
+/// with its blinds (or `window_file` instead), and the occupant's desk.
+fn office_sun_case(window_file: &str) -> (Scene, TraceScene, Vec<Sender>, Vec<[f64; 3]>) {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let files = [
+        dir.join("materials.mat"),
+        dir.join("room.rad"),
+        dir.join(window_file),
+    ];
+    let (s, t) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let sensors: Vec<Sender> = [[1.0, 1.0], [3.0, 2.0], [5.0, 4.0]]
+        .iter()
+        .map(|&[x, y]| Sender::Sensor {
+            origin: [x, y, 0.8],
+            normal: [0.0, 0.0, 1.0],
+        })
+        .chain([Sender::Ray {
+            origin: [3.0, 5.0, 1.2],
+            dir: [0.0, -1.0, -0.1],
+        }])
+        .collect();
+    // Southern suns from low to high, east to west, and one behind.
+    let suns: Vec<[f64; 3]> = [
+        (10.0, -40.0),
+        (30.0, 0.0),
+        (45.0, 20.0),
+        (60.0, 50.0),
+        (20.0, 180.0),
+    ]
+    .iter()
+    .map(|&(alt, az): &(f64, f64)| {
+        let (a, z) = (alt.to_radians(), az.to_radians());
+        [a.cos() * z.sin(), -a.cos() * z.cos(), a.sin()]
+    })
+    .collect();
+    (s, t, sensors, suns)
+}
+
+#[test]
+fn sun_coefficients_kept_per_patch_equal_tracing_through_the_klems_bsdf() {
+    let (s, t, sensors, suns) = office_sun_case("window_blinds_bsdf.rad");
+    let w = window(&s, "window_bsdf");
+    let p = TraceParams {
+        samples: 2048,
+        ..TraceParams::default()
+    };
+    let through = t.sun_coefficients_through(&sensors, &suns, &p);
+    let split = t.sun_coefficients_by_patch(&sensors, &suns, &p, std::slice::from_ref(&w));
+    assert_eq!(split.senders(), sensors.len());
+    // Through a file and back unchanged.
+    let back = daylight_trace::WindowSunCoefficients::from_matrix(&split.to_matrix()).unwrap();
+    assert_eq!(back, split);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let blinds = daylight_bsdf::Bsdf::load(dir.join("blinds30.xml")).unwrap();
+    let resolved = split.resolve(std::slice::from_ref(&w), &[&blinds], &suns);
+    let mut lit = 0;
+    for r in 0..sensors.len() {
+        for c in 0..suns.len() {
+            let (a, b) = (
+                through.element(r, c)[1] as f64,
+                resolved.element(r, c)[1] as f64,
+            );
+            assert!(
+                (a - b).abs() <= 1e-5 * a.abs().max(1e-12),
+                "sender {r} sun {c}: through the BSDF {a:e}, per patch {b:e}"
+            );
+            lit += (a > 0.0) as usize;
+        }
+        // The sun behind the building lights nothing.
+        assert_eq!(resolved.element(r, 4), &[0.0; 3], "sender {r}");
+    }
+    assert!(lit >= 3 * 4, "{lit} lit pairs");
+}
+
+#[test]
+fn per_patch_sun_coefficients_take_another_bsdf_without_tracing_again() {
+    // Traced once through the blinds' window, resolved with a clear Klems
+    // BSDF: the same as tracing a scene whose window material is that BSDF.
+    let (s, t, sensors, suns) = office_sun_case("window_blinds_bsdf.rad");
+    let w = window(&s, "window_bsdf");
+    let p = TraceParams {
+        samples: 2048,
+        ..TraceParams::default()
+    };
+    let split = t.sun_coefficients_by_patch(&sensors, &suns, &p, std::slice::from_ref(&w));
+    let clear_xml = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/fixtures/bsdf/simple_klems_through_trans.xml");
+    let clear = daylight_bsdf::Bsdf::load(&clear_xml).unwrap();
+    let resolved = split.resolve(std::slice::from_ref(&w), &[&clear], &suns);
+    // The same window with the clear BSDF as its material.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let text = std::fs::read_to_string(dir.join("window_blinds_bsdf.rad"))
+        .unwrap()
+        .replace("blinds30.xml", clear_xml.to_str().unwrap());
+    let tmp = tempfile::tempdir().unwrap();
+    let swapped = tmp.path().join("window.rad");
+    std::fs::write(&swapped, text).unwrap();
+    let files = [dir.join("materials.mat"), dir.join("room.rad"), swapped];
+    let (_, t2) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let want = t2.sun_coefficients_through(&sensors, &suns, &p);
+    let blinds = t.sun_coefficients_through(&sensors, &suns, &p);
+    let (mut differs, mut lit) = (false, 0);
+    for r in 0..sensors.len() {
+        for c in 0..suns.len() {
+            let (a, b) = (
+                want.element(r, c)[1] as f64,
+                resolved.element(r, c)[1] as f64,
+            );
+            assert!(
+                (a - b).abs() <= 1e-5 * a.abs().max(1e-12),
+                "sender {r} sun {c}: traced through clear {a:e}, resolved {b:e}"
+            );
+            lit += (a > 0.0) as usize;
+            differs |= (blinds.element(r, c)[1] as f64 - a).abs() > 0.1 * a;
+        }
+    }
+    assert!(
+        lit > 0 && differs,
+        "the clear BSDF must change the sun term"
+    );
+}

@@ -78,6 +78,15 @@ pub enum ProjectError {
     /// The GPU tracer.
     #[error(transparent)]
     Trace(#[from] daylight_trace::GpuTraceError),
+    /// A cached matrix does not have the shape its kind needs (a cache
+    /// written by another version); delete it to recompute.
+    #[error("{path}: {message}")]
+    Cache {
+        /// The cache file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// Writing results.
     #[error("{path}: {source}")]
     Io {

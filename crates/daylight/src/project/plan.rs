@@ -512,26 +512,17 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     let five = method.0 == Method::FivePhase;
     let windows = if two_phase { Vec::new() } else { windows };
     if five {
-        // Cds is traced through the scene's own BSDF material (the sun
-        // needs the fenestration itself, not its Klems T): a T from another
-        // file changes the sky terms but not the sun term.
-        for (g, w) in c.windows.iter().zip(&windows) {
-            let traced = bsdf_file_of(&scene, &g.material);
-            for (name, xml) in &w.states {
-                let same = traced
-                    .as_ref()
-                    .is_some_and(|t| std::fs::read(t).ok() == std::fs::read(xml).ok());
-                if !same {
-                    warnings.push(format!(
-                        "window {}: state {name:?} takes T from {}, but Cds is traced through \
-                         the scene material's BSDF ({}): the five-phase sun term keeps that one",
-                        g.name,
-                        xml.display(),
-                        traced
-                            .as_ref()
-                            .map_or("none".into(), |t| t.display().to_string())
-                    ));
-                }
+        // Cds bins the light of BSDF window polygons by patch and applies
+        // each state's BSDF in the products; a window of another material
+        // (glass) passes the sun as that material, not as its T.
+        for g in &c.windows {
+            if bsdf_material(&scene, &g.material).is_none() {
+                warnings.push(format!(
+                    "window {}: material {:?} is not a BSDF material, so the five-phase sun \
+                     term passes the sun through it as the scene defines it, not through its \
+                     states' BSDFs (give the polygons a BSDF material to use them)",
+                    g.name, g.material
+                ));
             }
         }
     }
@@ -698,8 +689,9 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
 
     // Traced matrices depend on every scene file read (includes too), the
     // senders and the tracing parameters; not on the weather nor on the T
-    // of the products. Sun coefficients also see the BSDF files the
-    // scene's materials name (the direct sun is traced through them).
+    // of the products. Sun coefficients also see the BSDF files of the
+    // scene's other BSDF materials (the sun is traced through them) and
+    // the windows (their patches are Cds's bins).
     // Paths enter the keys relative to the config's folder, so that the
     // cache is found whichever folder `daylight run` starts in.
     let mut scene_bytes = Vec::new();
@@ -708,8 +700,23 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         scene_bytes.extend_from_slice(named.display().to_string().as_bytes());
         scene_bytes.extend_from_slice(&read_bytes(f)?);
     }
+    // The windows' own BSDF materials are not traced through (Cds keeps
+    // their light per patch; T comes from the config), so only the other
+    // BSDF materials' files enter the keys.
+    let window_prims: std::collections::HashSet<u32> = windows
+        .iter()
+        .flat_map(|w| w.window.primitives().iter().copied())
+        .collect();
     let mut material_bytes = Vec::new();
-    for m in scene.primitives.iter().filter(|m| m.kind == "BSDF") {
+    for (mi, m) in scene.primitives.iter().enumerate() {
+        let of_window = scene
+            .primitives
+            .iter()
+            .enumerate()
+            .any(|(i, q)| q.modifier_ref == Some(mi) && window_prims.contains(&(i as u32)));
+        if m.kind != "BSDF" || of_window {
+            continue;
+        }
         if let Some(f) = bsdf_file_of(&scene, &m.name) {
             material_bytes.extend_from_slice(&read_bytes(&f)?);
         }
@@ -816,13 +823,14 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                         senders: start..end,
                     },
                     &[
-                        b"cds v1",
+                        b"cds v2 per window patch",
                         &scene_bytes,
                         &material_bytes,
                         bytes,
                         range.as_bytes(),
                         param_text.as_bytes(),
                         sun_text.as_bytes(),
+                        window_text.as_bytes(),
                     ],
                     format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
                     (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,

@@ -9,7 +9,9 @@ use daylight_matrix::io;
 use daylight_matrix::product::Backend;
 use daylight_matrix::{Format, Header, Matrix};
 use daylight_sky::{sky_matrix, ReinhartSky};
-use daylight_trace::{CpuTracer, GpuTraceError, Receivers, TraceBackend, TraceParams};
+use daylight_trace::{
+    CpuTracer, GpuTraceError, Receivers, TraceBackend, TraceParams, WindowSunCoefficients,
+};
 
 use super::config::{ImageFormat, Method};
 use super::plan::{GridKind, Plan, SkyKind, UnitKind, SUN_SUBDIVISION};
@@ -115,10 +117,19 @@ struct Results {
     dc: Vec<Vec<Matrix>>,
     v: Vec<Vec<Matrix>>,
     vd: Vec<Vec<Matrix>>,
-    cds: Vec<Vec<Matrix>>,
+    cds: Vec<Vec<WindowSunCoefficients>>,
     /// Per window: D and Dd.
     d: Vec<Option<Matrix>>,
     dd: Vec<Option<Matrix>>,
+}
+
+/// The Klems T of every window's shading states (`t[window][state]`),
+/// and for five-phase their BSDF factors for the plan's suns
+/// (`sun[window][state]`, [`daylight_trace::patch_factors`]).
+#[derive(Default)]
+struct Transmissions {
+    t: Vec<Vec<Matrix>>,
+    sun: Vec<Vec<Vec<f64>>>,
 }
 
 fn stack(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
@@ -189,7 +200,7 @@ impl Plan {
             obs.start(&n, 0);
         }
         // T of every shading state, read once for all the products.
-        let mut ts: Option<Vec<Vec<Matrix>>> = None;
+        let mut ts: Option<Transmissions> = None;
         for u in &self.units {
             let start = Instant::now();
             obs.start(&u.description, 1);
@@ -198,7 +209,7 @@ impl Plan {
                     if ts.is_none() {
                         ts = Some(self.transmissions()?);
                     }
-                    let ts = ts.as_deref().unwrap_or_default();
+                    let ts = ts.as_ref().expect("read above");
                     outputs.extend(self.product(*grid, &res, ts, backend.as_ref())?);
                     false
                 }
@@ -224,7 +235,14 @@ impl Plan {
                             window,
                             direct: true,
                         } => res.dd[window] = Some(m),
-                        UnitKind::Sun { grid, .. } => res.cds[grid].push(m),
+                        UnitKind::Sun { grid, .. } => {
+                            res.cds[grid].push(WindowSunCoefficients::from_matrix(&m).map_err(
+                                |e| ProjectError::Cache {
+                                    path: u.cache_file(&self.cache_dir),
+                                    message: e.to_string(),
+                                },
+                            )?)
+                        }
                         UnitKind::Product { .. } => unreachable!("handled above"),
                     }
                     cached
@@ -274,10 +292,9 @@ impl Plan {
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
         let path = u.cache_file(&self.cache_dir);
-        let shape = self.expected_shape(&u.kind);
         if u.cached || path.exists() {
             if let Ok((m, _)) = io::read(&path) {
-                if (m.rows(), m.cols()) == shape {
+                if self.fits(&u.kind, &m) {
                     return Ok((m, true));
                 }
             }
@@ -295,6 +312,20 @@ impl Plan {
         Ok((m, false))
     }
 
+    /// Whether a cached matrix has the shape of `kind`'s result (a file
+    /// of another version or a cut-short write is recomputed).
+    fn fits(&self, kind: &UnitKind, m: &Matrix) -> bool {
+        match kind {
+            // Per-patch rows: at least one per sender, and the index column.
+            UnitKind::Sun { senders, .. } => {
+                m.cols() == self.suns.len() + 1
+                    && WindowSunCoefficients::from_matrix(m)
+                        .is_ok_and(|c| c.senders() == senders.len())
+            }
+            _ => (m.rows(), m.cols()) == self.expected_shape(kind),
+        }
+    }
+
     fn expected_shape(&self, kind: &UnitKind) -> (usize, usize) {
         let patches = ReinhartSky::new(self.sky.subdivision)
             .map(|s| s.len())
@@ -307,7 +338,7 @@ impl Plan {
                 (senders.len(), FULL_BASIS_PATCHES * self.windows.len())
             }
             UnitKind::Daylight { .. } => (FULL_BASIS_PATCHES, patches),
-            UnitKind::Sun { senders, .. } => (senders.len(), self.suns.len()),
+            UnitKind::Sun { senders, .. } => (senders.len(), self.suns.len() + 1),
             UnitKind::Product { .. } => (0, 0),
         }
     }
@@ -371,10 +402,21 @@ impl Plan {
                 let s = &self.grids[*grid].senders[senders.clone()];
                 let p = self.grids[*grid].params;
                 if self.tracer.has_bsdf() {
-                    // Sunlight scattered by BSDF surfaces: CPU only for now.
-                    self.tracer.sun_coefficients_through(s, &dirs, &p)
+                    // Sunlight scattered by BSDF surfaces (CPU only for
+                    // now), kept per window patch so that the windows'
+                    // BSDFs are applied in the products.
+                    let windows: Vec<daylight_trace::Window> =
+                        self.windows.iter().map(|w| w.window.clone()).collect();
+                    self.tracer
+                        .sun_coefficients_by_patch(s, &dirs, &p, &windows)
+                        .to_matrix()
                 } else {
-                    tracer.sun_coefficients(&self.tracer, s, &dirs)?
+                    WindowSunCoefficients::direct(tracer.sun_coefficients(
+                        &self.tracer,
+                        s,
+                        &dirs,
+                    )?)
+                    .to_matrix()
                 }
             }
             UnitKind::Product { .. } => unreachable!("products are not cached"),
@@ -410,25 +452,31 @@ impl Plan {
         Ok(m)
     }
 
-    /// The Klems T of every window's shading states, read once per run
-    /// (`[window][state]`).
-    fn transmissions(&self) -> Result<Vec<Vec<Matrix>>, ProjectError> {
-        self.windows
-            .iter()
-            .map(|w| {
-                w.states
-                    .iter()
-                    .map(|(_, xml)| {
-                        daylight_bsdf::klems_transmission_matrix(xml).map_err(|e| {
-                            ProjectError::Config {
-                                path: self.config_path.clone(),
-                                message: format!("window {}: {e}", w.window.name()),
-                            }
-                        })
-                    })
-                    .collect()
-            })
-            .collect()
+    /// The Klems T of every window's shading states, and in five-phase
+    /// their BSDF factors for the suns, read once per run.
+    fn transmissions(&self) -> Result<Transmissions, ProjectError> {
+        let five = self.method.0 == Method::FivePhase;
+        let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
+        let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
+        let mut out = Transmissions::default();
+        for w in &self.windows {
+            let bad = |e: daylight_bsdf::BsdfError| ProjectError::Config {
+                path: self.config_path.clone(),
+                message: format!("window {}: {e}", w.window.name()),
+            };
+            let mut t = Vec::new();
+            let mut sun = Vec::new();
+            for (_, xml) in &w.states {
+                t.push(daylight_bsdf::klems_transmission_matrix(xml).map_err(bad)?);
+                if five {
+                    let b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
+                    sun.push(daylight_trace::patch_factors(&b, &w.window, &dirs));
+                }
+            }
+            out.t.push(t);
+            out.sun.push(sun);
+        }
+        Ok(out)
     }
 
     /// The sum over `terms` of `sign V T D S`, over windows and shading
@@ -442,7 +490,7 @@ impl Plan {
     fn phases(
         &self,
         terms: &[(&Matrix, &[Option<Matrix>], &Matrix, f32)],
-        ts: &[Vec<Matrix>],
+        ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<Matrix, ProjectError> {
@@ -454,7 +502,7 @@ impl Plan {
         for (wi, w) in self.windows.iter().enumerate() {
             let patches: Vec<usize> =
                 (wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect();
-            for (si, t) in ts[wi].iter().enumerate() {
+            for (si, t) in ts.t[wi].iter().enumerate() {
                 // The columns of this state's hours.
                 let mine: Vec<usize> = (0..cols.len())
                     .filter(|&j| w.schedule[cols[j]] == si)
@@ -505,12 +553,24 @@ impl Plan {
     }
 
     /// Adds Cds . Ssun for the sky columns `cols` to `e`: a gather, each
-    /// hour's one sun.
-    fn add_sun_term(&self, e: &mut Matrix, cds: &Matrix, cols: &[usize]) {
+    /// hour's one sun, through each window's BSDF of that hour's shading
+    /// state (the per-patch Cds re-weighted, never retraced).
+    fn add_sun_term(
+        &self,
+        e: &mut Matrix,
+        cds: &[WindowSunCoefficients],
+        ts: &Transmissions,
+        cols: &[usize],
+    ) {
         let col_of: std::collections::HashMap<usize, usize> =
             self.suns.iter().enumerate().map(|(i, &p)| (p, i)).collect();
         let by_record: std::collections::HashMap<usize, &daylight_sky::SunEntry> =
             self.sun_hours.iter().map(|s| (s.record, s)).collect();
+        let nsuns = self.suns.len();
+        // Hours grouped by the windows' shading states, so that each group
+        // is one pass over the coefficients.
+        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<daylight_trace::SunHour>> =
+            Default::default();
         for (j, &rec) in cols.iter().enumerate() {
             let Some(sun) = by_record.get(&rec) else {
                 continue;
@@ -518,12 +578,17 @@ impl Plan {
             let Some(&c) = col_of.get(&sun.patch) else {
                 continue; // culled: behind every window
             };
-            for r in 0..cds.rows() {
-                let k = cds.element(r, c);
-                let out = e.element_mut(r, j);
-                for ch in 0..3 {
-                    out[ch] = (out[ch] as f64 + k[ch] as f64 * sun.rgb[ch] as f64) as f32;
-                }
+            let states: Vec<usize> = self.windows.iter().map(|w| w.schedule[rec]).collect();
+            groups.entry(states).or_default().push((j, c, sun.rgb));
+        }
+        for (states, hours) in &groups {
+            let factor = |w: u32, p: u32, c: usize| -> f64 {
+                ts.sun[w as usize][states[w as usize]][p as usize * nsuns + c]
+            };
+            let mut first = 0;
+            for part in cds {
+                part.apply(e, first, hours, &factor);
+                first += part.senders();
             }
         }
     }
@@ -535,7 +600,7 @@ impl Plan {
         &self,
         grid: usize,
         res: &Results,
-        ts: &[Vec<Matrix>],
+        ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
@@ -564,7 +629,7 @@ impl Plan {
                 // The direct sun is gathered once: added to E and kept
                 // alone (for ASE).
                 let mut esun = Matrix::zeros(e.rows(), cols.len(), 3);
-                self.add_sun_term(&mut esun, &stack(&res.cds[grid])?, cols);
+                self.add_sun_term(&mut esun, &res.cds[grid], ts, cols);
                 for (x, y) in e.data_mut().iter_mut().zip(esun.data()) {
                     *x += y;
                 }
@@ -578,7 +643,7 @@ impl Plan {
         &self,
         grid: usize,
         res: &Results,
-        ts: &[Vec<Matrix>],
+        ts: &Transmissions,
         backend: &dyn Backend,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
