@@ -502,24 +502,37 @@ impl WindowSunCoefficients {
         out: &mut Matrix,
         first: usize,
         hours: &[SunHour],
-        factor: &dyn Fn(u32, u32, usize) -> f64,
+        factor: &(dyn Fn(u32, u32, usize) -> f64 + Sync),
     ) {
-        for &(j, c, rgb) in hours {
-            for (r, &[s, w, p]) in self.rows.iter().enumerate() {
-                let k = self.values.element(r, c);
-                if k.iter().all(|&x| x == 0.0) {
-                    continue;
-                }
-                let f = if w == NO_WINDOW { 1.0 } else { factor(w, p, c) };
-                if f == 0.0 {
-                    continue;
-                }
-                let o = out.element_mut(first + s as usize, j);
-                for ch in 0..3 {
-                    o[ch] = (o[ch] as f64 + k[ch] as f64 * f * rgb[ch] as f64) as f32;
+        // Each sender's rows add into its own output row: senders run in
+        // parallel, and each output value still sums its rows in order.
+        let mut starts: Vec<usize> = (0..self.rows.len())
+            .filter(|&r| self.rows[r][1] == NO_WINDOW)
+            .collect();
+        let senders = starts.len();
+        starts.push(self.rows.len());
+        let width = out.cols() * 3;
+        let dst = &mut out.data_mut()[first * width..(first + senders) * width];
+        dst.par_chunks_mut(width).enumerate().for_each(|(s, orow)| {
+            for r in starts[s]..starts[s + 1] {
+                let [_, w, p] = self.rows[r];
+                let vrow = self.values.row(r);
+                for &(j, c, rgb) in hours {
+                    let k = &vrow[c * 3..c * 3 + 3];
+                    if k.iter().all(|&x| x == 0.0) {
+                        continue;
+                    }
+                    let f = if w == NO_WINDOW { 1.0 } else { factor(w, p, c) };
+                    if f == 0.0 {
+                        continue;
+                    }
+                    let o = &mut orow[j * 3..j * 3 + 3];
+                    for ch in 0..3 {
+                        o[ch] = (o[ch] as f64 + k[ch] as f64 * f * rgb[ch] as f64) as f32;
+                    }
                 }
             }
-        }
+        });
     }
 
     /// Cds itself for one BSDF per window (`bsdfs[window]`, the window's
