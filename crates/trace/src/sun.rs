@@ -27,9 +27,15 @@
 //!   patch the light leaves toward the sender (V's bin), so that any BSDF,
 //!   or an hourly choice among shading states, is applied afterwards
 //!   ([`WindowSunCoefficients::apply`]) without tracing again: a BSDF-only
-//!   change re-uses Cds. For a Klems BSDF this equals tracing through it
-//!   (f is constant over an outgoing patch); a tensor tree's value is
-//!   averaged over each outgoing patch.
+//!   change re-uses Cds. For a Klems BSDF this is the same integral as
+//!   tracing through it (f is constant over an outgoing patch); a tensor
+//!   tree's value is averaged over each outgoing patch. A sensor samples
+//!   each patch's cone of directions toward the window on its own
+//!   (uniform in solid angle, `samples / 145` each), so no sample's weight
+//!   depends on which patch it happens to land in: for the office's blinds
+//!   this is 8x less error than cosine-weighted samples at 2048 per sensor
+//!   (tests/three_phase.rs), the hemisphere being sampled only for BSDF
+//!   surfaces of no window.
 //!
 //! The units match the five-phase sun sky matrix (gendaymtx `-5 0.533`),
 //! which divides each sun's radiance by the same disk solid angle.
@@ -147,6 +153,18 @@ impl TraceScene {
             .map(|&s| DVec3::from(s).normalize_or_zero())
             .collect();
         let n = params.samples.clamp(1, 8192);
+        // Do BSDF surfaces outside the windows exist (found by the
+        // cosine-weighted samples)? The windows' own light is sampled
+        // patch by patch.
+        let others = self
+            .tri_material
+            .iter()
+            .zip(&self.tri_primitive)
+            .any(|(&m, &p)| {
+                matches!(self.materials[m as usize], Material::Bsdf { .. })
+                    && !windows.iter().any(|w| w.contains(p))
+            });
+        let per_patch = n.div_ceil(FULL_BASIS_PATCHES as u32).max(1);
         senders
             .par_iter()
             .enumerate()
@@ -154,23 +172,61 @@ impl TraceScene {
                 let mut acc = SunAccumulator {
                     suns: &suns,
                     windows,
+                    mode: Mode::Others,
                     row: Vec::new(),
                     bins: BTreeMap::new(),
                 };
                 match *s {
                     Sender::Sensor { origin, normal } => {
                         let nrm = DVec3::from(normal).normalize_or_zero();
-                        let grid = Stratified::new(n);
-                        for k in 0..n {
-                            let mut rng = Sampler::new(params.seed ^ 0x5u64, i as u64, k as u64);
-                            let (u, v) = grid.sample(k, &mut rng);
-                            let d = cosine_sample(nrm, u, v);
-                            self.bsdf_sun(DVec3::from(origin), d, PI / n as f64 * omega, &mut acc);
+                        let origin = DVec3::from(origin);
+                        if others || windows.is_empty() {
+                            let grid = Stratified::new(n);
+                            for k in 0..n {
+                                let mut rng =
+                                    Sampler::new(params.seed ^ 0x5u64, i as u64, k as u64);
+                                let (u, v) = grid.sample(k, &mut rng);
+                                let d = cosine_sample(nrm, u, v);
+                                self.bsdf_sun(origin, d, PI / n as f64 * omega, &mut acc);
+                            }
+                        }
+                        // Each window patch's cone of directions, sampled
+                        // uniformly in solid angle: no sample's weight
+                        // depends on which patch it lands in.
+                        let grid = Stratified::new(per_patch);
+                        for (wi, win) in windows.iter().enumerate() {
+                            let [fx, fy, fz] = win.frame().map(DVec3::from);
+                            for p in 0..FULL_BASIS_PATCHES {
+                                let pa = klems::patch(p);
+                                let (c0, c1) = (pa.theta_lo.cos(), pa.theta_hi.cos());
+                                let w = 2.0 * PI / pa.n as f64;
+                                let solid = w * (c0 - c1);
+                                acc.mode = Mode::Patch(wi as u32, p as u32);
+                                for k in 0..per_patch {
+                                    let id =
+                                        ((wi * FULL_BASIS_PATCHES + p) as u64) << 32 | k as u64;
+                                    let mut rng = Sampler::new(params.seed ^ 0x6u64, i as u64, id);
+                                    let (u, v) = grid.sample(k, &mut rng);
+                                    let ct = c0 - u * (c0 - c1);
+                                    let st = (1.0 - ct * ct).max(0.0).sqrt();
+                                    let phi = (pa.k as f64 - 0.5 + v) * w;
+                                    // Toward the window: the reverse of the
+                                    // light's direction out of patch p.
+                                    let d =
+                                        -(fx * (st * phi.cos()) + fy * (st * phi.sin()) + fz * ct);
+                                    let c = d.dot(nrm);
+                                    if c > 0.0 {
+                                        let scale = c * solid / per_patch as f64 * omega;
+                                        self.bsdf_sun(origin, d, scale, &mut acc);
+                                    }
+                                }
+                            }
                         }
                     }
                     Sender::Ray { origin, dir } => {
                         let d = DVec3::from(dir).normalize_or_zero();
                         if d != DVec3::ZERO {
+                            acc.mode = Mode::Any;
                             self.bsdf_sun(DVec3::from(origin), d, omega, &mut acc);
                         }
                     }
@@ -204,11 +260,17 @@ impl TraceScene {
                 }
                 Material::Bsdf { bsdf, up, .. } => {
                     let prim = self.tri_primitive[tri];
-                    let bin = acc.windows.iter().enumerate().find_map(|(wi, win)| {
-                        win.contains(prim)
-                            .then(|| win.patch_of_outgoing(-dir).map(|p| (wi as u32, p as u32)))
-                            .flatten()
-                    });
+                    let window = acc.windows.iter().position(|win| win.contains(prim));
+                    let bin = match (acc.mode, window) {
+                        // A window's light is counted by its patch samples.
+                        (Mode::Others, Some(_)) => return,
+                        (Mode::Patch(wi, p), Some(hit)) if hit == wi as usize => Some((wi, p)),
+                        (Mode::Patch(..), _) => return,
+                        (_, Some(wi)) => acc.windows[wi]
+                            .patch_of_outgoing(-dir)
+                            .map(|p| (wi as u32, p as u32)),
+                        (_, None) => None,
+                    };
                     if let Some(bin) = bin {
                         let nsuns = acc.suns.len();
                         let g = acc.bins.entry(bin).or_insert_with(|| vec![0.0; nsuns * 3]);
@@ -373,10 +435,22 @@ impl TraceScene {
 /// the windows (RGB per sun; empty when none) and the unweighted bins.
 type SenderSun = (Vec<f64>, BTreeMap<(u32, u32), Vec<f64>>);
 
+/// Which BSDF surfaces a sample counts.
+#[derive(Clone, Copy)]
+enum Mode {
+    /// Any (a view ray: its one direction finds whichever it meets).
+    Any,
+    /// Those of no window (cosine-weighted hemisphere samples).
+    Others,
+    /// Only the window's, into this patch's bin (the patch's samples).
+    Patch(u32, u32),
+}
+
 /// Where [`TraceScene::bsdf_sun`] adds a sender's light.
 struct SunAccumulator<'a> {
     suns: &'a [DVec3],
     windows: &'a [Window],
+    mode: Mode,
     row: Vec<f64>,
     bins: BTreeMap<(u32, u32), Vec<f64>>,
 }
