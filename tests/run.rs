@@ -348,6 +348,65 @@ fn shading_states_follow_their_schedule_in_every_five_phase_term() {
 }
 
 #[test]
+fn sun_bsdf_klems_changes_only_what_a_tensor_tree_resolves() {
+    // simulation.sun_bsdf = "klems" reads the sun through the BSDF's Klems
+    // conversion: for a Klems file that is the file itself (the same
+    // result), for a tensor tree the sun's direction loses its resolution.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::copy(
+        root.join("crates/bsdf/tests/fixtures/simple_tensor_d2_trans.xml"),
+        dir.path().join("tree.xml"),
+    )
+    .unwrap();
+    let run = |xml: &str, mode: &str| {
+        let windows =
+            format!("[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\nbsdf = \"{xml}\"\n");
+        let sim = FAST.replace(
+            "[simulation]\n",
+            &format!("[simulation]\nsun_bsdf = \"{mode}\"\n"),
+        );
+        let cfg = office(
+            dir.path(),
+            &format!("{windows}{sim}[output]\ndirect_sun = true\n"),
+        );
+        let tree_copy = dir.path().join("tree.xml");
+        assert!(tree_copy.exists());
+        Project::from_config(&cfg)
+            .unwrap()
+            .plan()
+            .unwrap()
+            .run(&mut Quiet)
+            .unwrap();
+        io::read(dir.path().join("results/desks.direct.ill.mtx"))
+            .unwrap()
+            .0
+    };
+    let sum = |m: &daylight::matrix::Matrix| m.data().iter().map(|&v| v as f64).sum::<f64>();
+    let (exact, klems) = (run("blinds30.xml", "exact"), run("blinds30.xml", "klems"));
+    assert!(sum(&exact) > 0.0);
+    for (a, b) in exact.data().iter().zip(klems.data()) {
+        assert!(
+            (a - b).abs() <= 1e-4 * a.abs().max(1e-3),
+            "Klems file: {a} vs {b}"
+        );
+    }
+    let (exact, klems) = (run("tree.xml", "exact"), run("tree.xml", "klems"));
+    let (a, b) = (sum(&exact), sum(&klems));
+    assert!(a > 0.0 && b > 0.0, "{a} {b}");
+    let moved = exact
+        .data()
+        .iter()
+        .zip(klems.data())
+        .filter(|(x, y)| (*x - *y).abs() > 0.01 * x.abs().max(1.0))
+        .count();
+    assert!(
+        moved > 0,
+        "the tree's sun term must change with its Klems conversion"
+    );
+}
+
+#[test]
 fn five_phase_agrees_with_three_phase_on_the_annual_total() {
     // With a Klems BSDF both carry the same light: the five-phase swaps the
     // sun spread over sky patches for the sun itself. Annual totals agree

@@ -25,6 +25,7 @@ fn settings(bounces: u32, samples: u32) -> Settings {
         samples,
         sky_subdivision: 1,
         view_resolution: None,
+        sun_klems: false,
     }
 }
 

@@ -15,6 +15,7 @@ use crate::document::{DataBlock, DataStructure, Document, Scattering, Wavelength
 use crate::error::{BsdfError, ErrorKind};
 use crate::klems::{KlemsBasis, KlemsMatrix};
 use crate::tree::{square_to_disk, SliceCell, TensorTree};
+use rayon::prelude::*;
 
 /// A side of the BSDF in Radiance's convention: `Front` is +Z, the room
 /// (WINDOW's "Back"); `Back` is -Z, the exterior (WINDOW's "Front").
@@ -682,6 +683,22 @@ impl Bsdf {
     /// bsdf2klems uses random points; these are deterministic. The
     /// Lambertian parts are folded in.
     pub fn to_klems(&self, basis: &KlemsBasis, n: usize) -> Bsdf {
+        self.to_klems_where(basis, n, |_| true)
+    }
+
+    /// As [`Bsdf::to_klems`], only the transmission components (the
+    /// three-phase T and the sun through a window need no more, and a
+    /// tensor tree's conversion costs seconds per component).
+    pub fn to_klems_transmission(&self, basis: &KlemsBasis, n: usize) -> Bsdf {
+        self.to_klems_where(basis, n, |k| k.scattering == Scattering::Transmission)
+    }
+
+    fn to_klems_where(
+        &self,
+        basis: &KlemsBasis,
+        n: usize,
+        keep: impl Fn(ComponentKind) -> bool,
+    ) -> Bsdf {
         let n = n.max(1);
         let pts: Vec<[f64; 2]> = (0..n * n)
             .map(|k| {
@@ -693,7 +710,7 @@ impl Bsdf {
             .collect();
         let nb = basis.len();
         let mut components = Vec::new();
-        for kind in self.components.iter().map(|c| c.kind) {
+        for kind in self.components.iter().map(|c| c.kind).filter(|&k| keep(k)) {
             let s = kind.incident.sign();
             let o_sign = if kind.scattering == Scattering::Reflection {
                 s
@@ -727,37 +744,44 @@ impl Bsdf {
                 // exact over the tree's cells: each cell's value times the
                 // part of its area (projected solid angle / pi) in each
                 // outgoing patch, found on a grid of at least 1/128
-                for (i, incs) in inc_dirs.iter().enumerate() {
-                    let mut acc = vec![0.0f64; nb];
-                    for inc in incs {
-                        for cell in slice_for(t, *inc, false) {
-                            // heavy cells (peaks) are split finely so that
-                            // patch edges through them are resolved
-                            let heavy = cell.value as f64 * cell.size * cell.size * PI > 1e-3;
-                            let m = ((cell.size * 128.0).ceil() as usize).max(if heavy {
-                                16
-                            } else {
-                                1
-                            });
-                            let sub = cell.size / m as f64;
-                            let w = cell.value as f64 * sub * sub * PI;
-                            for a in 0..m {
-                                for b in 0..m {
-                                    let mut d = square_dir(
-                                        cell.min[0] + (a as f64 + 0.5) * sub,
-                                        cell.min[1] + (b as f64 + 0.5) * sub,
-                                        o_sign,
-                                    );
-                                    if t.ndim == 3 {
-                                        d = spin_z(d, (-inc[1]).atan2(-inc[0]));
-                                    }
-                                    if let Some(o) = basis.patch(orient_klems_out(d)) {
-                                        acc[o] += w;
+                // One incident patch per task (the patches are independent).
+                let cols: Vec<Vec<f64>> = inc_dirs
+                    .par_iter()
+                    .map(|incs| {
+                        let mut acc = vec![0.0f64; nb];
+                        for inc in incs {
+                            for cell in slice_for(t, *inc, false) {
+                                // heavy cells (peaks) are split finely so that
+                                // patch edges through them are resolved
+                                let heavy = cell.value as f64 * cell.size * cell.size * PI > 1e-3;
+                                let m = ((cell.size * 128.0).ceil() as usize).max(if heavy {
+                                    16
+                                } else {
+                                    1
+                                });
+                                let sub = cell.size / m as f64;
+                                let w = cell.value as f64 * sub * sub * PI;
+                                for a in 0..m {
+                                    for b in 0..m {
+                                        let mut d = square_dir(
+                                            cell.min[0] + (a as f64 + 0.5) * sub,
+                                            cell.min[1] + (b as f64 + 0.5) * sub,
+                                            o_sign,
+                                        );
+                                        if t.ndim == 3 {
+                                            d = spin_z(d, (-inc[1]).atan2(-inc[0]));
+                                        }
+                                        if let Some(o) = basis.patch(orient_klems_out(d)) {
+                                            acc[o] += w;
+                                        }
                                     }
                                 }
                             }
                         }
-                    }
+                        acc
+                    })
+                    .collect();
+                for (i, (acc, incs)) in cols.iter().zip(&inc_dirs).enumerate() {
                     for o in 0..nb {
                         let mean = acc[o] / incs.len() as f64 / basis.projected_solid_angle(o);
                         values[o * nb + i] = (mean + comp.lambertian) as f32;
@@ -813,7 +837,9 @@ impl Bsdf {
             .flatten()
             .any(|c| matches!(c.dist, Distribution::Tree(_)));
         if any_tree {
-            return self.to_klems(&KlemsBasis::full(), 8).transmission_matrix();
+            return self
+                .to_klems_transmission(&KlemsBasis::full(), 8)
+                .transmission_matrix();
         }
         let (comp, recip) = match (tb, tf) {
             (Some(c), _) => (Some(c), false),

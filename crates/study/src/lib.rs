@@ -89,6 +89,9 @@ pub struct Settings {
     pub sky_subdivision: usize,
     /// Every view's resolution; `None` keeps the config's.
     pub view_resolution: Option<[usize; 2]>,
+    /// The five-phase sun term through the windows' Klems conversion
+    /// instead of their own (tensor-tree) BSDF (`simulation.sun_bsdf`).
+    pub sun_klems: bool,
 }
 
 /// The product backend of a run.
@@ -193,6 +196,7 @@ impl Ladder {
             samples: 8192,
             sky_subdivision: 1,
             view_resolution: None,
+            sun_klems: false,
         };
         let mut rungs: Vec<Rung> = PRESETS
             .iter()
@@ -247,6 +251,17 @@ impl Ladder {
                 }
             }
         }
+        let trees = tensor_tree_windows(project);
+        if !trees.is_empty() {
+            rungs.push(Rung {
+                name: "sun-klems".into(),
+                group: "bsdf".into(),
+                settings: Settings {
+                    sun_klems: true,
+                    ..std
+                },
+            });
+        }
         let view_hours = if views.is_empty() {
             Vec::new()
         } else {
@@ -254,8 +269,16 @@ impl Ladder {
                 .flat_map(|m| [9, 12, 15].map(|h| format!("{m}/21 {h}")))
                 .collect()
         };
+        let bsdf_note = if trees.is_empty() {
+            "Klems against tensor-tree BSDFs for the sun: not run; no window's BSDF is a tensor tree (a Klems file's conversion is itself, so the rung would repeat standard).".to_string()
+        } else {
+            format!(
+                "Klems against tensor-tree BSDFs for the sun: rung sun-klems is standard with the five-phase sun term through the Klems conversion of {} (simulation.sun_bsdf = \"klems\"); the sky terms use Klems T either way.",
+                trees.join(", ")
+            )
+        };
         let mut notes = vec![
-            "Klems against tensor-tree BSDFs for the sun: not run; it needs one device as both a Klems and a tensor-tree file, and the example scenes ship one (the office's blinds30.xml is Klems only).".to_string(),
+            bsdf_note,
             "ASE: from the five-phase direct-sun output; n/a for two- and three-phase scenes, which have none.".to_string(),
             "Rays: paths started by the traced units (senders x samples, window D paths, sun shadow rays), as the plan counts them.".to_string(),
         ];
@@ -269,6 +292,7 @@ impl Ladder {
                 samples: 131072,
                 sky_subdivision: 6,
                 view_resolution: None,
+                sun_klems: false,
             },
             reference_seed: REFERENCE_SEED,
             tracers: vec![Tracer::Cpu],
@@ -277,6 +301,31 @@ impl Ladder {
             notes,
         }
     }
+}
+
+/// The BSDF files of the project's window states that hold a tensor tree
+/// (their file names); none when the project cannot be planned.
+fn tensor_tree_windows(project: &Project) -> Vec<String> {
+    let Ok(plan) = project.plan() else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for w in &plan.windows {
+        for (_, xml) in &w.states {
+            let tree = daylight_bsdf::Bsdf::load(xml).is_ok_and(|b| {
+                b.components
+                    .iter()
+                    .any(|c| matches!(c.dist, daylight_bsdf::Distribution::Tree(_)))
+            });
+            let name = xml
+                .file_name()
+                .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+            if tree && !out.contains(&name) {
+                out.push(name);
+            }
+        }
+    }
+    out
 }
 
 /// Options of a study run.
@@ -364,6 +413,11 @@ fn configured(
     sim.bounces = Some(s.bounces);
     sim.samples = Some(s.samples);
     sim.sky_subdivision = Some(s.sky_subdivision);
+    sim.sun_bsdf = if s.sun_klems {
+        config::SunBsdf::Klems
+    } else {
+        config::SunBsdf::Exact
+    };
     if seed.is_some() {
         sim.seed = seed;
     }

@@ -25,14 +25,14 @@ fn opt(v: Option<f64>, scale: f64, digits: usize) -> String {
 /// The CSV text: a header line, then one line per row.
 pub fn csv(study: &Study) -> String {
     let mut s = String::from(
-        "rung,group,bounces,samples,mf,view_resolution,tracer,products,trace_s,sky_s,product_s,total_s,paths,\
+        "rung,group,bounces,samples,mf,view_resolution,sun_bsdf,tracer,products,trace_s,sky_s,product_s,total_s,paths,\
          rmse_rel_pct,max_annual_rel_pct,da_err_pp,da_max_err_pp,sda_err_pp,ase_err_pp,dgp_rmse,dgp_max,pareto,note\n",
     );
     for (i, r) in study.rows.iter().enumerate() {
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{},{:.4},{:.4},{:.3},{:.3},{:.3},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{:.3},{:.3},{:.3},{:.3},{},{:.4},{:.4},{:.3},{:.3},{:.3},{},{},{},{},{}",
             r.rung,
             r.group,
             r.settings.bounces,
@@ -41,6 +41,7 @@ pub fn csv(study: &Study) -> String {
             r.settings
                 .view_resolution
                 .map_or(String::new(), |[x, y]| format!("{x}x{y}")),
+            if r.settings.sun_klems { "klems" } else { "exact" },
             r.tracer,
             r.products,
             r.trace_s,

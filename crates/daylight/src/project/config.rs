@@ -159,6 +159,24 @@ pub struct Simulation {
     pub backend: BackendName,
     /// The tracer: cpu (default), gpu or auto.
     pub tracer: Option<BackendName>,
+    /// How the five-phase sun term sees a window's BSDF: exact (default)
+    /// or klems.
+    #[serde(default)]
+    pub sun_bsdf: SunBsdf,
+}
+
+/// The BSDF of the five-phase sun term (`simulation.sun_bsdf`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SunBsdf {
+    /// The BSDF at the sun's own direction (a tensor tree's full
+    /// resolution for the incident direction).
+    #[default]
+    Exact,
+    /// The BSDF's Klems conversion, the sun's direction read as its Klems
+    /// patch (what a Klems file gives anyway): the study's comparison of
+    /// Klems against tensor trees for the sun.
+    Klems,
 }
 
 /// The method.

@@ -200,6 +200,8 @@ pub struct Plan {
     pub params: TraceParams,
     pub(crate) backend: Choice,
     pub(crate) tracer_choice: Choice,
+    /// How the sun term sees the windows' BSDFs.
+    pub(crate) sun_bsdf: super::config::SunBsdf,
     /// Tracing parameters of the daylight matrices D (and Dd).
     pub(crate) daylight_params: TraceParams,
     /// Results folder.
@@ -930,6 +932,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         params,
         backend,
         tracer_choice,
+        sun_bsdf: sim.sun_bsdf,
         daylight_params: dparams,
         out_dir,
         cache_dir,

@@ -469,7 +469,12 @@ impl Plan {
             for (_, xml) in &w.states {
                 t.push(daylight_bsdf::klems_transmission_matrix(xml).map_err(bad)?);
                 if five {
-                    let b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
+                    let mut b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
+                    if self.sun_bsdf == super::config::SunBsdf::Klems {
+                        // bsdf2klems's conversion; 8 x 8 points per
+                        // incident patch (a Klems file maps to itself).
+                        b = b.to_klems_transmission(&daylight_bsdf::KlemsBasis::full(), 8);
+                    }
                     sun.push(daylight_trace::patch_factors(&b, &w.window, &dirs));
                 }
             }
