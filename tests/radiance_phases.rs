@@ -163,20 +163,18 @@ fn three_phase_annual_illuminance_agrees_with_dctimestep() {
     assert!(e < 0.02, "three-phase: relative RMSE {e:.4}");
 }
 
-/// Measured 2.65%, not yet the 2% of issue 7 (36.5% before the
-/// shared-edge fix in accel, 6.1% with ours at 1024 Cds samples and
-/// Radiance's at -ad 1024, 5.0% with Radiance's at -ad 4096). What is
-/// left is Monte Carlo noise in Cds on both sides: f of the blinds peaks
-/// at 5.5/sr in one Klems patch for the low south-east and south-west
-/// suns that carry most of the sun term, so a sensor's value rests on the
-/// few hemisphere samples that see that patch. Per sun, the sums over the
-/// sensors agree within 2% (0.6% weighted by sun hours; Vd and Dd within
-/// 0.03%). Radiance's own Cds moves by 16% for those suns between -ad 1024
-/// and -ad 16384 -as 0 (MF:6 patch 1147: 0.0120, 0.0134 at -as 0, 0.0144);
-/// a reference at -ad 16384 (about 20 minutes here) should close the gap.
-/// Run with `--ignored`.
+/// Measured 1.95% (2% wanted by issue 7). History: 36.5% before the
+/// shared-edge fix in accel; 6.1% with ours at 1024 Cds samples and
+/// Radiance's at -ad 1024; 5.0% with Radiance's at -ad 4096; 2.65% with
+/// ours at 8192 cosine-weighted samples; 1.95% since ours samples each
+/// window patch's cone on its own (8x less error for the same samples)
+/// and Radiance's per-sun rtrace runs at -ad 16384
+/// (make_five_phase.sh). The blinds' f peaks at 5.5/sr in one Klems patch
+/// for the low south-east and south-west suns that carry most of the sun
+/// term, so hemisphere samples (Radiance's) find it by chance; what is
+/// left is mostly the three-phase part both share (1.70% above) and the
+/// reference's Cds noise. Deterministic: both sides use fixed seeds.
 #[test]
-#[ignore = "five-phase is 2.65% from Radiance's (2% wanted): Cds noise of the reference"]
 fn five_phase_annual_illuminance_agrees_with_radiance() {
     let e = rmse_against(&runs().five, "ill5.mtx");
     eprintln!("five-phase relative RMSE {e:.4}");

@@ -17,7 +17,7 @@
 #   Vd   rfluxmtx -I+ -ab 1 -ad 65536, every material black
 #   Dd   rfluxmtx -c 2000 -ab 0, every material black
 #   Sd   gendaymtx -d -m 1;  S: gendaymtx -m 1;  Ssun: gendaymtx -5 .533 -m 6
-#   Cds  rtrace -I+ -ab 1 -ad 4096 -lw 1e-6 -dc 1 -dt 0 -dj 0 -aa 0, one run per
+#   Cds  rtrace -I+ -ab 1 -ad $CDS_AD (default 16384) -lw 1e-6 -dc 1 -dt 0 -dj 0 -aa 0, one run per
 #        sun (a `light` of radiance 1 1 1, 0.533 degrees), black room and
 #        exterior with the BSDF window, as the five-phase tutorial's
 #        rcontrib would compute it (rcontrib itself loses the light the
@@ -38,6 +38,8 @@ mkdir -p "$T"
 PY=${RADIANCE_PYTHON:-python3}
 EPW=../oakland.epw
 EVERY=7
+# Ambient samples of the per-sun rtrace runs (see the Cds notes below).
+CDS_AD=${CDS_AD:-16384}
 # Sun hours of the view comparison: month/day clock hour (record =
 # day-of-year * 24 + hour, EPW hour hour+1).
 VIEW_HOURS="1/21 10, 3/21 12, 10/21 11, 11/21 13, 12/21 9, 12/21 15"
@@ -113,14 +115,15 @@ echo "suns traced: $(wc -l < "$T/suns.txt") of $(wc -l < "$T/occurs.txt") occurr
 # 0.0144 at -ad 16384 -as 0 (lux per unit sun radiance, summed over the
 # sensors); for smooth ones (2504) -ad 1024 already agrees with 16384
 # within 0.4%. Per sensor the -ad 4096 values still carry noise (the
-# five-phase test's 2.65%); about 4 minutes here for the 556 suns.
+# five-phase test's 2.65%; about 4 minutes here for the 556 suns), so the
+# reference now uses -ad 16384 (about 20 minutes).
 (cd .. && oconv "$T/black.rad" window_blinds_bsdf.rad) > "$T/cds_base.oct"
 if [ ! -s "$T/cds_rt.txt" ]; then
     : > "$T/cds_rt.part"
     while read -r bin dx dy dz; do
         printf 'void light solar 0 0 3 1 1 1\nsolar source sun 0 0 4 %s %s %s 0.533\n' "$dx" "$dy" "$dz" > "$T/sun1.rad"
         (cd .. && oconv -i "$T/cds_base.oct" "$T/sun1.rad") > "$T/sun1.oct"
-        (cd .. && nice rtrace -h -I+ -ab 1 -ad 4096 -lw 1e-6 -aa 0 -dc 1 -dt 0 -dj 0 -n 2 "$T/sun1.oct" < sensors.pts) >> "$T/cds_rt.part"
+        (cd .. && nice rtrace -h -I+ -ab 1 -ad "$CDS_AD" -lw 1e-6 -aa 0 -dc 1 -dt 0 -dj 0 -n 2 "$T/sun1.oct" < sensors.pts) >> "$T/cds_rt.part"
     done < "$T/suns.txt"
     mv "$T/cds_rt.part" "$T/cds_rt.txt"
 fi
