@@ -34,6 +34,10 @@ struct AccuracyArgs {
     /// Product backends to run every rung on.
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     products: Vec<String>,
+    /// Only these rungs (names as in the table, e.g. draft,mf4,sun-klems);
+    /// the reference always runs.
+    #[arg(long, value_delimiter = ',')]
+    rungs: Vec<String>,
 }
 
 /// `daylight study ...`.
@@ -50,6 +54,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             _ => Err(anyhow::anyhow!("--products {p:?}: expected cpu or gpu")),
         })
         .collect::<anyhow::Result<_>>()?;
+    if !a.rungs.is_empty() {
+        let known: Vec<String> = ladder.rungs.iter().map(|r| r.name.clone()).collect();
+        if let Some(bad) = a.rungs.iter().find(|r| !known.contains(r)) {
+            anyhow::bail!(
+                "--rungs: no rung {bad:?} (this ladder has {})",
+                known.join(", ")
+            );
+        }
+        ladder.rungs.retain(|r| a.rungs.contains(&r.name));
+    }
     let out = a.out.unwrap_or_else(|| {
         a.config
             .parent()

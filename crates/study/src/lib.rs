@@ -6,7 +6,8 @@
 //! and the output folder overridden) and each rung's results are compared
 //! with those of a converged reference computed once and cached in
 //! `OUT/reference` (a later study of the same scene re-reads it). A rung
-//! varies one setting at a time around the standard preset (bounces,
+//! varies one setting at a time around a base of -ab 4 -ad 8192 MF 1
+//! (the standard preset before the study moved it; bounces,
 //! samples per sender, sky subdivision MF, view resolution), and the
 //! presets themselves are rungs. Every rung is traced once and its
 //! products run on each product backend ([`Products`]: the CPU's f64
@@ -179,18 +180,20 @@ pub const REFERENCE_SEED: u64 = 0x005e_ed0f_7e7e;
 /// `daylight::project` (plan.rs); the study's rungs of group "preset".
 pub const PRESETS: [(&str, u32, u32, usize); 3] = [
     ("draft", 4, 1024, 1),
-    ("standard", 4, 8192, 1),
-    ("high", 6, 65536, 1),
+    ("standard", 6, 8192, 2),
+    ("high", 6, 65536, 4),
 ];
 
 impl Ladder {
-    /// The default ladder for a project: the presets; bounces 2, 3, 6 and
-    /// samples 1024, 2048, 4096, 16384 around the standard preset; MF 2, 4
+    /// The default ladder for a project: the presets; the base; bounces 2, 3, 6 and
+    /// samples 1024, 2048, 4096, 16384 around the base (-ab 4 -ad 8192 MF
+    /// 1); MF 2, 4
     /// and 6; for a scene with views, view resolutions of a quarter and
     /// half the config's. The reference: 8 bounces, 131072 samples, MF 6
     /// (the finest sky of the ladder, so that no rung is finer than the
     /// reference).
     pub fn default_for(project: &Project) -> Ladder {
+        // The base the one-at-a-time rungs vary around.
         let std = Settings {
             bounces: 4,
             samples: 8192,
@@ -211,6 +214,12 @@ impl Ladder {
                 },
             })
             .collect();
+        // The base itself, which every one-at-a-time rung differs from.
+        rungs.push(Rung {
+            name: "base".into(),
+            group: "base".into(),
+            settings: std,
+        });
         for ab in [2, 3, 6] {
             rungs.push(Rung {
                 name: format!("ab{ab}"),
@@ -270,10 +279,10 @@ impl Ladder {
                 .collect()
         };
         let bsdf_note = if trees.is_empty() {
-            "Klems against tensor-tree BSDFs for the sun: not run; no window's BSDF is a tensor tree (a Klems file's conversion is itself, so the rung would repeat standard).".to_string()
+            "Klems against tensor-tree BSDFs for the sun: not run; no window's BSDF is a tensor tree (a Klems file's conversion is itself, so the rung would repeat the base).".to_string()
         } else {
             format!(
-                "Klems against tensor-tree BSDFs for the sun: rung sun-klems is standard with the five-phase sun term through the Klems conversion of {} (simulation.sun_bsdf = \"klems\"); the sky terms use Klems T either way.",
+                "Klems against tensor-tree BSDFs for the sun: rung sun-klems is the base with the five-phase sun term through the Klems conversion of {} (simulation.sun_bsdf = \"klems\"); the sky terms use Klems T either way.",
                 trees.join(", ")
             )
         };

@@ -171,7 +171,9 @@ where
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(plot_err)?;
-    let groups = ["preset", "bounces", "samples", "sky", "view"];
+    let groups = [
+        "preset", "bounces", "samples", "sky", "view", "base", "bsdf",
+    ];
     let colour = |g: &str| -> RGBColor {
         match groups.iter().position(|x| *x == g) {
             Some(0) => RGBColor(0, 0, 0),
@@ -179,6 +181,8 @@ where
             Some(2) => RGBColor(44, 160, 44),
             Some(3) => RGBColor(148, 103, 189),
             Some(4) => RGBColor(255, 127, 14),
+            Some(5) => RGBColor(127, 127, 127),
+            Some(6) => RGBColor(214, 39, 40),
             _ => RGBColor(127, 127, 127),
         }
     };
@@ -227,7 +231,10 @@ where
     }
     // Legend: groups by colour, backends by marker.
     let mut ly = 40;
-    for g in groups {
+    for g in groups
+        .into_iter()
+        .filter(|g| study.rows.iter().any(|r| r.group == *g))
+    {
         root.draw(&Circle::new((w_of(root) - 150, ly), 5, colour(g).filled()))
             .map_err(plot_err)?;
         root.draw(&Text::new(

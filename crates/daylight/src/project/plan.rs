@@ -420,14 +420,15 @@ fn record_of(weather: &Weather, text: &str) -> Option<usize> {
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     let c = &p.config;
     let sim = &c.simulation;
-    // Presets: standard and high follow common Radiance practice; draft
-    // is the accuracy study's Pareto point ad1024 (benches/results/
-    // accuracy-demo-room.md): -ab 4 at 1024 samples costs what -ab 2 does
-    // and its DA error is 0.02 against 2.6 percentage points.
+    // Presets from the accuracy study's Pareto fronts (benches/results/
+    // accuracy-office.md, accuracy-demo-room.md): draft is the point
+    // ad1024 (-ab 4 costs what -ab 2 does at 1024 samples, with a fraction
+    // of its error); standard and high take the two moves the office's
+    // front rewards most, more bounces (-ab 6) and a finer sky (MF 2, 4).
     let (ab, ad, mf) = match sim.preset {
         Preset::Draft => (4, 1024, 1),
-        Preset::Standard => (4, 8192, 1),
-        Preset::High => (6, 65536, 1),
+        Preset::Standard => (6, 8192, 2),
+        Preset::High => (6, 65536, 4),
     };
     let params = TraceParams {
         bounces: sim.bounces.unwrap_or(ab),
