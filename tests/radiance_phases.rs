@@ -1,5 +1,6 @@
 //! `daylight run` of scenes/office (blinds as a Klems BSDF, the Oakland
-//! year, the high preset: about 2.5 minutes on 2 cores in the dev profile)
+//! year, -ab 6 -ad 65536 at MF:1 like Radiance's runs, the former high
+//! preset: about 2.5 minutes on 2 cores in the dev profile)
 //! against the same pipeline run with Radiance
 //! (scenes/office/reference/make_five_phase.sh): three- and five-phase
 //! annual illuminance, and the occupant's view luminance for sun hours.
@@ -90,7 +91,7 @@ fn runs() -> &'static Runs {
                  [[sensors]]\nname = \"desks\"\nfile = \"sensors.pts\"\n\
                  [[views]]\nname = \"occupant\"\nfile = \"occupant.vf\"\nresolution = [64, 64]\n\
                  hours = [{}]\n\
-                 [simulation]\nmethod = \"{method}\"\npreset = \"high\"\nbackend = \"cpu\"\n",
+                 [simulation]\nmethod = \"{method}\"\nbounces = 6\nsamples = 65536\nsky_subdivision = 1\nbackend = \"cpu\"\n",
                 hours.join(", ")
             )
         };

@@ -33,7 +33,11 @@ fn demo(dir: &Path, simulation: &str) -> std::path::PathBuf {
 #[test]
 fn two_phase_agrees_with_radiance() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = demo(dir.path(), "samples = 262144\nweight_limit = 1e-6");
+    // Radiance's settings (-ab 4, MF:1), not a preset's.
+    let cfg = demo(
+        dir.path(),
+        "bounces = 4\nsky_subdivision = 1\nsamples = 262144\nweight_limit = 1e-6",
+    );
     let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
     plan.run(&mut Quiet).unwrap();
     let (ours, _) = io::read(dir.path().join("results/desk.ill.mtx")).unwrap();
