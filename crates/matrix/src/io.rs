@@ -589,8 +589,21 @@ impl MatrixWriter {
     }
 
     /// Completes the file and renames it into place.
+    ///
+    /// An existing file of that name is deleted just before the rename
+    /// rather than renamed over: on ext4 (auto_da_alloc) a rename that
+    /// replaces a file makes the renaming process start writing the new
+    /// file's blocks out, 0.1 to 0.3 s of system time for a 105 MB result
+    /// (benches/results/timestep.md). Readers may find no file for that
+    /// moment, never a partial one.
     pub fn finish(mut self) -> Result<(), MatrixError> {
         let tmp = self.join()?;
+        match std::fs::remove_file(&self.path) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(MatrixError::from(e).in_file(&self.path));
+            }
+            _ => {}
+        }
         tmp.persist(&self.path)
             .map_err(|e| MatrixError::from(e.error).in_file(&self.path))?;
         Ok(())
