@@ -184,30 +184,33 @@ fn five_phase_annual_illuminance_agrees_with_radiance() {
 
 #[test]
 fn view_luminance_of_sun_hours_agrees_with_radiance() {
-    let text = std::fs::read_to_string(office().join("reference/view3.csv")).unwrap();
-    let theirs: Vec<f64> = text
-        .lines()
-        .skip(1)
-        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
-        .collect();
-    assert_eq!(theirs.len(), VIEW_HOURS.len());
+    let read = |name: &str| -> Vec<f64> {
+        let text = std::fs::read_to_string(office().join("reference").join(name)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(4).unwrap().parse().unwrap())
+            .collect()
+    };
+    let (theirs3, theirs5) = (read("view3.csv"), read("view5.csv"));
+    assert_eq!(theirs3.len(), VIEW_HOURS.len());
+    assert_eq!(theirs5.len(), VIEW_HOURS.len());
     let r = runs();
     for (i, h) in VIEW_HOURS.iter().enumerate() {
-        // Like with like: Radiance's images are three-phase (the sun
-        // spread over sky patches and Klems patches). Ours five-phase are
-        // printed, not asserted: they put the sun in its own direction.
-        let (ours, five) = (r.view_three[i], r.view_five[i]);
-        let rel = (ours - theirs[i]) / theirs[i];
-        eprintln!(
-            "{h}: three-phase {ours:.1} cd/m2, Radiance {:.1} ({:+.1}%); five-phase {five:.1}",
-            theirs[i],
-            100.0 * rel
-        );
-        assert!(
-            rel.abs() < 0.05,
-            "{h}: mean {ours:.1} cd/m2, Radiance {:.1} ({:+.1}%)",
-            theirs[i],
-            100.0 * rel
-        );
+        // Like with like: three-phase images (the sun spread over sky and
+        // Klems patches) against Radiance's three-phase, five-phase (the
+        // sun in its own direction, through the blinds' BSDF at the
+        // sun's angle) against Radiance's five-phase.
+        for (what, ours, theirs) in [
+            ("three-phase", r.view_three[i], theirs3[i]),
+            ("five-phase", r.view_five[i], theirs5[i]),
+        ] {
+            let rel = (ours - theirs) / theirs;
+            eprintln!("{h}: {what} {ours:.1} cd/m2, Radiance {theirs:.1} ({:+.1}%)", 100.0 * rel);
+            assert!(
+                rel.abs() < 0.05,
+                "{h}: {what} mean {ours:.1} cd/m2, Radiance {theirs:.1} ({:+.1}%)",
+                100.0 * rel
+            );
+        }
     }
 }

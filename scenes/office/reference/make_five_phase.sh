@@ -9,6 +9,12 @@
 #   ill3.mtx    dctimestep v.mtx blinds30.xml d.mtx sky: 140 sensors x
 #               every 7th hour of the Oakland year (hours 0, 7, 14, ...)
 #   ill5.mtx    five-phase V T D S - Vd T Dd Sd + Cds Ssun, same shape
+#   view5.csv   the same hours five-phase: view3's image minus the view's
+#               direct part (Vd, black room, -ab 1) through T and Dd under
+#               Sd, plus the sun: one rtrace -ab 0 per hour of the pixel
+#               centres (vwrays) with that hour's MF:6 sun as a light of
+#               radiance 1, the real materials and the BSDF window, times
+#               the hour's Ssun value
 #   view3.csv   record index, mean luminance of the 64x64 fisheye of
 #               occupant.vf (all pixels, outside the circle black) for
 #               the sun hours listed below, three-phase (vwrays | rfluxmtx
@@ -188,3 +194,73 @@ with open("view3.csv", "w") as f:
         f.write(f"{rec},{m},{d},{hour},{ev[:, rec].mean():.3f}\n")
 print("annual mean lux: three-phase %.1f, five-phase %.1f, sun term %.1f" % (e3.mean(), e5.mean(), esun.mean()), file=sys.stderr)
 PY
+
+# Five-phase view (view5.csv): Vd of the view, and the sun of each hour.
+[ -s "$T/viewd.mtx" ] || (cd .. && nice vwrays -ff -c 16 -pj .7 $RES -vf occupant.vf | nice rfluxmtx -ffc -c 16 $(vwrays -d $RES -vf occupant.vf) -ab 1 -ad 256 -lw 1e-4 -n 2 - "$T/window_in.rad" -i "$T/black.oct") > "$T/viewd.mtx"
+(cd .. && nice dctimestep -of "$T/viewd.mtx" blinds30.xml "$T/dd.mtx" "$T/sd.smx") > "$T/eviewd.mtx"
+"$PY" - "$T" "$VIEW_HOURS" <<'PY'
+import sys, numpy as np
+t, view_hours = sys.argv[1], sys.argv[2]
+days = [0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334]
+with open(f"{t}/ssun.smx", "rb") as f:
+    while f.readline().strip() != b"":
+        pass
+    ssun = np.fromfile(f, dtype=np.float32).reshape(5186, 8760, 3)
+dirs = {int(r[0]): r[1:] for r in np.loadtxt(f"{t}/dirs.txt")}
+with open(f"{t}/view_suns.txt", "w") as out:
+    for item in view_hours.split(","):
+        md, hour = item.split()
+        m, d = map(int, md.split("/"))
+        rec = (days[m - 1] + d - 1) * 24 + int(hour)
+        p = int(np.argmax(ssun[:, rec].max(axis=1)))
+        if ssun[p, rec].max() <= 0:
+            continue  # no direct sun this hour (the sun term is zero)
+        r, g, b = ssun[p, rec]
+        dx, dy, dz = dirs[p]
+        out.write(f"{rec} {p} {dx} {dy} {dz} {r} {g} {b}\n")
+PY
+(cd .. && oconv office.rad window_blinds_bsdf.rad) > "$T/office_bsdf.oct"
+: > "$T/view_cds.txt"
+while read -r rec p dx dy dz r g b; do
+    printf 'void light solar 0 0 3 1 1 1\nsolar source sun 0 0 4 %s %s %s 0.533\n' "$dx" "$dy" "$dz" > "$T/sunv.rad"
+    (cd .. && oconv -i "$T/office_bsdf.oct" "$T/sunv.rad") > "$T/sunv.oct"
+    (cd .. && vwrays -ff $RES -vf occupant.vf | nice rtrace -h -ff -ab 0 -dj 0 -dc 1 -dt 0 -lw 1e-6 -n 2 $(vwrays -d $RES -vf occupant.vf) "$T/sunv.oct") > "$T/sunv.flt"
+    "$PY" - "$T/sunv.flt" "$rec" "$r" "$g" "$b" >> "$T/view_cds.txt" <<'PY'
+import sys, numpy as np
+v = np.fromfile(sys.argv[1], dtype=np.float32).reshape(-1, 3)
+rgb = np.array([float(x) for x in sys.argv[3:6]])
+# one pixel-mean luminance of the sun term for this hour
+print(sys.argv[2], ((v * rgb) @ (np.array([0.265, 0.670, 0.065]) * 179.0)).mean())
+PY
+done < "$T/view_suns.txt"
+"$PY" - "$T" <<'PY'
+import sys, numpy as np
+t = sys.argv[1]
+def read(path):
+    with open(path, "rb") as f:
+        head = {}
+        while True:
+            line = f.readline()
+            if line.strip() == b"":
+                break
+            if b"=" in line:
+                k, v = line.decode().strip().split("=", 1)
+                head[k] = v
+        data = np.fromfile(f, dtype=np.float32)
+    rows = int(head.get("NROWS", 0)) or data.size // (3 * int(head["NCOLS"]))
+    return data.reshape(rows, -1, 3)
+lum = np.array([0.265, 0.670, 0.065]) * 179.0
+sun = {int(a): float(b) for a, b in np.loadtxt(f"{t}/view_cds.txt", ndmin=2)}
+ev, evd = read(f"{t}/eview.mtx"), read(f"{t}/eviewd.mtx")
+three = {int(l.split(",")[0]): l.strip() for l in open("view3.csv").readlines()[1:]}
+for rec in three:
+    sun.setdefault(rec, 0.0)
+with open("view5.csv", "w") as f:
+    f.write("record,month,day,hour,mean_luminance_cd_m2,sun_term_cd_m2\n")
+    for rec, line in three.items():
+        m3 = (ev[:, rec] @ lum).mean()
+        md = (evd[:, rec] @ lum).mean()
+        cols = line.split(",")[:4]
+        f.write(f"{','.join(cols)},{m3 - md + sun[rec]:.3f},{sun[rec]:.3f}\n")
+PY
+cat view5.csv >&2
