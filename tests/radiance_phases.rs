@@ -205,7 +205,10 @@ fn view_luminance_of_sun_hours_agrees_with_radiance() {
             ("five-phase", r.view_five[i], theirs5[i]),
         ] {
             let rel = (ours - theirs) / theirs;
-            eprintln!("{h}: {what} {ours:.1} cd/m2, Radiance {theirs:.1} ({:+.1}%)", 100.0 * rel);
+            eprintln!(
+                "{h}: {what} {ours:.1} cd/m2, Radiance {theirs:.1} ({:+.1}%)",
+                100.0 * rel
+            );
             assert!(
                 rel.abs() < 0.05,
                 "{h}: {what} mean {ours:.1} cd/m2, Radiance {theirs:.1} ({:+.1}%)",

@@ -144,3 +144,55 @@ fn study_tiny_ladder_on_the_demo_room() {
     );
     assert!((again.rows[0].trace_s - study.rows[0].trace_s).abs() < 1e-9);
 }
+
+#[test]
+fn study_rungs_run_on_the_gpu_tracer_too() {
+    // The same rungs traced by the GPU tracer: the same expectation, other
+    // random streams, so errors of the same size as the CPU tracer's.
+    if daylight::gpu::GpuContext::for_tests().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let config = demo_config(dir.path());
+    let ladder = Ladder {
+        rungs: [256, 1024]
+            .iter()
+            .map(|&ad| Rung {
+                name: format!("ad{ad}"),
+                group: "samples".into(),
+                settings: settings(2, ad),
+            })
+            .collect(),
+        reference: settings(2, 8192),
+        reference_seed: daylight_study::REFERENCE_SEED,
+        tracers: vec![Tracer::Cpu, Tracer::Gpu],
+        products: vec![Products::Cpu],
+        view_hours: Vec::new(),
+        notes: Vec::new(),
+    };
+    let opts = Options {
+        out: dir.path().join("study"),
+        budget_s: None,
+    };
+    let study = daylight_study::run(&config, &ladder, &opts, &mut |_| {}).unwrap();
+    assert_eq!(study.rows[0].tracer, "cpu", "the reference is the CPU's");
+    for rung in ["ad256", "ad1024"] {
+        let err = |t: &str| {
+            study
+                .rows
+                .iter()
+                .find(|r| r.rung == rung && r.tracer == t)
+                .unwrap_or_else(|| panic!("{rung} on {t}: {:?}", study.skipped))
+                .errors
+                .rmse_rel
+        };
+        let (c, g) = (err("cpu"), err("gpu"));
+        assert!(g > 0.0 && g.is_finite(), "{rung}: gpu {g}");
+        assert!(g < 2.0 * c && c < 2.0 * g, "{rung}: cpu {c}, gpu {g}");
+    }
+    let md = daylight_study::report::markdown(&study);
+    assert!(
+        md.contains("| ad256 | 2 | 256 | 1 | - | gpu | cpu |"),
+        "{md}"
+    );
+}

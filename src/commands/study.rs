@@ -34,6 +34,10 @@ struct AccuracyArgs {
     /// Product backends to run every rung on.
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     products: Vec<String>,
+    /// Tracing backends to run every rung on (gpu: the WGSL tracer; paths
+    /// scattered by a BSDF still trace on the CPU).
+    #[arg(long, value_delimiter = ',', default_value = "cpu")]
+    tracers: Vec<String>,
     /// Only these rungs (names as in the table, e.g. draft,mf4,sun-klems);
     /// the reference always runs.
     #[arg(long, value_delimiter = ',')]
@@ -52,6 +56,15 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "cpu" => Ok(daylight_study::Products::Cpu),
             "gpu" => Ok(daylight_study::Products::Gpu),
             _ => Err(anyhow::anyhow!("--products {p:?}: expected cpu or gpu")),
+        })
+        .collect::<anyhow::Result<_>>()?;
+    ladder.tracers = a
+        .tracers
+        .iter()
+        .map(|p| match p.as_str() {
+            "cpu" => Ok(daylight_study::Tracer::Cpu),
+            "gpu" => Ok(daylight_study::Tracer::Gpu),
+            _ => Err(anyhow::anyhow!("--tracers {p:?}: expected cpu or gpu")),
         })
         .collect::<anyhow::Result<_>>()?;
     if !a.rungs.is_empty() {

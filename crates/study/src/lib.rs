@@ -20,9 +20,10 @@
 //! sky from that cache, and only its product time is new. A rung's total
 //! is its tracing, sky and product time. Errors: [`compare`].
 //!
-//! The tracer is the CPU one today ([`Tracer::Cpu`]); a GPU tracer becomes
-//! another [`Tracer`] variant with its own arm in [`Tracer::configure`],
-//! and every rung then runs on each (tracer, products) pair.
+//! Tracing runs on each of [`Ladder::tracers`] (the CPU by default; the
+//! GPU tracer with `--tracers cpu,gpu`, where paths scattered by a BSDF
+//! still trace on the CPU), and every rung on each (tracer, products)
+//! pair.
 //!
 //! Klems against tensor-tree BSDFs for the sun is not a rung: it needs the
 //! same device as both a Klems and a tensor-tree file, and the example
@@ -117,8 +118,10 @@ impl Products {
 /// The tracing backend of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tracer {
-    /// The CPU tracer (rayon), the only one today.
+    /// The CPU tracer (rayon).
     Cpu,
+    /// The GPU tracer (WGSL); units it cannot trace fall back to the CPU.
+    Gpu,
 }
 
 impl Tracer {
@@ -126,17 +129,16 @@ impl Tracer {
     pub fn name(self) -> &'static str {
         match self {
             Tracer::Cpu => "cpu",
+            Tracer::Gpu => "gpu",
         }
     }
 
     /// Sets up `project` to trace with this backend.
     pub fn configure(self, project: &mut Project) {
-        match self {
-            // The pipeline traces on the CPU; nothing to set.
-            Tracer::Cpu => {
-                let _ = project;
-            }
-        }
+        project.simulation_mut().tracer = Some(match self {
+            Tracer::Cpu => config::BackendName::Cpu,
+            Tracer::Gpu => config::BackendName::Gpu,
+        });
     }
 }
 
@@ -523,7 +525,8 @@ pub fn run(
     let t0 = Instant::now();
     std::fs::create_dir_all(&opts.out).map_err(io_err(&opts.out))?;
     let out = std::path::absolute(&opts.out).map_err(io_err(&opts.out))?;
-    let tracer = ladder.tracers.first().copied().unwrap_or(Tracer::Cpu);
+    // The reference is the CPU's: the CPU tracer and f64 products.
+    let tracer = Tracer::Cpu;
 
     // The reference: CPU products (f64), cached in OUT/reference; its cold
     // timing is kept beside it, since later runs read it from the cache.
@@ -621,8 +624,9 @@ pub fn run(
                 let c = *cold.get_or_insert(t);
                 let errors = compare(&o, &reference)?;
                 progress(&format!(
-                    "{:<10} {} products: {:>7.1} s, rel RMSE {:.2}%",
+                    "{:<10} {} tracer, {} products: {:>7.1} s, rel RMSE {:.2}%",
                     rung.name,
+                    tracer.name(),
                     products.name(),
                     c.trace_s + c.sky_s + t.product_s,
                     100.0 * errors.rmse_rel

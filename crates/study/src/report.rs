@@ -67,14 +67,14 @@ pub fn csv(study: &Study) -> String {
 /// The markdown table, with a line on what the columns mean.
 pub fn markdown(study: &Study) -> String {
     let mut s = String::from(
-        "| rung | -ab | -ad | MF | view | products | trace s | sky s | products s | total s | paths | rel RMSE % | max annual % | DA pp | DA max pp | sDA pp | ASE pp | DGP RMSE | DGP max | front |\n\
-         |---|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|:-:|\n",
+        "| rung | -ab | -ad | MF | view | tracer | products | trace s | sky s | products s | total s | paths | rel RMSE % | max annual % | DA pp | DA max pp | sDA pp | ASE pp | DGP RMSE | DGP max | front |\n\
+         |---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|:-:|\n",
     );
     for (i, r) in study.rows.iter().enumerate() {
         let e = &r.errors;
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2e} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2e} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} | {} | {} | {} | {} |",
             r.rung,
             r.settings.bounces,
             r.settings.samples,
@@ -82,6 +82,7 @@ pub fn markdown(study: &Study) -> String {
             r.settings
                 .view_resolution
                 .map_or("-".into(), |[x, y]| format!("{x}x{y}")),
+            r.tracer,
             r.products,
             r.trace_s,
             r.sky_s,
