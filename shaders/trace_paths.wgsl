@@ -750,6 +750,8 @@ struct Receiving {
     pos: vec3<f32>,
     normal: vec3<f32>,
     factor: vec3<f32>,
+    // The direction a view ray arrived in (zero for a sensor).
+    arrived: vec3<f32>,
     ok: bool,
 }
 
@@ -759,6 +761,7 @@ fn receiving_point(s: Item) -> Receiving {
     r.pos = s.origin;
     r.normal = normalize_or_zero(s.dir);
     r.factor = vec3<f32>(1.0);
+    r.arrived = vec3<f32>(0.0);
     if s.kind == 0u {
         r.ok = true;
         return r;
@@ -799,6 +802,7 @@ fn receiving_point(s: Item) -> Receiving {
                 r.pos = pos;
                 r.normal = n;
                 r.factor = w * m.c0 / PI;
+                r.arrived = d;
                 r.ok = true;
                 return r;
             }
@@ -811,16 +815,18 @@ fn receiving_point(s: Item) -> Receiving {
     return r;
 }
 
-fn transmittance(point: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+fn transmittance(point: vec3<f32>, dir: vec3<f32>, first_tmin: f32) -> vec3<f32> {
     var o = point;
     var tau = vec3<f32>(1.0);
     if params.geometry == 0u {
         return tau;
     }
+    var tmin = first_tmin;
     for (var depth = 0u; depth < MAX_DEPTH; depth++) {
         var ray: Ray;
         ray.origin = o;
-        ray.tmin = RAY_EPSILON;
+        ray.tmin = tmin;
+        tmin = RAY_EPSILON;
         ray.dir = dir;
         ray.tmax = FAR;
         let hit = trace(ray, false);
@@ -856,12 +862,23 @@ fn sun_coefficients(@builtin(global_invocation_id) gid: vec3<u32>,
     if i >= params.items * params.bins {
         return;
     }
-    let rp = receiving_point(items[i / params.bins]);
+    let item = items[i / params.bins];
+    let rp = receiving_point(item);
     var v = vec3<f32>(0.0);
     let sun = sky[i % params.bins];
     let c = dot(rp.normal, sun.xyz);
+    // A surface point's shadow rays start off the surface, toward the
+    // side and the eye it is seen from, and test from a sixteenth of
+    // RAY_EPSILON (as the CPU's sun.rs): from a wall-ceiling edge itself
+    // they would skip the neighbouring surface and let the sun in.
+    var start = rp.pos;
+    var tmin = RAY_EPSILON;
+    if any(rp.arrived != vec3<f32>(0.0)) {
+        start = rp.pos + (rp.normal - rp.arrived) * RAY_EPSILON;
+        tmin = RAY_EPSILON / 16.0;
+    }
     if rp.ok && c > 0.0 {
-        v = rp.factor * transmittance(rp.pos, sun.xyz) * (c * sun.w);
+        v = rp.factor * transmittance(start, sun.xyz, tmin) * (c * sun.w);
     }
     sums[i * 3u] = v.x;
     sums[i * 3u + 1u] = v.y;

@@ -330,15 +330,27 @@ impl TraceScene {
             .par_iter()
             .map(|s| {
                 let mut row = vec![0f64; suns.len() * 3];
-                let Some((point, normal, reflect)) = self.receiving_point(s) else {
+                let Some((point, normal, reflect, arrived)) = self.receiving_point(s) else {
                     return row;
+                };
+                // A surface point's shadow rays start off the surface,
+                // toward the side and the eye it is seen from, and test
+                // from a sixteenth of RAY_EPSILON: from the edge where a
+                // wall meets the ceiling itself, a ray would skip the
+                // neighbouring surface (closer than RAY_EPSILON) and let
+                // the sun into the corner.
+                let (start, tmin) = if arrived == DVec3::ZERO {
+                    (point, RAY_EPSILON)
+                } else {
+                    let e = f64::from(RAY_EPSILON);
+                    (point + (normal - arrived) * e, RAY_EPSILON / 16.0)
                 };
                 for (j, &sun) in suns.iter().enumerate() {
                     let c = normal.dot(sun);
                     if c <= 0.0 {
                         continue;
                     }
-                    let tau = self.transmittance(point, sun);
+                    let tau = self.transmittance_from(start, sun, tmin);
                     let v = reflect * tau * (c * omega);
                     row[j * 3] = v.x;
                     row[j * 3 + 1] = v.y;
@@ -351,13 +363,15 @@ impl TraceScene {
     }
 
     /// Where a sender receives sunlight: the point, the normal it faces
-    /// with, and the factor from irradiance there to the sender's value.
-    fn receiving_point(&self, s: &Sender) -> Option<(DVec3, DVec3, DVec3)> {
+    /// with, the factor from irradiance there to the sender's value, and
+    /// for a view ray the direction it arrived in (zero for a sensor).
+    fn receiving_point(&self, s: &Sender) -> Option<(DVec3, DVec3, DVec3, DVec3)> {
         match *s {
             Sender::Sensor { origin, normal } => Some((
                 DVec3::from(origin),
                 DVec3::from(normal).normalize_or_zero(),
                 DVec3::ONE,
+                DVec3::ZERO,
             )),
             Sender::Ray { origin, dir } => {
                 let (mut o, mut d) = (DVec3::from(origin), DVec3::from(dir).normalize_or_zero());
@@ -385,10 +399,10 @@ impl TraceScene {
                             d = d - n * (2.0 * d.dot(n));
                         }
                         Material::Ward { diffuse, .. } => {
-                            return Some((pos, n, w * DVec3::from(*diffuse) / PI));
+                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d));
                         }
                         Material::Trans { diffuse, .. } => {
-                            return Some((pos, n, w * DVec3::from(*diffuse) / PI));
+                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d));
                         }
                         Material::Emitter | Material::Black | Material::Bsdf { .. } => return None,
                     }
@@ -401,14 +415,23 @@ impl TraceScene {
 
     /// Transmittance from `point` toward direction `dir` out of the scene.
     fn transmittance(&self, point: DVec3, dir: DVec3) -> DVec3 {
+        self.transmittance_from(point, dir, RAY_EPSILON)
+    }
+
+    /// As [`TraceScene::transmittance`], the first segment starting at
+    /// `tmin` (a point already moved off its surface needs less).
+    fn transmittance_from(&self, point: DVec3, dir: DVec3, tmin: f32) -> DVec3 {
         let mut o = point;
         let mut tau = DVec3::ONE;
+        let mut tmin = tmin;
         for _ in 0..MAX_DEPTH {
-            let Some(hit) = self.accel.closest_hit(&Ray::new(
+            let hit = self.accel.closest_hit(&Ray::new(
                 o.as_vec3().to_array(),
                 dir.as_vec3().to_array(),
-                RAY_EPSILON,
-            )) else {
+                tmin,
+            ));
+            tmin = RAY_EPSILON;
+            let Some(hit) = hit else {
                 return tau;
             };
             let tri = hit.triangle as usize;

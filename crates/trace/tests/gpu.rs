@@ -937,3 +937,44 @@ fn gpu_and_cpu_agree_on_daylight_matrices() {
         assert!(total > 0.0, "{name}: nothing reached the receivers");
     }
 }
+
+#[test]
+fn view_rays_onto_a_wall_ceiling_edge_let_no_sun_into_a_closed_room() {
+    // The office with its BSDF window (opaque to shadow rays, as in
+    // Radiance): no surface in the room sees the sun directly. View rays
+    // that land exactly on the edge where the east wall meets the ceiling
+    // (x = 6, z = 3) used to start their shadow rays on that edge and skip
+    // the wall: those pixels saw the whole sky's suns.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let files = [dir.join("office.rad"), dir.join("window_blinds_bsdf.rad")];
+    let (_, t) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let eye = [3.0, 4.0, 1.2];
+    let senders: Vec<Sender> = [0.1, 1.76, 4.0, 6.5, 7.9]
+        .iter()
+        .chain(&[2.0, 5.0])
+        .enumerate()
+        .map(|(k, &y)| {
+            // onto the east wall-ceiling edge, and two onto the west one
+            let x = if k < 5 { 6.0 } else { 0.0 };
+            let d = [x - eye[0], y - eye[1], 3.0 - eye[2]];
+            Sender::Ray {
+                origin: eye,
+                dir: d,
+            }
+        })
+        .collect();
+    let sky = ReinhartSky::new(6).unwrap();
+    let suns: Vec<[f64; 3]> = (1..sky.len()).map(|p| sky.direction(p)).collect();
+    let cpu = t.sun_coefficients(&senders, &suns);
+    assert!(
+        cpu.data().iter().all(|&v| v == 0.0),
+        "CPU: sun in the corner"
+    );
+    if let Some(g) = gpu() {
+        let gpu = g.sun_coefficients(&t, &senders, &suns).unwrap();
+        assert!(
+            gpu.data().iter().all(|&v| v == 0.0),
+            "GPU: sun in the corner"
+        );
+    }
+}
