@@ -537,7 +537,9 @@ fn an_interrupted_run_resumes_from_its_cache() {
         .run(&mut Quiet)
         .unwrap();
     for s in &second.stages {
-        let redo = s.stage.starts_with("D ") || s.stage.starts_with("annual");
+        // D . S keeps its cache: its key is D's key, which is the same.
+        let d_itself = s.stage.starts_with("D ") && !s.stage.starts_with("D . S");
+        let redo = d_itself || s.stage.starts_with("annual");
         assert_eq!(s.cached, !redo, "{}", second.text());
     }
     let (after, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();

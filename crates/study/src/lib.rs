@@ -462,7 +462,7 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
     for (u, st) in plan.units.iter().zip(&summary.stages) {
         match u.kind {
             UnitKind::Sky(_) => t.sky_s += st.seconds,
-            UnitKind::Product { .. } => t.product_s += st.seconds,
+            UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => t.product_s += st.seconds,
             _ => {
                 t.trace_s += st.seconds;
                 t.paths += u.paths;

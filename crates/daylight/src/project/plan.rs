@@ -92,6 +92,17 @@ pub enum UnitKind {
         /// The senders.
         senders: Range<usize>,
     },
+    /// The sky through a window's daylight matrix, D . S (or Dd . Sd):
+    /// 145 patches x every time step. It holds neither V nor T, so a
+    /// BSDF-only change, a shading state or another grid re-uses it, and
+    /// the products multiply V T by it (K = 145) instead of V T D by the
+    /// sky (K = the sky's patches), as dctimestep associates.
+    DaylightSky {
+        /// Index of the window group.
+        window: usize,
+        /// Dd . Sd (the direct-only terms of five-phase).
+        direct: bool,
+    },
     /// The hourly values of a grid: illuminance, or a view's images.
     Product {
         /// Index of the grid.
@@ -130,6 +141,8 @@ impl Unit {
             UnitKind::Daylight { direct: false, .. } => "d",
             UnitKind::Daylight { direct: true, .. } => "dd",
             UnitKind::Sun { .. } => "cds",
+            UnitKind::DaylightSky { direct: false, .. } => "ds",
+            UnitKind::DaylightSky { direct: true, .. } => "dsd",
             UnitKind::Product { .. } => "product",
         };
         dir.join(format!("{stem}-{}.mtx", self.key))
@@ -882,6 +895,46 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
                 FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
             );
+        }
+    }
+    // D . S and Dd . Sd of each window: keyed by their two factors' keys.
+    let key_of = |units: &[Unit], k: &UnitKind| {
+        units
+            .iter()
+            .find(|u| u.kind == *k)
+            .map(|u| u.key.clone())
+            .unwrap_or_default()
+    };
+    for (wi, w) in windows.iter().enumerate() {
+        for direct in [false, true] {
+            if direct && !five {
+                continue;
+            }
+            let d = key_of(&units, &UnitKind::Daylight { window: wi, direct });
+            let sky_kind = if direct {
+                SkyKind::Direct
+            } else {
+                SkyKind::Full
+            };
+            let s = key_of(&units, &UnitKind::Sky(sky_kind));
+            let key = hash(&[b"ds v1", d.as_bytes(), s.as_bytes()]);
+            let mut u = Unit {
+                kind: UnitKind::DaylightSky { window: wi, direct },
+                key,
+                description: format!(
+                    "{} {}: the sky through the daylight matrix, {FULL_BASIS_PATCHES} x {steps}",
+                    if direct { "Dd . Sd" } else { "D . S" },
+                    w.window.name()
+                ),
+                cached: false,
+                estimate_s: (FULL_BASIS_PATCHES * patches * steps) as f64 * 3.0 * 2.0 / 5e9,
+                paths: 0,
+            };
+            u.cached = u.cache_file(&cache_dir).exists();
+            if u.cached {
+                u.estimate_s = 0.0;
+            }
+            units.push(u);
         }
     }
     for (gi, (g, _)) in grids.iter().enumerate() {

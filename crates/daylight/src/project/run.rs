@@ -121,6 +121,9 @@ struct Results {
     /// Per window: D and Dd.
     d: Vec<Option<Matrix>>,
     dd: Vec<Option<Matrix>>,
+    /// Per window: D . S and Dd . Sd.
+    ds: Vec<Option<Matrix>>,
+    dsd: Vec<Option<Matrix>>,
 }
 
 /// The Klems T of every window's shading states (`t[window][state]`),
@@ -188,6 +191,8 @@ impl Plan {
             cds: vec![Vec::new(); self.grids.len()],
             d: vec![None; self.windows.len()],
             dd: vec![None; self.windows.len()],
+            ds: vec![None; self.windows.len()],
+            dsd: vec![None; self.windows.len()],
             ..Results::default()
         };
         let mut outputs = Vec::new();
@@ -212,6 +217,16 @@ impl Plan {
                     let ts = ts.as_ref().expect("read above");
                     outputs.extend(self.product(*grid, &res, ts, backend.as_ref())?);
                     false
+                }
+                UnitKind::DaylightSky { window, direct } => {
+                    let (m, cached) =
+                        self.daylight_sky(u, &res, *window, *direct, backend.as_ref())?;
+                    if *direct {
+                        res.dsd[*window] = Some(m);
+                    } else {
+                        res.ds[*window] = Some(m);
+                    }
+                    cached
                 }
                 _ => {
                     let (m, cached) = self.matrix_unit(u, tracer.as_ref(), obs)?;
@@ -243,7 +258,9 @@ impl Plan {
                                 },
                             )?)
                         }
-                        UnitKind::Product { .. } => unreachable!("handled above"),
+                        UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => {
+                            unreachable!("handled above")
+                        }
                     }
                     cached
                 }
@@ -285,6 +302,37 @@ impl Plan {
     /// A sky or traced unit: read from the cache if it is there and has
     /// the expected shape, else computed and cached (atomically, so an
     /// interrupted run resumes from the units it finished).
+    /// D . S (or Dd . Sd) of a window, from the cache or multiplied on the
+    /// product backend and cached.
+    fn daylight_sky(
+        &self,
+        u: &super::plan::Unit,
+        res: &Results,
+        window: usize,
+        direct: bool,
+        backend: &dyn Backend,
+    ) -> Result<(Matrix, bool), ProjectError> {
+        let path = u.cache_file(&self.cache_dir);
+        let shape = self.expected_shape(&u.kind);
+        if u.cached || path.exists() {
+            if let Ok((m, _)) = io::read(&path) {
+                if (m.rows(), m.cols()) == shape {
+                    return Ok((m, true));
+                }
+            }
+        }
+        let (d, sky) = if direct {
+            (&res.dd[window], &res.sky_direct)
+        } else {
+            (&res.d[window], &res.sky)
+        };
+        let d = d.as_ref().expect("D units come before D . S");
+        let sky = sky.as_ref().expect("sky units come before D . S");
+        let m = backend.multiply(d, sky)?;
+        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        Ok((m, false))
+    }
+
     fn matrix_unit(
         &self,
         u: &super::plan::Unit,
@@ -339,6 +387,7 @@ impl Plan {
             }
             UnitKind::Daylight { .. } => (FULL_BASIS_PATCHES, patches),
             UnitKind::Sun { senders, .. } => (senders.len(), self.suns.len() + 1),
+            UnitKind::DaylightSky { .. } => (FULL_BASIS_PATCHES, steps),
             UnitKind::Product { .. } => (0, 0),
         }
     }
@@ -419,7 +468,9 @@ impl Plan {
                     .to_matrix()
                 }
             }
-            UnitKind::Product { .. } => unreachable!("products are not cached"),
+            UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => {
+                unreachable!("products are computed by the run loop")
+            }
         })
     }
 
@@ -484,26 +535,23 @@ impl Plan {
         Ok(out)
     }
 
-    /// The sum over `terms` of `sign V T D S`, over windows and shading
+    /// The sum over `terms` of `sign V T (D S)`, over windows and shading
     /// states, for the sky columns `cols` (record indices). Each term is
-    /// (V, the D of each window, its sky, sign): three-phase is one term,
+    /// (V, the D . S of each window, sign): three-phase is one term,
     /// five-phase's V T D S - Vd T Dd Sd two. The terms of one state are
-    /// one product, `[V T D | -Vd T Dd] . [S; Sd]`: the small `V T D`
+    /// one product, `[V T | -Vd T] . [D S; Dd Sd]`: the small `V T`
     /// factors first (always on the CPU), then a single pass over the
-    /// hours on `backend`, with no separate direct-only product to
-    /// subtract afterwards.
+    /// hours on `backend` with K = 145 per term (D . S is a cached unit of
+    /// its own), with no separate direct-only product to subtract.
     fn phases(
         &self,
-        terms: &[(&Matrix, &[Option<Matrix>], &Matrix, f32)],
+        terms: &[(&Matrix, &[Option<Matrix>], f32)],
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<Matrix, ProjectError> {
         let rows = terms.first().map_or(0, |t| t.0.rows());
         let mut e: Option<Matrix> = None;
-        let all_hours = terms
-            .iter()
-            .all(|t| cols.len() == t.2.cols() && cols.iter().enumerate().all(|(j, &c)| j == c));
         for (wi, w) in self.windows.iter().enumerate() {
             let patches: Vec<usize> =
                 (wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect();
@@ -515,34 +563,38 @@ impl Plan {
                 if mine.is_empty() {
                     continue;
                 }
-                let every = all_hours && mine.len() == cols.len();
                 let hours: Vec<usize> = mine.iter().map(|&j| cols[j]).collect();
                 let mut factors = Vec::with_capacity(terms.len());
                 let mut skies = Vec::with_capacity(terms.len());
-                for (v, d, sky, sign) in terms {
+                for (v, ds, sign) in terms {
                     let vw = if self.windows.len() == 1 {
                         (*v).clone()
                     } else {
                         v.select_columns(&patches)
                     };
-                    let dw = d[wi].as_ref().expect("D units come before the products");
-                    // The factors are at most a few thousand rows by 146:
+                    let dsw = ds[wi]
+                        .as_ref()
+                        .expect("D . S units come before the products");
+                    // The factors are at most a few thousand rows by 145:
                     // on the CPU they cost less than one GPU submission.
                     let cpu = daylight_matrix::product::CpuBackend::default();
-                    let mut vtd = cpu.multiply(&vw, &cpu.multiply(t, dw)?)?;
+                    let mut vt = cpu.multiply(&vw, t)?;
                     if *sign != 1.0 {
-                        vtd.data_mut().iter_mut().for_each(|x| *x *= sign);
+                        vt.data_mut().iter_mut().for_each(|x| *x *= sign);
                     }
-                    factors.push(vtd);
+                    factors.push(vt);
+                    let every =
+                        hours.len() == dsw.cols() && hours.iter().enumerate().all(|(j, &c)| j == c);
                     skies.push(if every {
-                        (*sky).clone()
+                        dsw.clone()
                     } else {
-                        sky.select_columns(&hours)
+                        dsw.select_columns(&hours)
                     });
                 }
                 let a = side_by_side(&factors)?;
                 let b = Matrix::stack_rows(&skies)?;
                 let part = backend.multiply(&a, &b)?;
+                let every = mine.len() == cols.len();
                 match e.as_mut() {
                     None if every => e = Some(part),
                     None => {
@@ -609,24 +661,20 @@ impl Plan {
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
-        let sky = res.sky.as_ref().expect("the sky unit comes first");
         Ok(match self.method.0 {
             Method::TwoPhase => {
+                let sky = res.sky.as_ref().expect("the sky unit comes first");
                 let dc = stack(&res.dc[grid])?;
                 (backend.multiply(&dc, &sky.select_columns(cols))?, None)
             }
             Method::ThreePhase => {
                 let v = stack(&res.v[grid])?;
-                (
-                    self.phases(&[(&v, &res.d, sky, 1.0)], ts, cols, backend)?,
-                    None,
-                )
+                (self.phases(&[(&v, &res.ds, 1.0)], ts, cols, backend)?, None)
             }
             _ => {
-                let sd = res.sky_direct.as_ref().expect("the direct sky comes first");
                 let (v, vd) = (stack(&res.v[grid])?, stack(&res.vd[grid])?);
                 let mut e = self.phases(
-                    &[(&v, &res.d, sky, 1.0), (&vd, &res.dd, sd, -1.0)],
+                    &[(&v, &res.ds, 1.0), (&vd, &res.dsd, -1.0)],
                     ts,
                     cols,
                     backend,
