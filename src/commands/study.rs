@@ -44,29 +44,35 @@ struct AccuracyArgs {
     rungs: Vec<String>,
 }
 
+/// The values of a `cpu,gpu` list option.
+fn cpu_or_gpu<T: Copy>(flag: &str, items: &[String], cpu: T, gpu: T) -> anyhow::Result<Vec<T>> {
+    items
+        .iter()
+        .map(|p| match p.as_str() {
+            "cpu" => Ok(cpu),
+            "gpu" => Ok(gpu),
+            _ => Err(anyhow::anyhow!("{flag} {p:?}: expected cpu or gpu")),
+        })
+        .collect()
+}
+
 /// `daylight study ...`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let What::Accuracy(a) = args.what;
     let project = Project::from_config(&a.config)?;
     let mut ladder = Ladder::default_for(&project);
-    ladder.products = a
-        .products
-        .iter()
-        .map(|p| match p.as_str() {
-            "cpu" => Ok(daylight_study::Products::Cpu),
-            "gpu" => Ok(daylight_study::Products::Gpu),
-            _ => Err(anyhow::anyhow!("--products {p:?}: expected cpu or gpu")),
-        })
-        .collect::<anyhow::Result<_>>()?;
-    ladder.tracers = a
-        .tracers
-        .iter()
-        .map(|p| match p.as_str() {
-            "cpu" => Ok(daylight_study::Tracer::Cpu),
-            "gpu" => Ok(daylight_study::Tracer::Gpu),
-            _ => Err(anyhow::anyhow!("--tracers {p:?}: expected cpu or gpu")),
-        })
-        .collect::<anyhow::Result<_>>()?;
+    ladder.products = cpu_or_gpu(
+        "--products",
+        &a.products,
+        daylight_study::Products::Cpu,
+        daylight_study::Products::Gpu,
+    )?;
+    ladder.tracers = cpu_or_gpu(
+        "--tracers",
+        &a.tracers,
+        daylight_study::Tracer::Cpu,
+        daylight_study::Tracer::Gpu,
+    )?;
     if !a.rungs.is_empty() {
         let known: Vec<String> = ladder.rungs.iter().map(|r| r.name.clone()).collect();
         if let Some(bad) = a.rungs.iter().find(|r| !known.contains(r)) {
