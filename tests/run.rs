@@ -506,8 +506,8 @@ fn a_non_planar_window_is_refused_with_its_name() {
 #[test]
 fn an_interrupted_run_resumes_from_its_cache() {
     // Each unit's matrix is in the cache as soon as it finishes; a run
-    // stopped before the last units (here: D's cache file and the outputs
-    // are gone) redoes only what is missing.
+    // stopped before the last units (here: the cache files of D and D . S
+    // and the outputs are gone) redoes only what is missing.
     let dir = tempfile::tempdir().unwrap();
     let cfg = office(dir.path(), FAST);
     let first = Project::from_config(&cfg)
@@ -522,13 +522,25 @@ fn an_interrupted_run_resumes_from_its_cache() {
         .iter()
         .find(|s| s.stage.starts_with("D "))
         .unwrap();
-    let cache = dir.path().join("results/cache");
-    let d_file = std::fs::read_dir(&cache)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .find(|p| p.file_name().unwrap().to_string_lossy().contains(&d.key))
+    let ds = first
+        .stages
+        .iter()
+        .find(|s| s.stage.starts_with("D . S"))
         .unwrap();
-    std::fs::remove_file(d_file).unwrap();
+    let cache = dir.path().join("results/cache");
+    for key in [&d.key, &ds.key] {
+        let file = std::fs::read_dir(&cache)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .find(|p| {
+                p.file_name()
+                    .unwrap()
+                    .to_string_lossy()
+                    .contains(key.as_str())
+            })
+            .unwrap();
+        std::fs::remove_file(file).unwrap();
+    }
     std::fs::remove_file(dir.path().join("results/desks.ill.mtx")).unwrap();
     let second = Project::from_config(&cfg)
         .unwrap()
@@ -537,9 +549,7 @@ fn an_interrupted_run_resumes_from_its_cache() {
         .run(&mut Quiet)
         .unwrap();
     for s in &second.stages {
-        // D . S keeps its cache: its key is D's key, which is the same.
-        let d_itself = s.stage.starts_with("D ") && !s.stage.starts_with("D . S");
-        let redo = d_itself || s.stage.starts_with("annual");
+        let redo = s.stage.starts_with("D ") || s.stage.starts_with("annual");
         assert_eq!(s.cached, !redo, "{}", second.text());
     }
     let (after, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();

@@ -218,9 +218,22 @@ impl Plan {
                     outputs.extend(self.product(*grid, &res, ts, backend.as_ref())?);
                     false
                 }
+                // With every D . S in the cache, the products need neither
+                // the skies nor D: they are not read (a D . S found unusable
+                // reads its own factors).
+                UnitKind::Sky(_) | UnitKind::Daylight { .. } if self.daylight_skies_cached() => {
+                    true
+                }
                 UnitKind::DaylightSky { window, direct } => {
-                    let (m, cached) =
-                        self.daylight_sky(u, &res, *window, *direct, backend.as_ref())?;
+                    let (m, cached) = self.daylight_sky(
+                        u,
+                        &res,
+                        *window,
+                        *direct,
+                        backend.as_ref(),
+                        tracer.as_ref(),
+                        obs,
+                    )?;
                     if *direct {
                         res.dsd[*window] = Some(m);
                     } else {
@@ -265,8 +278,17 @@ impl Plan {
                     cached
                 }
             };
+            let skipped = matches!(u.kind, UnitKind::Sky(_) | UnitKind::Daylight { .. })
+                && self.daylight_skies_cached();
             let report = StageReport {
-                stage: u.description.clone(),
+                stage: if skipped {
+                    format!(
+                        "{} (not read: the products use the cached D . S)",
+                        u.description
+                    )
+                } else {
+                    u.description.clone()
+                },
                 key: u.key.clone(),
                 cached,
                 seconds: start.elapsed().as_secs_f64(),
@@ -302,8 +324,22 @@ impl Plan {
     /// A sky or traced unit: read from the cache if it is there and has
     /// the expected shape, else computed and cached (atomically, so an
     /// interrupted run resumes from the units it finished).
+    /// Whether the products can do without the skies and D: a window
+    /// method whose every D . S unit was in the cache when planned.
+    fn daylight_skies_cached(&self) -> bool {
+        let mut ds = self
+            .units
+            .iter()
+            .filter(|u| matches!(u.kind, UnitKind::DaylightSky { .. }))
+            .peekable();
+        self.method.0 != Method::TwoPhase && ds.peek().is_some() && ds.all(|u| u.cached)
+    }
+
     /// D . S (or Dd . Sd) of a window, from the cache or multiplied on the
-    /// product backend and cached.
+    /// product backend and cached. Its factors come from `res`, or, when
+    /// the run skipped them (every D . S was cached, yet this one is not
+    /// usable), from their own units.
+    #[allow(clippy::too_many_arguments)]
     fn daylight_sky(
         &self,
         u: &super::plan::Unit,
@@ -311,6 +347,8 @@ impl Plan {
         window: usize,
         direct: bool,
         backend: &dyn Backend,
+        tracer: &dyn TraceBackend,
+        obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
         let path = u.cache_file(&self.cache_dir);
         let shape = self.expected_shape(&u.kind);
@@ -326,9 +364,27 @@ impl Plan {
         } else {
             (&res.d[window], &res.sky)
         };
-        let d = d.as_ref().expect("D units come before D . S");
-        let sky = sky.as_ref().expect("sky units come before D . S");
-        let m = backend.multiply(d, sky)?;
+        let mut own = |kind: UnitKind| -> Result<Matrix, ProjectError> {
+            let unit = self
+                .units
+                .iter()
+                .find(|x| x.kind == kind)
+                .expect("D . S has its factors' units");
+            Ok(self.matrix_unit(unit, tracer, obs)?.0)
+        };
+        let d = match d {
+            Some(m) => m.clone(),
+            None => own(UnitKind::Daylight { window, direct })?,
+        };
+        let sky = match sky {
+            Some(m) => m.clone(),
+            None => own(UnitKind::Sky(if direct {
+                SkyKind::Direct
+            } else {
+                SkyKind::Full
+            }))?,
+        };
+        let m = backend.multiply(&d, &sky)?;
         io::write(&path, &m, &self.header(&u.description), Format::Float)?;
         Ok((m, false))
     }
