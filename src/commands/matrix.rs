@@ -61,9 +61,11 @@ Example:
     #[command(after_help = "\
 Multiply by a sun-only sky (gendaymtx -5 .533 -m 6) to get the direct sun.
 Only direct sunlight is traced, as Radiance's five-phase Cds (a black room,
--ab 1, -dj 0): a sensor gets the beam through glass and the peaks of BSDFs;
-a pixel gets the sunlit surface it sees. Interreflected sunlight is the
-three-phase terms' part.
+-ab 1, -dj 0): a sensor gets the beam through glass and trans; a pixel
+gets the sunlit surface it sees. BSDF surfaces block the beam here: the
+sunlight a BSDF window scatters is added by `daylight run` (five-phase),
+which keeps it per window patch so that any BSDF or shading state can be
+applied. Interreflected sunlight is the three-phase terms' part.
 Example:
   daylight matrix sun --sensors grid.pts -m 6 -o cds.mtx office.rad window.rad
   rcontrib -I+ -ab 1 -dj 0 -e MF:6 -f reinhartb.cal -b rbin -bn Nrbins -m solar \
