@@ -206,6 +206,7 @@ impl Plan {
         }
         // T of every shading state, read once for all the products.
         let mut ts: Option<Transmissions> = None;
+        let skip_factors = self.daylight_skies_cached();
         for u in &self.units {
             let start = Instant::now();
             obs.start(&u.description, 1);
@@ -221,9 +222,7 @@ impl Plan {
                 // With every D . S in the cache, the products need neither
                 // the skies nor D: they are not read (a D . S found unusable
                 // reads its own factors).
-                UnitKind::Sky(_) | UnitKind::Daylight { .. } if self.daylight_skies_cached() => {
-                    true
-                }
+                UnitKind::Sky(_) | UnitKind::Daylight { .. } if skip_factors => true,
                 UnitKind::DaylightSky { window, direct } => {
                     let (m, cached) = self.daylight_sky(
                         u,
@@ -278,8 +277,8 @@ impl Plan {
                     cached
                 }
             };
-            let skipped = matches!(u.kind, UnitKind::Sky(_) | UnitKind::Daylight { .. })
-                && self.daylight_skies_cached();
+            let skipped =
+                matches!(u.kind, UnitKind::Sky(_) | UnitKind::Daylight { .. }) && skip_factors;
             let report = StageReport {
                 stage: if skipped {
                     format!(
@@ -350,15 +349,10 @@ impl Plan {
         tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
-        let path = u.cache_file(&self.cache_dir);
-        let shape = self.expected_shape(&u.kind);
-        if u.cached || path.exists() {
-            if let Ok((m, _)) = io::read(&path) {
-                if (m.rows(), m.cols()) == shape {
-                    return Ok((m, true));
-                }
-            }
+        if let Some(m) = self.cached(u) {
+            return Ok((m, true));
         }
+        let path = u.cache_file(&self.cache_dir);
         let (d, sky) = if direct {
             (&res.dd[window], &res.sky_direct)
         } else {
@@ -396,12 +390,8 @@ impl Plan {
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
         let path = u.cache_file(&self.cache_dir);
-        if u.cached || path.exists() {
-            if let Ok((m, _)) = io::read(&path) {
-                if self.fits(&u.kind, &m) {
-                    return Ok((m, true));
-                }
-            }
+        if let Some(m) = self.cached(u) {
+            return Ok((m, true));
         }
         let m = match self.compute(u, tracer, obs) {
             // What the GPU tracer does not trace yet (paths scattered by a
@@ -416,15 +406,30 @@ impl Plan {
         Ok((m, false))
     }
 
+    /// A unit's matrix from the cache, if there and of the right shape.
+    fn cached(&self, u: &super::plan::Unit) -> Option<Matrix> {
+        let path = u.cache_file(&self.cache_dir);
+        if !(u.cached || path.exists()) {
+            return None;
+        }
+        io::read(&path)
+            .ok()
+            .map(|(m, _)| m)
+            .filter(|m| self.fits(&u.kind, m))
+    }
+
     /// Whether a cached matrix has the shape of `kind`'s result (a file
     /// of another version or a cut-short write is recomputed).
     fn fits(&self, kind: &UnitKind, m: &Matrix) -> bool {
         match kind {
             // Per-patch rows: at least one per sender, and the index column.
+            // (the run loop parses the index column whole, once).
             UnitKind::Sun { senders, .. } => {
                 m.cols() == self.suns.len() + 1
-                    && WindowSunCoefficients::from_matrix(m)
-                        .is_ok_and(|c| c.senders() == senders.len())
+                    && (0..m.rows())
+                        .filter(|&r| m.element(r, 0)[1] == -1.0)
+                        .count()
+                        == senders.len()
             }
             _ => (m.rows(), m.cols()) == self.expected_shape(kind),
         }
@@ -574,9 +579,9 @@ impl Plan {
             let mut t = Vec::new();
             let mut sun = Vec::new();
             for (_, xml) in &w.states {
-                t.push(daylight_bsdf::klems_transmission_matrix(xml).map_err(bad)?);
+                let mut b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
+                t.push(b.transmission_matrix());
                 if five {
-                    let mut b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
                     if self.sun_bsdf == super::config::SunBsdf::Klems {
                         // bsdf2klems's conversion; 8 x 8 points per
                         // incident patch (a Klems file maps to itself).
