@@ -4,7 +4,16 @@
 //! Tolerance: pyradiance 1.3.1's query returns values up to 3e-4 away from
 //! the numbers in the file (testBSDF_tensortree_t3 holds 22.875 exactly and
 //! query gives 22.8773; rmtxop reproduces file values to 3e-8), so values are
-//! compared at 5e-4 relative. Rows 7500.. of each fixture were built to lie on
+//! compared at 5e-4 relative. The cause, found by disassembling the build's
+//! bsdf library (fixtures/explain_query.py reproduces query bit for bit from
+//! the XML alone, on all 10,000 pairs of every fixture): the compiled lookup
+//! multiplies each Klems cell by 1 + 6e-4 (frac(s) - 1/2), s a function of
+//! the patch indices, and each tree leaf by 1 + 1e-4 sum_d (frac(t_d) - 1/2),
+//! t_d a function of the leaf's cell origin; public Radiance (bsdf_m.c,
+//! bsdf_t.c) has no such factor, and direct_hemi and rmtxop do not see it.
+//! Its binding also converts degrees with 0.01745329251, not pi/180, which
+//! moves exact-boundary directions (theta = 75.0) to the lower cell.
+//! Rows 7500.. of each fixture were built to lie on
 //! Klems and Shirley-Chiu boundaries; where Radiance resolves such a tie to
 //! the other side, the test requires that a perturbation of 1e-6 degrees of
 //! the angles gives Radiance's value.

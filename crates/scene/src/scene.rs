@@ -600,7 +600,7 @@ fn resolve(
             if let Some(m) = p
                 .strings
                 .iter()
-                .find(|s| !mods.contains_key(*s) && *s != &p.name)
+                .find(|s| *s != "void" && !mods.contains_key(*s) && *s != &p.name)
             {
                 errors.push(err(ErrorKind::UndefinedModifier {
                     modifier: m.clone(),

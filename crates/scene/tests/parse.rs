@@ -219,3 +219,15 @@ fn empty_scene_is_fine() {
     let s = daylight_scene::parse_str("# nothing\n", Path::new("e.rad"), &opts()).unwrap();
     assert!(s.primitives.is_empty());
 }
+
+#[test]
+fn antimatter_may_name_void_first_but_not_an_undefined_modifier() {
+    // Radiance skips "void" among antimatter's modifiers (no exit shading).
+    let ok = "void plastic wall 0 0 5 .5 .5 .5 0 0\nvoid antimatter cut 2 void wall 0 0\n";
+    assert!(daylight_scene::parse_str(ok, Path::new("mem.rad"), &opts()).is_ok());
+    let bad = "void antimatter cut 2 void missing 0 0\n";
+    let e = daylight_scene::parse_str(bad, Path::new("mem.rad"), &opts())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing") && e.contains("mem.rad:1"), "{e}");
+}

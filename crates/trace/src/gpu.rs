@@ -56,7 +56,8 @@
 //! coefficients (Cds, [`GpuTracer::sun_coefficients`]) are shadow rays by
 //! a second entry point. Not yet on the GPU (the CPU does them): BSDF
 //! materials that scatter paths (an error, [`GpuTraceError::Unsupported`],
-//! on which `auto` falls back to the CPU) and sunlight through BSDF
+//! on which `auto` falls back to the CPU), antimatter (the same) and
+//! sunlight through BSDF
 //! surfaces (`TraceScene::sun_coefficients_through`). The D sender's
 //! directions use the driver's sin and cos (Vulkan allows an absolute
 //! error of about 5e-4), which moves a few paths across a sky patch edge:
@@ -581,6 +582,7 @@ impl GpuTracer {
         if senders.is_empty() || suns.is_empty() {
             return Ok(out);
         }
+        no_antimatter(scene)?;
         let row_bytes = (suns.len() * 3 * 4) as u64;
         if row_bytes > self.budget {
             return Err(GpuTraceError::TooManyBins {
@@ -694,6 +696,7 @@ impl TraceScene {
 /// triangle that would scatter with a BSDF material is refused (not on
 /// the GPU yet).
 fn shades(scene: &TraceScene, rec: &Receivers) -> Result<Vec<GpuShade>, GpuTraceError> {
+    no_antimatter(scene)?;
     let windows = rec.window_list();
     (0..scene.normals.len())
         .map(|i| {
@@ -722,6 +725,21 @@ fn shades(scene: &TraceScene, rec: &Receivers) -> Result<Vec<GpuShade>, GpuTrace
             })
         })
         .collect()
+}
+
+/// Refuses scenes with antimatter: the kernel's paths carry no clip state
+/// yet, so the CPU traces them.
+fn no_antimatter(scene: &TraceScene) -> Result<(), GpuTraceError> {
+    if scene
+        .materials
+        .iter()
+        .any(|m| matches!(m, Material::Antimatter { .. }))
+    {
+        return Err(GpuTraceError::Unsupported(
+            "antimatter (paths that cut through surfaces)".into(),
+        ));
+    }
+    Ok(())
 }
 
 /// The shader's Klems and window tables (trace_paths.wgsl states the
@@ -805,6 +823,8 @@ pub fn gpu_material(m: &Material) -> GpuMaterial {
         // Never reached: `shades` refuses triangles that would scatter
         // with it; as a receiver or passing surface its kind is not read.
         Material::Bsdf { .. } => GpuMaterial { kind: 2, ..z },
+        // Never reached: scenes with antimatter are refused (`no_antimatter`).
+        Material::Antimatter { .. } => GpuMaterial { kind: 0, ..z },
     }
 }
 

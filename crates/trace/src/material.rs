@@ -15,6 +15,12 @@
 //!   there, in a receiver bin if the surface is one;
 //! - `illum` and `void`: invisible to these paths (Radiance uses illum only
 //!   for its direct-source sampling);
+//! - `antimatter mod1 .. modN`: a closed volume (outward normals) inside
+//!   which the surfaces modified by `mod1 .. modN` are invisible; where a
+//!   path leaves the volume inside such an object (it went through more
+//!   of their front faces than back faces), the exit is shaded with
+//!   `mod1`, as Radiance's m_clip.c does (`void` first: never shaded).
+//!   The tracer resolves the names ([`crate::TraceScene::new`]);
 //! - `BSDF 6 thick file.xml ux uy uz funcfile`: WINDOW XML data (Klems or
 //!   tensor tree, daylight_bsdf) in the surface's frame, +Z the surface
 //!   normal (Radiance's front, the interior), +Y the up vector made
@@ -69,6 +75,16 @@ pub enum Material {
     Invisible,
     /// Absorbs everything (the direct-only override of reflecting surfaces).
     Black,
+    /// Radiance's `antimatter`: entering its volume makes the surfaces
+    /// of the clip bits `mask` invisible, leaving it visible again.
+    Antimatter {
+        /// The clip bits of the modifiers it cuts ([`crate::TraceScene`]
+        /// gives each cut modifier one bit).
+        mask: u32,
+        /// The material (index into the tracer's list) of the first
+        /// modifier, shading an exit inside a cut object; `None` for void.
+        shade: Option<u32>,
+    },
     /// Measured data (Radiance's `BSDF`).
     Bsdf {
         /// The loaded BSDF.

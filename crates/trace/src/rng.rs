@@ -68,6 +68,22 @@ impl Stratified {
     }
 }
 
+/// A random permutation of `0..n` for one sender (Fisher-Yates on its own
+/// stream): sample `k` takes cell `perm[k]` of a second [`Stratified`]
+/// grid, so that a second pair of dimensions is stratified across the
+/// sender's samples too while its pairing with the first stays random
+/// (each sample's numbers remain uniform and independent: unbiased).
+/// `salt` tells apart several permutations of one sender.
+pub fn permutation(n: u32, seed: u64, sender: u64, salt: u64) -> Vec<u32> {
+    let mut p: Vec<u32> = (0..n).collect();
+    let mut rng = Sampler::new(seed ^ 0x5bd1e9955bd1e995, sender, u64::MAX - salt);
+    for i in (1..p.len()).rev() {
+        let j = ((rng.uniform() * (i + 1) as f64) as usize).min(i);
+        p.swap(i, j);
+    }
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,5 +107,16 @@ mod tests {
         let mut s = Sampler::new(7, 0, 0);
         let mean: f64 = (0..100_000).map(|_| s.uniform()).sum::<f64>() / 1e5;
         assert!((mean - 0.5).abs() < 0.005, "{mean}");
+    }
+
+    #[test]
+    fn permutations_hold_every_index_once_and_differ_by_sender() {
+        let mut a = permutation(1000, 1, 0, 0);
+        assert_ne!(a, permutation(1000, 1, 1, 0));
+        assert_ne!(a, permutation(1000, 1, 0, 1));
+        assert_eq!(a, permutation(1000, 1, 0, 0));
+        assert_ne!(a, (0..1000).collect::<Vec<u32>>());
+        a.sort_unstable();
+        assert_eq!(a, (0..1000).collect::<Vec<u32>>());
     }
 }

@@ -51,8 +51,8 @@ use rayon::prelude::*;
 use crate::material::Material;
 use crate::rng::{Sampler, Stratified};
 use crate::tracer::{
-    cosine_sample, rows_to_matrix, BsdfFrame, Sender, TraceParams, TraceScene, MAX_DEPTH,
-    RAY_EPSILON,
+    cosine_sample, rows_to_matrix, BsdfFrame, Clip, ClipStep, Sender, TraceParams, TraceScene,
+    MAX_DEPTH, RAY_EPSILON,
 };
 use crate::window::Window;
 use daylight_accel::klems::{self, FULL_BASIS_PATCHES};
@@ -241,6 +241,7 @@ impl TraceScene {
     /// `acc` (unweighted, per patch, for the surfaces of its windows).
     fn bsdf_sun(&self, origin: DVec3, dir: DVec3, scale: f64, acc: &mut SunAccumulator) {
         let (mut o, mut w) = (origin, DVec3::ONE);
+        let mut clip = Clip::default();
         for _ in 0..MAX_DEPTH {
             let Some(hit) = self.accel.closest_hit(&Ray::new(
                 o.as_vec3().to_array(),
@@ -252,8 +253,12 @@ impl TraceScene {
             let tri = hit.triangle as usize;
             let pos = o + dir * hit.t as f64;
             let geometric = self.normals[tri];
-            match &self.materials[self.tri_material[tri] as usize] {
-                Material::Invisible => {}
+            let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
+                o = pos;
+                continue;
+            };
+            match &self.materials[material as usize] {
+                Material::Invisible | Material::Antimatter { .. } => {}
                 Material::Glass { tn, index } => {
                     let (_, t) = Material::glass_rt(*tn, *index, dir.dot(geometric).abs());
                     w *= DVec3::from(t);
@@ -376,6 +381,7 @@ impl TraceScene {
             Sender::Ray { origin, dir } => {
                 let (mut o, mut d) = (DVec3::from(origin), DVec3::from(dir).normalize_or_zero());
                 let mut w = DVec3::ONE;
+                let mut clip = Clip::default();
                 for _ in 0..MAX_DEPTH {
                     let hit = self.accel.closest_hit(&Ray::new(
                         o.as_vec3().to_array(),
@@ -388,8 +394,12 @@ impl TraceScene {
                     if n.dot(d) > 0.0 {
                         n = -n;
                     }
-                    match &self.materials[self.tri_material[tri] as usize] {
-                        Material::Invisible => {}
+                    let ClipStep::Surface(material) = clip.step(self, tri, d) else {
+                        o = pos;
+                        continue;
+                    };
+                    match &self.materials[material as usize] {
+                        Material::Invisible | Material::Antimatter { .. } => {}
                         Material::Glass { tn, index } => {
                             let (_, t) = Material::glass_rt(*tn, *index, -d.dot(n));
                             w *= DVec3::from(t);
@@ -424,6 +434,7 @@ impl TraceScene {
         let mut o = point;
         let mut tau = DVec3::ONE;
         let mut tmin = tmin;
+        let mut clip = Clip::default();
         for _ in 0..MAX_DEPTH {
             let hit = self.accel.closest_hit(&Ray::new(
                 o.as_vec3().to_array(),
@@ -436,8 +447,12 @@ impl TraceScene {
             };
             let tri = hit.triangle as usize;
             let geometric = self.normals[tri];
-            match &self.materials[self.tri_material[tri] as usize] {
-                Material::Invisible => {}
+            let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
+                o += dir * hit.t as f64;
+                continue;
+            };
+            match &self.materials[material as usize] {
+                Material::Invisible | Material::Antimatter { .. } => {}
                 Material::Glass { tn, index } => {
                     let (_, t) = Material::glass_rt(*tn, *index, dir.dot(geometric).abs());
                     tau *= DVec3::from(t);

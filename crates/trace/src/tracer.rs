@@ -10,7 +10,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::material::{Material, MaterialError};
-use crate::rng::{Sampler, Stratified};
+use crate::rng::{permutation, Sampler, Stratified};
 use crate::window::Window;
 use daylight_accel::klems::FULL_BASIS_PATCHES;
 
@@ -174,7 +174,61 @@ pub struct TraceScene {
     pub(crate) tri_scene_material: Vec<u32>,
     /// The scene's surface (primitive) index of each triangle.
     pub(crate) tri_primitive: Vec<u32>,
+    /// The clip bits of each triangle's modifier chain: an antimatter
+    /// volume whose mask shares a bit makes the triangle invisible.
+    pub(crate) tri_clip: Vec<u32>,
     pub(crate) materials: Vec<Material>,
+}
+
+/// A path's antimatter state: the clip bits of the volumes it is inside
+/// and how many more front faces than back faces of cut surfaces it has
+/// passed through there (Radiance's m_clip.c counts the same along the
+/// ray's ancestry to decide whether an exit lies inside a cut object).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Clip {
+    mask: u32,
+    inside: i32,
+}
+
+/// What a hit means once antimatter is accounted for.
+pub(crate) enum ClipStep {
+    /// Not there for this path: go on in the same direction.
+    Pass,
+    /// A surface made of this material (index into the tracer's list).
+    Surface(u32),
+}
+
+impl Clip {
+    /// Updates the state for a hit on triangle `tri` along `dir`.
+    pub(crate) fn step(&mut self, scene: &TraceScene, tri: usize, dir: DVec3) -> ClipStep {
+        let front = scene.normals[tri].dot(dir) < 0.0;
+        if scene.tri_clip[tri] & self.mask != 0 {
+            self.inside += if front { 1 } else { -1 };
+            return ClipStep::Pass;
+        }
+        let m = scene.tri_material[tri];
+        let Material::Antimatter { mask, shade } = scene.materials[m as usize] else {
+            return ClipStep::Surface(m);
+        };
+        if front {
+            self.mask |= mask;
+            return ClipStep::Pass;
+        }
+        // Leaving inside a cut object: the exit is that object's surface
+        // (the bevel of a hole). What it reflects goes back into the
+        // volume, so the cut stays in force, as Radiance's reflected rays
+        // keep their parent's clip set.
+        if let Some(s) = shade {
+            if self.inside > 0 {
+                return ClipStep::Surface(s);
+            }
+        }
+        self.mask &= !mask;
+        if self.mask == 0 {
+            self.inside = 0;
+        }
+        ClipStep::Pass
+    }
 }
 
 /// Paths end after this many scattering events of any kind, a guard
@@ -191,28 +245,35 @@ impl TraceScene {
         let mut index_of = std::collections::HashMap::new();
         let mut tri_material = Vec::with_capacity(mesh.triangles.len());
         let mut normals = Vec::with_capacity(mesh.triangles.len());
+        let mut clip_bits = ClipBits::default();
         for t in &mesh.triangles {
             let m = if t.material == NO_MATERIAL {
                 0
-            } else if let Some(&i) = index_of.get(&t.material) {
-                i
             } else {
-                let mat = Material::from_primitive(&scene.primitives[t.material as usize])?;
-                materials.push(mat);
-                let i = (materials.len() - 1) as u32;
-                index_of.insert(t.material, i);
-                i
+                material_index(
+                    scene,
+                    t.material as usize,
+                    &mut materials,
+                    &mut index_of,
+                    &mut clip_bits,
+                )?
             };
             tri_material.push(m);
             let v = t.v.map(DVec3::from);
             normals.push((v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero());
         }
+        let tri_clip = mesh
+            .triangles
+            .iter()
+            .map(|t| clip_bits.of_chain(scene, t.primitive as usize))
+            .collect();
         Ok(TraceScene {
             accel,
             normals,
             tri_material,
             tri_scene_material: mesh.triangles.iter().map(|t| t.material).collect(),
             tri_primitive: mesh.triangles.iter().map(|t| t.primitive).collect(),
+            tri_clip,
             materials,
         })
     }
@@ -257,8 +318,15 @@ impl TraceScene {
                 return acc;
             }
         }
+        // The first diffuse reflection of every sample is stratified over
+        // the sender's samples too, as Radiance stratifies its ambient
+        // divisions: few paths find a small opening off a diffuse surface,
+        // and a grid makes their number nearly fixed.
+        let bounce = permutation(n, p.seed, index, 0);
         for k in 0..n {
             let mut rng = Sampler::new(p.seed, index, k as u64);
+            let first_bounce =
+                grid.sample(bounce[k as usize], &mut bounce_jitter(p.seed, index, k));
             let (origin, dir, weight, diffuse_events) = match *s {
                 Sender::Sensor { origin, normal } => {
                     let nrm = DVec3::from(normal).normalize_or_zero();
@@ -285,6 +353,7 @@ impl TraceScene {
                 dir,
                 DVec3::splat(weight),
                 diffuse_events,
+                Some(first_bounce),
                 rec,
                 p,
                 &mut rng,
@@ -295,6 +364,8 @@ impl TraceScene {
     }
 
     /// Follows one path, adding its throughput to the bin where it ends.
+    /// `first_bounce`, if given, is the pair of uniform numbers its first
+    /// diffuse reflection or transmission uses (a stratified cell).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn path(
         &self,
@@ -302,12 +373,14 @@ impl TraceScene {
         mut dir: DVec3,
         mut w: DVec3,
         mut diffuse_events: u32,
+        mut first_bounce: Option<(f64, f64)>,
         rec: &Receivers,
         p: &TraceParams,
         rng: &mut Sampler,
         acc: &mut [f64],
     ) {
         let start_weight = w.max_element();
+        let mut clip = Clip::default();
         for _ in 0..MAX_DEPTH {
             let ray = Ray::new(
                 origin.as_vec3().to_array(),
@@ -322,6 +395,10 @@ impl TraceScene {
             };
             let tri = hit.triangle as usize;
             let pos = origin + dir * hit.t as f64;
+            let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
+                origin = pos;
+                continue;
+            };
             let prim = self.tri_primitive[tri];
             if rec.passes(prim) {
                 origin = pos;
@@ -343,12 +420,12 @@ impl TraceScene {
             if n.dot(dir) > 0.0 {
                 n = -n; // face the incoming path
             }
-            let mat = &self.materials[self.tri_material[tri] as usize];
+            let mat = &self.materials[material as usize];
             let black = p.black;
             // Each arm picks one scattering event, updating (dir, w); a
             // diffuse one consumes a bounce.
             let (new_dir, factor, diffuse) = match mat {
-                Material::Invisible => (dir, DVec3::ONE, false),
+                Material::Invisible | Material::Antimatter { .. } => (dir, DVec3::ONE, false),
                 Material::Emitter | Material::Black => return,
                 Material::Mirror { color } => {
                     if black {
@@ -384,7 +461,8 @@ impl TraceScene {
                     let (d, s) = (DVec3::from(*diffuse), DVec3::from(*specular));
                     match choose(rng, &[d.element_sum(), s.element_sum()]) {
                         Some((0, pr)) => {
-                            (cosine_sample(n, rng.uniform(), rng.uniform()), d / pr, true)
+                            let (u, v) = diffuse_numbers(&mut first_bounce, rng);
+                            (cosine_sample(n, u, v), d / pr, true)
                         }
                         Some((_, pr)) => match ward_sample(dir, n, *roughness, rng) {
                             Some((o, f)) => (o, s * f / pr, false),
@@ -434,14 +512,14 @@ impl TraceScene {
                         &[d.element_sum(), 3.0 * s, dt.element_sum(), st.element_sum()],
                     ) {
                         Some((0, pr)) => {
-                            (cosine_sample(n, rng.uniform(), rng.uniform()), d / pr, true)
+                            let (u, v) = diffuse_numbers(&mut first_bounce, rng);
+                            (cosine_sample(n, u, v), d / pr, true)
                         }
                         Some((1, pr)) => (reflect(dir, n), DVec3::splat(s) / pr, false),
-                        Some((2, pr)) => (
-                            cosine_sample(-n, rng.uniform(), rng.uniform()),
-                            dt / pr,
-                            true,
-                        ),
+                        Some((2, pr)) => {
+                            let (u, v) = diffuse_numbers(&mut first_bounce, rng);
+                            (cosine_sample(-n, u, v), dt / pr, true)
+                        }
                         Some((_, pr)) => (dir, st / pr, false),
                         None => return,
                     }
@@ -466,6 +544,129 @@ impl TraceScene {
             origin = pos;
             dir = new_dir;
         }
+    }
+}
+
+/// The tracer's index of scene material `mi`, converting it on first use.
+/// An antimatter record's modifier names are resolved here, each cut
+/// modifier given a clip bit, its first modifier's material converted too.
+fn material_index(
+    scene: &Scene,
+    mi: usize,
+    materials: &mut Vec<Material>,
+    index_of: &mut std::collections::HashMap<usize, u32>,
+    clip_bits: &mut ClipBits,
+) -> Result<u32, MaterialError> {
+    if let Some(&i) = index_of.get(&mi) {
+        return Ok(i);
+    }
+    let p = &scene.primitives[mi];
+    let mat = if p.kind == "antimatter" {
+        let err = |message: String| MaterialError {
+            location: p.location.to_string(),
+            kind: p.kind.clone(),
+            name: p.name.clone(),
+            message,
+        };
+        let mut mask = 0;
+        let mut first = None;
+        for (k, name) in p.strings.iter().enumerate() {
+            if name == "void" {
+                continue;
+            }
+            // Radiance binds each name to the last modifier of that name
+            // defined before the antimatter (lastmod).
+            let Some(target) = (0..mi).rev().find(|&j| {
+                scene.primitives[j].name == *name
+                    && scene.primitives[j]
+                        .category()
+                        .is_some_and(|c| c.is_modifier())
+            }) else {
+                return Err(err(format!("modifier {name:?} is not defined before it")));
+            };
+            mask |= clip_bits.bit(target).ok_or_else(|| {
+                err(format!(
+                    "cuts more than {} distinct modifiers in the scene",
+                    u32::BITS
+                ))
+            })?;
+            if k == 0 {
+                first = Some(target);
+            }
+        }
+        let shade = match first.and_then(|f| chain_material(scene, f)) {
+            Some(sm) if sm != mi => {
+                Some(material_index(scene, sm, materials, index_of, clip_bits)?)
+            }
+            _ => None,
+        };
+        Material::Antimatter { mask, shade }
+    } else {
+        Material::from_primitive(p)?
+    };
+    materials.push(mat);
+    let i = (materials.len() - 1) as u32;
+    index_of.insert(mi, i);
+    Ok(i)
+}
+
+/// The material ending the modifier chain that starts at modifier `m`
+/// itself (aliases followed, patterns skipped).
+fn chain_material(scene: &Scene, m: usize) -> Option<usize> {
+    let p = &scene.primitives[m];
+    match p.category() {
+        Some(daylight_scene::Category::Material) => Some(m),
+        Some(daylight_scene::Category::Alias) => scene
+            .alias_target(m)
+            .or(p.modifier_ref)
+            .and_then(|t| chain_material(scene, t)),
+        _ => p.modifier_ref.and_then(|t| chain_material(scene, t)),
+    }
+}
+
+/// One bit per modifier that some antimatter cuts.
+#[derive(Default)]
+struct ClipBits {
+    modifiers: Vec<usize>,
+}
+
+impl ClipBits {
+    /// The bit of scene modifier `m` (assigned on first use), `None` once
+    /// all 32 are taken.
+    fn bit(&mut self, m: usize) -> Option<u32> {
+        let k = match self.modifiers.iter().position(|&x| x == m) {
+            Some(k) => k,
+            None => {
+                if self.modifiers.len() == u32::BITS as usize {
+                    return None;
+                }
+                self.modifiers.push(m);
+                self.modifiers.len() - 1
+            }
+        };
+        Some(1 << k)
+    }
+
+    /// The bits of every cut modifier in the chain of surface `prim`.
+    fn of_chain(&self, scene: &Scene, prim: usize) -> u32 {
+        if self.modifiers.is_empty() {
+            return 0;
+        }
+        let mut bits = 0;
+        let mut cur = scene.primitives[prim].modifier_ref;
+        for _ in 0..scene.primitives.len() {
+            let Some(m) = cur else { break };
+            if let Some(k) = self.modifiers.iter().position(|&x| x == m) {
+                bits |= 1 << k;
+            }
+            let p = &scene.primitives[m];
+            cur = if p.category() == Some(daylight_scene::Category::Alias) {
+                scene.alias_target(m).or(p.modifier_ref)
+            } else {
+                p.modifier_ref
+            };
+        }
+        bits
     }
 }
 
@@ -534,6 +735,20 @@ pub(crate) fn add(acc: &mut [f64], bin: usize, w: DVec3) {
     acc[bin * 3] += w.x;
     acc[bin * 3 + 1] += w.y;
     acc[bin * 3 + 2] += w.z;
+}
+
+/// The stream that jitters a sample's first-bounce cell: its own, so that
+/// the path's other numbers are those it would have without the cell.
+pub(crate) fn bounce_jitter(seed: u64, sender: u64, sample: u32) -> Sampler {
+    Sampler::new(seed ^ 0x2545f4914f6cdd1d, sender, sample as u64)
+}
+
+/// The two numbers of a diffuse scattering: the path's stratified pair the
+/// first time, fresh ones after.
+fn diffuse_numbers(first: &mut Option<(f64, f64)>, rng: &mut Sampler) -> (f64, f64) {
+    first
+        .take()
+        .unwrap_or_else(|| (rng.uniform(), rng.uniform()))
 }
 
 /// Picks one of several events with probability proportional to its

@@ -24,8 +24,8 @@ use daylight_matrix::Matrix;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use crate::rng::{Sampler, Stratified};
-use crate::tracer::{rows_to_matrix, Receivers, TraceParams, TraceScene};
+use crate::rng::{permutation, Sampler, Stratified};
+use crate::tracer::{bounce_jitter, rows_to_matrix, Receivers, TraceParams, TraceScene};
 
 /// Why a window group is not usable.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -284,9 +284,19 @@ impl TraceScene {
                 let (c2lo, c2hi) = (p.theta_lo.cos().powi(2), p.theta_hi.cos().powi(2));
                 let width = 2.0 * PI / p.n as f64;
                 let mut acc = vec![0f64; rec.bins() * 3];
+                // The points on the window and the first diffuse
+                // reflection are stratified over the patch's samples as
+                // well, each by its own permutation of the grid's cells
+                // (see TraceScene::trace_sender).
+                let place = permutation(n, params.seed, pi as u64, 1);
+                let bounce = permutation(n, params.seed, pi as u64, 0);
                 for k in 0..n {
                     let mut rng = Sampler::new(params.seed, pi as u64, k as u64);
                     let (a, b) = grid.sample(k, &mut rng);
+                    let first_bounce = grid.sample(
+                        bounce[k as usize],
+                        &mut bounce_jitter(params.seed, pi as u64, k),
+                    );
                     let c2 = c2lo - a * (c2lo - c2hi);
                     let (ct, st) = (c2.max(0.0).sqrt(), (1.0 - c2).max(0.0).sqrt());
                     let phi = if p.n == 1 {
@@ -298,12 +308,14 @@ impl TraceScene {
                     // The direction light travels into the room; the
                     // path goes the other way.
                     let travel = f[0] * (st * phi.cos()) + f[1] * (st * phi.sin()) + f[2] * ct;
-                    let origin = window.point(rng.uniform(), rng.uniform());
+                    let (pu, pv) = grid.sample(place[k as usize], &mut rng);
+                    let origin = window.point(pu, pv);
                     self.path(
                         origin,
                         -travel,
                         DVec3::splat(1.0 / n as f64),
                         0,
+                        Some(first_bounce),
                         &rec,
                         params,
                         &mut rng,

@@ -178,3 +178,64 @@ fn a_sensor_without_a_direction_gets_a_zero_row() {
     let dc = t.trace(&[s], &rec, &TraceParams::default());
     assert!(dc.data().iter().all(|&v| v == 0.0));
 }
+
+/// A black roof slab 1 m above an upward sensor, 2 km square (what shows
+/// past its edges is a millionth of the sky) and 1 cm thick, as six
+/// polygons; `cut` adds text cutting a hole through it with antimatter.
+fn roof_with(cut: &str) -> String {
+    let (z0, z1) = (1.0, 1.01);
+    let face = |name: &str, v: [[f64; 3]; 4]| {
+        let coords: Vec<String> = v
+            .iter()
+            .map(|p| format!("{} {} {}", p[0], p[1], p[2]))
+            .collect();
+        format!("roof_mat polygon {name} 0 0 12 {}\n", coords.join(" "))
+    };
+    let (a, b) = (-1000.0, 1000.0);
+    let mut s = String::from("void plastic roof_mat 0 0 5 0 0 0 0 0\n");
+    s += &face("bottom", [[a, a, z0], [a, b, z0], [b, b, z0], [b, a, z0]]);
+    s += &face("top", [[a, a, z1], [b, a, z1], [b, b, z1], [a, b, z1]]);
+    s += &face("s", [[a, a, z0], [b, a, z0], [b, a, z1], [a, a, z1]]);
+    s += &face("n", [[a, b, z0], [a, b, z1], [b, b, z1], [b, b, z0]]);
+    s += &face("w", [[a, a, z0], [a, a, z1], [a, b, z1], [a, b, z0]]);
+    s += &face("e", [[b, a, z0], [b, b, z0], [b, b, z1], [b, a, z1]]);
+    s + cut
+}
+
+#[test]
+fn antimatter_cuts_a_hole_that_passes_its_projected_solid_angle() {
+    // The hole: a closed cylinder of antimatter (outward normals) from
+    // just below the slab to just above it. The first modifier void: the
+    // cut's own wall is never shaded.
+    let hole = "void antimatter cut 2 void roof_mat 0 0\n\
+                cut cylinder side 0 0 7 0 0 0.99 0 0 1.02 0.5\n\
+                cut ring below 0 0 8 0 0 0.99 0 0 -1 0 0.5\n\
+                cut ring above 0 0 8 0 0 1.02 0 0 1 0 0.5\n";
+    let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
+    let params = TraceParams {
+        samples: 1 << 16,
+        ..TraceParams::default()
+    };
+    let sky_total = |t: &TraceScene| -> f64 {
+        let dc = t.trace(&[UP], &rec, &params);
+        (1..146).map(|p| dc.element(0, p)[1] as f64).sum()
+    };
+    // The top opening limits the beam: E = pi L a^2 / (a^2 + h^2) with
+    // h = 1.01, less the inscribed polygon's 0.26% (50 segments at 1 mm
+    // sagitta).
+    let (a, h) = (0.5f64, 1.01f64);
+    let want = PI * a * a / (a * a + h * h) * (50.0 / (2.0 * PI) * (2.0 * PI / 50.0).sin());
+    let (_, cut) = scene(&roof_with(hole));
+    let got = sky_total(&cut);
+    assert!((got / want - 1.0).abs() < 5e-3, "E = {got}, want {want}");
+    // Without the cut the roof is closed; with a cut that names another
+    // material it is closed too.
+    let (_, closed) = scene(&roof_with(""));
+    assert!(sky_total(&closed) < 1e-4);
+    let other = hole.replace("void roof_mat", "void other_mat");
+    let (_, wrong) = scene(&format!(
+        "void plastic other_mat 0 0 5 1 1 1 0 0\n{}",
+        roof_with(&other)
+    ));
+    assert!(sky_total(&wrong) < 1e-4);
+}
