@@ -1,3 +1,5 @@
+// requires: shirley_chiu.wgsl
+//
 // bsdf_eval.wgsl: evaluate a BSDF (Klems matrix or tensor tree, as Radiance
 // 6.0a does) for a batch of direction pairs.
 //
@@ -7,6 +9,9 @@
 //
 // Conventions (Radiance): +Z is the BSDF's front (the room side); both vectors
 // are unit and point away from the surface; straight through is -in.
+//
+// disk_to_square comes from shirley_chiu.wgsl, prepended at load time
+// (SHADER_SOURCE).
 //
 // Dispatch: ceil(params.count / 64) workgroups of eval_main; results[k] is
 // f(queries[k].inc, queries[k].out) in 1/sr.
@@ -60,8 +65,6 @@ const KIND_NONE: u32 = 0u;
 const KIND_TREE3: u32 = 3u;
 const KIND_KLEMS: u32 = 5u;
 const BRANCH: u32 = 0xffffffffu;
-const PI: f32 = 3.14159265358979;
-const FRAC_PI_4: f32 = 0.785398163397448;
 
 @group(0) @binding(0) var<uniform> params: GpuParams;
 @group(0) @binding(1) var<storage, read> header: GpuBsdfHeader;
@@ -71,31 +74,6 @@ const FRAC_PI_4: f32 = 0.785398163397448;
 @group(0) @binding(4) var<storage, read> rings: array<GpuRing>;
 @group(0) @binding(5) var<storage, read> queries: array<GpuQuery>;
 @group(0) @binding(6) var<storage, read_write> results: array<f32>;
-
-// Shirley-Chiu disk to square (Radiance's SDdisk2square).
-fn disk_to_square(x: f32, y: f32) -> vec2<f32> {
-    let r = sqrt(x * x + y * y);
-    var phi = atan2(y, x);
-    if (phi < -FRAC_PI_4) {
-        phi = phi + 2.0 * PI;
-    }
-    var a: f32;
-    var b: f32;
-    if (phi < FRAC_PI_4) {
-        a = r;
-        b = phi * a / FRAC_PI_4;
-    } else if (phi < 3.0 * FRAC_PI_4) {
-        b = r;
-        a = -(phi - PI / 2.0) * b / FRAC_PI_4;
-    } else if (phi < 5.0 * FRAC_PI_4) {
-        a = -r;
-        b = (phi - PI) * a / FRAC_PI_4;
-    } else {
-        b = -r;
-        a = -(phi - 3.0 * PI / 2.0) * b / FRAC_PI_4;
-    }
-    return vec2<f32>((a + 1.0) * 0.5, (b + 1.0) * 0.5);
-}
 
 // Tree lookup: child bit i set when coordinate i >= 0.5; leaf grids vary
 // the last coordinate fastest; no interpolation.

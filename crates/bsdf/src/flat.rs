@@ -163,8 +163,14 @@ pub mod binding {
     pub const RESULTS: u32 = 6;
 }
 
-/// The WGSL source of the evaluation shader.
-pub const SHADER_SOURCE: &str = include_str!("../../../shaders/bsdf_eval.wgsl");
+/// The WGSL source of the evaluation shader: `shaders/bsdf_eval.wgsl`
+/// after the Shirley-Chiu map it shares with the tracer
+/// (`shaders/shirley_chiu.wgsl`; WGSL has no includes).
+pub const SHADER_SOURCE: &str = concat!(
+    include_str!("../../../shaders/shirley_chiu.wgsl"),
+    "\n",
+    include_str!("../../../shaders/bsdf_eval.wgsl")
+);
 
 /// The flat buffers of one BSDF.
 #[derive(Debug, Clone, PartialEq)]

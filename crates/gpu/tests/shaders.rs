@@ -2,9 +2,9 @@
 //! and so does every source the crate compiles (`shaders::ALL`), including
 //! those assembled from several files.
 //!
-//! A file whose first line is `// requires: other.wgsl` is a fragment that
-//! uses another file's functions and bindings (WGSL has no includes): it is
-//! validated appended to that file, as it is compiled.
+//! A file whose first line is `// requires: a.wgsl b.wgsl` is a fragment
+//! that uses other files' functions and bindings (WGSL has no includes): it
+//! is validated appended to them, in that order, as it is compiled.
 
 fn validate(name: &str, src: &str) -> naga::Module {
     let module = naga::front::wgsl::parse_str(src)
@@ -31,8 +31,13 @@ fn every_shader_validates() {
                 .next()
                 .and_then(|l| l.strip_prefix("// requires: "))
             {
-                let base = std::fs::read_to_string(dir.join(rest.trim())).unwrap();
-                src = format!("{base}\n{src}");
+                // In the order listed, as the loader concatenates them.
+                let mut base = String::new();
+                for file in rest.split_whitespace() {
+                    base += &std::fs::read_to_string(dir.join(file)).unwrap();
+                    base += "\n";
+                }
+                src = format!("{base}{src}");
             }
             validate(&path.display().to_string(), &src);
             n += 1;
