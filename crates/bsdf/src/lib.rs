@@ -1,6 +1,7 @@
 //! LBNL WINDOW XML BSDFs as Radiance reads them: Klems matrices and tensor
 //! trees, evaluation, hemispherical totals, importance sampling, the
-//! three-phase transmission matrix, and a flat layout for GPU evaluation.
+//! three-phase transmission matrix, a flat layout for GPU evaluation, and
+//! a packed one with sampling tables for the GPU path tracer.
 //!
 //! # Conventions (Radiance's `bsdf.h`, stated here because this crate owns them)
 //!
@@ -39,6 +40,7 @@ pub mod document;
 pub mod error;
 pub mod flat;
 pub mod klems;
+pub mod packed;
 pub mod tree;
 mod xml;
 

@@ -16,6 +16,8 @@ mod sampling;
 mod physics;
 // flat GPU layout: CPU emulation against the tree walk, WGSL validation
 mod flat;
+// packed GPU layout with sampling tables: the sampler against the reference
+mod packed;
 // the cargo-fuzz corpus through the parser
 mod fuzz_corpus;
 // numerical stability suite of issue 9: grazing, near-specular, NaN (`stability_*`)
