@@ -1,11 +1,13 @@
-// requires: bvh_traverse.wgsl
+// requires: bvh_traverse.wgsl shirley_chiu.wgsl bsdf_packed.wgsl
 //
 // trace_paths.wgsl: Monte Carlo contribution tracing on the GPU, the twin of
 // daylight-trace's TraceScene::trace (crates/trace/src/tracer.rs). It is
-// appended to bvh_traverse.wgsl at load time (WGSL has no includes; see
-// daylight_gpu::shaders::TRACE_PATHS) and calls its `trace` function with
-// the `nodes` and `triangles` bindings 0 and 1. Bindings 2 and 3 (the
-// traversal kernel's rays and hits) are not used by this entry point.
+// appended to bvh_traverse.wgsl, shirley_chiu.wgsl and bsdf_packed.wgsl at
+// load time (WGSL has no includes; see daylight_gpu::shaders::TRACE_PATHS):
+// it calls the traversal's `trace` function with the `nodes` and
+// `triangles` bindings 0 and 1, and pbsdf_sample with binding 10 for BSDF
+// materials. Bindings 2 and 3 (the traversal kernel's rays and hits) are
+// not used by these entry points, nor 10 by sun_coefficients.
 //
 // Bindings (group 0):
 //   4  params     Params           uniform
@@ -15,6 +17,8 @@
 //   8  sky        array<vec4<f32>> storage, read   Reinhart, Klems and
 //                                                  window tables (below)
 //   9  sums       array<f32>       storage, read_write
+//  10  bsdf_words array<u32>       storage, read   BSDF materials (declared
+//                                                  in bsdf_packed.wgsl)
 //
 // Entry points: sun_coefficients (the Cds matrix; see the end of the
 // file) and trace_paths, @workgroup_size(64). Workgroup i (i = wid.x +
@@ -66,16 +70,17 @@ struct Shade {
 }
 
 // 48 bytes. kind: 0 invisible, 1 emitter, 2 black, 3 ward, 4 trans,
-// 5 glass, 6 mirror. Ward: c0 diffuse, c1 specular, p0 roughness. Trans:
-// c0 diffuse, c1 diffuse transmission, c2 specular transmission, p0
-// specular. Glass: c0 tn, p0 index. Mirror: c0 colour.
+// 5 glass, 6 mirror, 7 BSDF. Ward: c0 diffuse, c1 specular, p0 roughness.
+// Trans: c0 diffuse, c1 diffuse transmission, c2 specular transmission, p0
+// specular. Glass: c0 tn, p0 index. Mirror: c0 colour. BSDF: c0 the up
+// vector, data the first word of its record in bsdf_words.
 struct Material {
     c0: vec3<f32>,      // bytes 0..12
     kind: u32,          // bytes 12..16
     c1: vec3<f32>,      // bytes 16..28
     p0: f32,            // bytes 28..32
     c2: vec3<f32>,      // bytes 32..44
-    p1: f32,            // bytes 44..48  unused
+    data: u32,          // bytes 44..48  BSDF: record offset; else unused
 }
 
 // 48 bytes. items[0 .. params.items] are work items, one per workgroup;
@@ -548,6 +553,31 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
                 }
                 new_dir = reflect_about(dir, n);
                 factor = m.c0;
+            }
+            case 7u: {
+                // BSDF (tracer.rs, Material::Bsdf): its frame is +Z the
+                // plane normal as the triangle is wound (Radiance's front,
+                // not the side the path comes from), +Y the up vector made
+                // perpendicular, +X = Y x Z.
+                let z = shade.normal;
+                let y = normalize_or_zero(m.c0 - z * dot(m.c0, z));
+                if all(z == vec3<f32>(0.0)) || all(y == vec3<f32>(0.0)) {
+                    return end;
+                }
+                let x = cross(y, z);
+                // The path arrives from the viewer's side; the light comes
+                // from the side it goes on to, and f is evaluated in that
+                // physical order (pbsdf_sample).
+                let v = -dir;
+                let view = vec3<f32>(dot(v, x), dot(v, y), dot(v, z));
+                let u = vec4<f32>(rand(r), rand(r), rand(r), rand(r));
+                let s = pbsdf_sample(m.data, view, u);
+                // Under the black override only transmission passes.
+                if !s.ok || (black && s.light.z * view.z > 0.0) {
+                    return end;
+                }
+                new_dir = x * s.light.x + y * s.light.y + z * s.light.z;
+                factor = vec3<f32>(s.weight);
             }
             default: {
                 // Emitter and black: the path ends, in no bin.

@@ -34,8 +34,8 @@ struct AccuracyArgs {
     /// Product backends to run every rung on.
     #[arg(long, value_delimiter = ',', default_value = "cpu,gpu")]
     products: Vec<String>,
-    /// Tracing backends to run every rung on (gpu: the WGSL tracer; paths
-    /// scattered by a BSDF still trace on the CPU).
+    /// Tracing backends to run every rung on (gpu: the WGSL tracer, BSDF
+    /// materials included).
     #[arg(long, value_delimiter = ',', default_value = "cpu")]
     tracers: Vec<String>,
     /// Only these rungs (names as in the table, e.g. draft,mf4,sun-klems);

@@ -18,12 +18,18 @@ pub const GLARE_REDUCE: Shader = Shader {
 
 /// Monte Carlo contribution tracing (`shaders/trace_paths.wgsl`), appended
 /// to the BVH traversal (`shaders/bvh_traverse.wgsl`) whose `trace`
-/// function and bindings 0 and 1 it uses: WGSL has no includes, so the two
-/// files are concatenated here, at compile time, and validated together.
+/// function and bindings 0 and 1 it uses, and to the packed BSDFs
+/// (`shaders/shirley_chiu.wgsl`, `shaders/bsdf_packed.wgsl`) that it
+/// scatters paths with: WGSL has no includes, so the files are
+/// concatenated here, at compile time, and validated together.
 pub const TRACE_PATHS: Shader = Shader {
     file: "trace_paths.wgsl",
     source: concat!(
         include_str!("../../../shaders/bvh_traverse.wgsl"),
+        "\n",
+        include_str!("../../../shaders/shirley_chiu.wgsl"),
+        "\n",
+        include_str!("../../../shaders/bsdf_packed.wgsl"),
         "\n",
         include_str!("../../../shaders/trace_paths.wgsl")
     ),

@@ -54,19 +54,36 @@
 //! and passing surfaces. Senders: sensors, rays, and a window's Klems
 //! patches (the D matrix, [`GpuTracer::trace_window`]). The sun
 //! coefficients (Cds, [`GpuTracer::sun_coefficients`]) are shadow rays by
-//! a second entry point. Not yet on the GPU (the CPU does them): BSDF
-//! materials that scatter paths (an error, [`GpuTraceError::Unsupported`],
-//! on which `auto` falls back to the CPU) and sunlight through BSDF
-//! surfaces (`TraceScene::sun_coefficients_through`). The D sender's
-//! directions use the driver's sin and cos (Vulkan allows an absolute
-//! error of about 5e-4), which moves a few paths across a sky patch edge:
-//! far below the noise of -c paths per patch.
+//! a second entry point. The D sender's directions use the driver's sin
+//! and cos (Vulkan allows an absolute error of about 5e-4), which moves a
+//! few paths across a sky patch edge: far below the noise of -c paths per
+//! patch.
+//!
+//! BSDF materials (Klems matrices, tensor trees t3 and t4) scatter paths
+//! on the GPU as on the CPU: the same frame, f(light, viewer) evaluated in
+//! the physical order, only transmission under the black override, no
+//! diffuse bounce used up. The sampling differs (it need only agree in
+//! distribution): every scattering BSDF material is packed with a
+//! per-view-patch sampling table into one more storage buffer (binding 10;
+//! the other bindings leave room for exactly one on a default device),
+//! whose layout and pdf `daylight_bsdf::packed` states. Records are built
+//! once per scene and material, on first use. Data beyond the binding
+//! limit are an error ([`GpuTraceError::BsdfTooLarge`]), not a truncated
+//! buffer; a tensor tree deeper than the kernel's walk is
+//! [`GpuTraceError::Unsupported`], on which the pipeline traces the unit
+//! on the CPU. Still only on the CPU: sunlight scattered through BSDF surfaces
+//! (`TraceScene::sun_coefficients_through`, which the pipeline calls
+//! itself); the GPU's Cds entry point, like the CPU's
+//! `sun_coefficients`, lets BSDF surfaces block the beam.
 //!
 //! Differences from the CPU kept on purpose: a sensor with a zero normal
 //! sends no paths (the CPU's frame of a zero vector is NaN).
 
 use bytemuck::{Pod, Zeroable};
+use std::sync::Arc;
+
 use daylight_accel::gpu::{GpuNode, GpuTriangle, TooDeep};
+use daylight_bsdf::packed::{self, PackedBsdf, TooLarge};
 use daylight_gpu::shaders::TRACE_PATHS;
 use daylight_gpu::{Binding, GpuContext, GpuError, Kernel};
 use daylight_matrix::Matrix;
@@ -169,10 +186,11 @@ pub struct GpuShade {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuMaterial {
-    /// Ward/trans diffuse, glass tn, mirror colour (bytes 0..12).
+    /// Ward/trans diffuse, glass tn, mirror colour, BSDF up vector (bytes
+    /// 0..12).
     pub c0: [f32; 3],
     /// 0 invisible, 1 emitter, 2 black, 3 ward, 4 trans, 5 glass, 6
-    /// mirror (bytes 12..16).
+    /// mirror, 7 BSDF (bytes 12..16).
     pub kind: u32,
     /// Ward specular, trans diffuse transmission (bytes 16..28).
     pub c1: [f32; 3],
@@ -180,8 +198,9 @@ pub struct GpuMaterial {
     pub p0: f32,
     /// Trans specular transmission (bytes 32..44).
     pub c2: [f32; 3],
-    /// Unused (bytes 44..48).
-    pub p1: f32,
+    /// BSDF: the first word of its record in the packed BSDF buffer; else
+    /// unused (bytes 44..48).
+    pub data: u32,
 }
 
 /// An entry of the work buffer, the WGSL `Item`: the first `items`
@@ -224,9 +243,14 @@ pub enum GpuTraceError {
     /// The BVH is deeper than the shader's traversal stack.
     #[error(transparent)]
     TooDeep(#[from] TooDeep),
-    /// Something the kernel does not trace yet (the CPU does).
+    /// Something the kernel does not trace (the CPU does): a tensor tree
+    /// deeper than its walk holds (`daylight_bsdf::packed::MAX_TREE_DEPTH`
+    /// branch levels; measured data stay far below).
     #[error("not supported by the GPU tracer yet: {0}")]
     Unsupported(String),
+    /// The scene's BSDF data do not fit one GPU buffer.
+    #[error(transparent)]
+    BsdfTooLarge(#[from] TooLarge),
     /// One output row does not fit the buffer budget.
     #[error("{bins} bins per row do not fit a {budget} byte GPU buffer")]
     TooManyBins {
@@ -423,7 +447,7 @@ impl GpuTracer {
                 budget: self.budget,
             });
         }
-        let mut shades = shades(scene, receivers)?;
+        let mut shades = shades(scene, receivers);
         // Bindings cannot be empty: an empty scene gets one element the
         // shader never reads (`geometry` tells it so).
         let geometry = !flat.nodes.is_empty() as u32;
@@ -432,9 +456,11 @@ impl GpuTracer {
             flat.triangles.push(GpuTriangle::default());
             shades.push(GpuShade::default());
         }
-        let materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
+        let mut materials: Vec<GpuMaterial> = scene.materials.iter().map(gpu_material).collect();
+        let bsdf_words = bsdf_buffer(scene, &shades, &mut materials)?;
         // The scene goes to the device once for all dispatches of the call.
         let k = &self.kernel;
+        let bsdfs = k.upload("trace bsdfs", bytemuck::cast_slice(&bsdf_words));
         let nodes = k.upload("trace nodes", bytemuck::cast_slice(&flat.nodes));
         let triangles = k.upload("trace triangles", bytemuck::cast_slice(&flat.triangles));
         let shades = k.upload("trace shades", bytemuck::cast_slice(&shades));
@@ -530,6 +556,7 @@ impl GpuTracer {
                     Binding::Input(bytemuck::cast_slice(&entries)),
                     Binding::Resident(&sky),
                     Binding::Output(((2 * half + chunk.len()) * 4) as u64),
+                    Binding::Resident(&bsdfs),
                 ],
                 [chunk.len() as u32, 1, 1],
             )?;
@@ -690,10 +717,8 @@ impl TraceScene {
 }
 
 /// The normal, material and receiver of every original triangle, in the
-/// CPU's order of precedence: passing, window, receiver surface. A
-/// triangle that would scatter with a BSDF material is refused (not on
-/// the GPU yet).
-fn shades(scene: &TraceScene, rec: &Receivers) -> Result<Vec<GpuShade>, GpuTraceError> {
+/// CPU's order of precedence: passing, window, receiver surface.
+fn shades(scene: &TraceScene, rec: &Receivers) -> Vec<GpuShade> {
     let windows = rec.window_list();
     (0..scene.normals.len())
         .map(|i| {
@@ -705,23 +730,51 @@ fn shades(scene: &TraceScene, rec: &Receivers) -> Result<Vec<GpuShade>, GpuTrace
             } else if let Some(b) = rec.bin_of_surface(scene.tri_scene_material[i]) {
                 b as u32
             } else {
-                let m = &scene.materials[scene.tri_material[i] as usize];
-                if let Material::Bsdf { file, .. } = m {
-                    return Err(GpuTraceError::Unsupported(format!(
-                        "BSDF material ({}) scattering paths",
-                        file.display()
-                    )));
-                }
                 NO_BIN
             };
-            Ok(GpuShade {
+            GpuShade {
                 normal: scene.normals[i].as_vec3().to_array(),
                 material: scene.tri_material[i],
                 bin,
                 pad: [0; 3],
-            })
+            }
         })
         .collect()
+}
+
+/// The packed BSDF buffer (`daylight_bsdf::packed`) of the BSDF materials
+/// that some triangle scatters paths with (not those only met as
+/// receivers or passed through: their tables would cost time for
+/// nothing), each record's offset written into its material. Without any
+/// the buffer is the shared prefix alone (bindings cannot be empty).
+fn bsdf_buffer(
+    scene: &TraceScene,
+    shades: &[GpuShade],
+    materials: &mut [GpuMaterial],
+) -> Result<Vec<u32>, GpuTraceError> {
+    let mut used = vec![false; scene.materials.len()];
+    for s in shades.iter().filter(|s| s.bin == NO_BIN) {
+        used[s.material as usize] = true;
+    }
+    let mut which = Vec::new();
+    let mut records: Vec<Arc<PackedBsdf>> = Vec::new();
+    for (i, m) in scene.materials.iter().enumerate() {
+        if let (Material::Bsdf { bsdf, file, .. }, true) = (m, used[i]) {
+            let r = scene.packed[i].get_or_init(|| PackedBsdf::new(bsdf).map(Arc::new));
+            // Beyond the kernel's tree walk: the CPU traces it.
+            let r = r
+                .as_ref()
+                .map_err(|e| GpuTraceError::Unsupported(format!("{e} ({})", file.display())))?;
+            which.push(i);
+            records.push(r.clone());
+        }
+    }
+    let refs: Vec<&PackedBsdf> = records.iter().map(|r| r.as_ref()).collect();
+    let (words, offsets) = packed::pack(&refs, DEFAULT_BUDGET)?;
+    for (i, off) in which.into_iter().zip(offsets) {
+        materials[i].data = off;
+    }
+    Ok(words)
 }
 
 /// The shader's Klems and window tables (trace_paths.wgsl states the
@@ -802,9 +855,13 @@ pub fn gpu_material(m: &Material) -> GpuMaterial {
             c0: f3(color),
             ..z
         },
-        // Never reached: `shades` refuses triangles that would scatter
-        // with it; as a receiver or passing surface its kind is not read.
-        Material::Bsdf { .. } => GpuMaterial { kind: 2, ..z },
+        // Its record offset (`data`) is filled in by `bsdf_buffer`. The
+        // sun kernel reads kind 7 as blocking, as the CPU's Cds does.
+        Material::Bsdf { up, .. } => GpuMaterial {
+            kind: 7,
+            c0: f3(up),
+            ..z
+        },
     }
 }
 
@@ -868,5 +925,7 @@ mod tests {
         .map(|m| gpu_material(m).kind)
         .collect();
         assert_eq!(kinds, [0, 1, 2, 3, 4, 5, 6]);
+        // BSDF materials (kind 7) are covered by tests/gpu.rs: building
+        // one needs a loaded file.
     }
 }

@@ -175,7 +175,15 @@ pub struct TraceScene {
     /// The scene's surface (primitive) index of each triangle.
     pub(crate) tri_primitive: Vec<u32>,
     pub(crate) materials: Vec<Material>,
+    /// Each BSDF material's packed record for the GPU tracer (or why it
+    /// cannot have one), built on first use (a sampling table takes a
+    /// moment) and kept for later calls; indexed as `materials`.
+    pub(crate) packed: Vec<std::sync::OnceLock<PackedRecord>>,
 }
+
+/// A BSDF material's packed record for the GPU, or why it has none.
+pub(crate) type PackedRecord =
+    Result<std::sync::Arc<daylight_bsdf::packed::PackedBsdf>, daylight_bsdf::packed::TooDeep>;
 
 /// Paths end after this many scattering events of any kind, a guard
 /// against mirror cavities (Radiance's `-lr`).
@@ -208,6 +216,7 @@ impl TraceScene {
             normals.push((v[1] - v[0]).cross(v[2] - v[0]).normalize_or_zero());
         }
         Ok(TraceScene {
+            packed: materials.iter().map(|_| Default::default()).collect(),
             accel,
             normals,
             tri_material,

@@ -768,7 +768,7 @@ fn gpu_and_cpu_agree_on_a_v_matrix_of_the_demo_room() {
 }
 
 #[test]
-fn passing_surfaces_are_transparent_and_bsdf_scattering_is_refused_on_the_gpu() {
+fn passing_surfaces_are_transparent_and_bsdf_surfaces_scatter_or_receive_on_the_gpu() {
     let Some(g) = gpu() else {
         return;
     };
@@ -792,8 +792,8 @@ fn passing_surfaces_are_transparent_and_bsdf_scattering_is_refused_on_the_gpu() 
     // Only the paths past the roof's edge reach the sky under it.
     assert!(dark < 0.2 * PI, "{dark}");
     assert!((open - PI).abs() < 1e-4 * PI, "{open}");
-    // A BSDF surface that would scatter the paths is an error, not a
-    // silently wrong matrix; as a window receiver it is fine.
+    // A BSDF surface scatters the paths (it used to be refused); as a
+    // window receiver it collects them.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
     let (s, t) = load_scene(
         &[dir.join("window_blinds_bsdf.rad")],
@@ -804,8 +804,8 @@ fn passing_surfaces_are_transparent_and_bsdf_scattering_is_refused_on_the_gpu() 
         origin: [1.0, 1.0, 1.5],
         normal: [0.0, -1.0, 0.0],
     };
-    let e = g.trace_from(&t, 0, &[sensor], &sky, &p).unwrap_err();
-    assert!(e.to_string().contains("not supported by the GPU"), "{e}");
+    let m = g.trace_from(&t, 0, &[sensor], &sky, &p).unwrap();
+    assert!(m.data().iter().any(|&x| x > 0.0));
     let w = daylight_trace::bsdf_windows(&s).unwrap().remove(0);
     let (v, _) = Receivers::none().with_window(w);
     let m = g.trace_from(&t, 0, &[sensor], &v, &p).unwrap();
@@ -976,5 +976,236 @@ fn view_rays_onto_a_wall_ceiling_edge_let_no_sun_into_a_closed_room() {
             gpu.data().iter().all(|&v| v == 0.0),
             "GPU: sun in the corner"
         );
+    }
+}
+
+// ---- BSDF materials scattering paths (Klems, tensor trees t3 and t4) ----
+
+fn fixture(name: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../bsdf/tests/fixtures")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+/// A 3 x 3 x 2.5 room of grey walls whose wall y = 0 has an opening
+/// (x 0.5 .. 2.5, z 0.5 .. 2) filled by a pane of `pane` (a material
+/// definition named `pane_mat`) facing into the room (+Y, Radiance's front
+/// of a BSDF) with up +Z; `extra` adds more.
+fn bsdf_room(pane: &str, extra: &str) -> String {
+    format!(
+        "void plastic grey 0 0 5 .5 .5 .5 0 0
+{pane}
+grey polygon floor 0 0 12  0 0 0  0 3 0  3 3 0  3 0 0
+grey polygon ceiling 0 0 12  0 0 2.5  3 0 2.5  3 3 2.5  0 3 2.5
+grey polygon west 0 0 12  0 0 0  0 0 2.5  0 3 2.5  0 3 0
+grey polygon east 0 0 12  3 0 0  3 3 0  3 3 2.5  3 0 2.5
+grey polygon north 0 0 12  0 3 0  0 3 2.5  3 3 2.5  3 3 0
+grey polygon s_low 0 0 12  0 0 0  3 0 0  3 0 .5  0 0 .5
+grey polygon s_high 0 0 12  0 0 2  3 0 2  3 0 2.5  0 0 2.5
+grey polygon s_west 0 0 12  0 0 .5  .5 0 .5  .5 0 2  0 0 2
+grey polygon s_east 0 0 12  2.5 0 .5  3 0 .5  3 0 2  2.5 0 2
+pane_mat polygon pane 0 0 12  .5 0 .5  .5 0 2  2.5 0 2  2.5 0 .5
+{extra}"
+    )
+}
+
+fn bsdf_pane(path: &str) -> String {
+    format!("void BSDF pane_mat 6 0 {path} 0 0 1 . 0 0")
+}
+
+/// An isotropic (t3) tree that transmits: the shipped t3 transmission
+/// fixtures keep their light in the unused half of the incident
+/// coordinate, so a 2 x 2 x 2 grid with values in the used half is written
+/// into `dir` from one of them.
+fn t3_transmitting(dir: &Path) -> String {
+    let text = std::fs::read_to_string(fixture("simple_tensor_spot_t3_trans.xml")).unwrap();
+    let text = text.replace(
+        "{ 0 0 0 0 0 0 0 0.254647909 }",
+        "{ 0.3 0.1 0.05 0.2 0 0 0 0 }",
+    );
+    assert!(text.contains("0.3 0.1 0.05 0.2"), "the fixture changed");
+    let path = dir.join("t3_transmitting.xml");
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+/// Sensors in the BSDF room: on the floor, and facing the pane.
+fn room_sensors() -> Vec<Sender> {
+    [
+        ([1.5, 1.5, 0.8], [0.0, 0.0, 1.0]),
+        ([1.5, 2.5, 1.2], [0.0, -1.0, 0.0]),
+        ([0.7, 1.0, 1.0], [0.0, -1.0, 0.2]),
+        ([2.3, 0.5, 0.3], [0.0, 0.0, 1.0]),
+    ]
+    .map(|(origin, normal)| Sender::Sensor { origin, normal })
+    .to_vec()
+}
+
+/// GPU vs CPU within K standard errors; returns the replicates (CPU, GPU)
+/// and prints the worst z and the relative error of the pooled total.
+fn agree_bsdf(
+    name: &str,
+    t: &TraceScene,
+    senders: &[Sender],
+    rec: &Receivers,
+    groups: &[(String, Vec<usize>)],
+    p: &TraceParams,
+) -> Option<(Vec<Matrix>, Vec<Matrix>)> {
+    let g = gpu()?;
+    let cpu = replicates(&CpuTracer, t, senders, rec, p, 1);
+    let gpu = replicates(&g, t, senders, rec, p, 1001);
+    let (z, what) = worst_z(&cpu, &gpu, groups, 1.0);
+    let rows: Vec<usize> = (0..senders.len()).collect();
+    let all: Vec<usize> = (0..rec.bins()).collect();
+    let (mc, vc) = stats(&cpu, &rows, &all, 1);
+    let (mg, vg) = stats(&gpu, &rows, &all, 1);
+    let se = ((vc + vg) / R as f64).sqrt();
+    eprintln!(
+        "{name}: worst {z:.2} standard errors ({what}); pooled total cpu {mc:.5} gpu {mg:.5}, \
+         relative difference {:.4} (standard error {:.4})",
+        (mg - mc) / mc,
+        se / mc
+    );
+    assert!(
+        z < K,
+        "{name}: GPU and CPU differ by {z:.1} standard errors: {what}"
+    );
+    assert!(mc > 0.0, "{name}: nothing reached the receivers");
+    Some((cpu, gpu))
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_a_v_matrix_through_a_klems_bsdf_pane() {
+    // A window receiver just outside the pane: every path reaching it has
+    // been transmitted by the BSDF (or reflected by it and the walls on
+    // the way); the open room would give far more.
+    let glow = "void glow wglow 0 0 4 1 1 1 0
+wglow polygon win 0 0 12  .5 -.05 .5  .5 -.05 2  2.5 -.05 2  2.5 -.05 .5";
+    let (s, t) = scene(&bsdf_room(&bsdf_pane(&fixture("blinds30.xml")), glow));
+    let w = window_of_material(&s, "wglow", [0.0, 0.0, 1.0])
+        .unwrap()
+        .unwrap();
+    assert_eq!(w.frame()[2], [0.0, 1.0, 0.0], "the receiver faces the room");
+    let (rec, _) = Receivers::none().with_window(w.clone());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 512,
+        ..TraceParams::default()
+    };
+    let Some((cpu, gpu)) = agree_bsdf("V, Klems", &t, &room_sensors(), &rec, &ring_groups(), &p)
+    else {
+        return;
+    };
+    // The same room with the pane ignored (invisible, the primitives
+    // numbered as before): the agreement test tells it apart by far.
+    let open = bsdf_room(&bsdf_pane(&fixture("blinds30.xml")), glow)
+        .replace("pane_mat polygon pane", "void polygon pane");
+    let (_, t_open) = scene(&open);
+    let open = replicates(&gpu_tracer(), &t_open, &room_sensors(), &rec, &p, 2001);
+    let (z, what) = worst_z(&cpu, &open, &ring_groups(), 1.0);
+    eprintln!("V, pane ignored: {z:.1} standard errors ({what})");
+    assert!(
+        z > 4.0 * K,
+        "ignoring the BSDF went unnoticed: {z:.1} ({what})"
+    );
+    drop(gpu);
+}
+
+fn gpu_tracer() -> GpuTracer {
+    gpu().expect("an adapter")
+}
+
+#[test]
+fn gpu_and_cpu_agree_on_a_dc_through_tensor_tree_panes() {
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    let p = TraceParams {
+        bounces: 2,
+        samples: 512,
+        ..TraceParams::default()
+    };
+    // Blinds as an anisotropic tree (t4: transmission, both reflections)
+    // and an isotropic one (t3, transmission).
+    let tmp = tempfile::tempdir().unwrap();
+    for file in [
+        fixture("blinds_20deg_t45_tensortree4.xml"),
+        t3_transmitting(tmp.path()),
+    ] {
+        let (_, t) = scene(&bsdf_room(&bsdf_pane(&file), ""));
+        agree_bsdf(
+            &format!("DC, {}", Path::new(&file).display()),
+            &t,
+            &room_sensors(),
+            &rec,
+            &groups(&rec, Some(&sky)),
+            &p,
+        );
+    }
+}
+
+#[test]
+fn under_the_black_override_a_bsdf_passes_only_its_transmission() {
+    // A horizontal pane over sensors facing up, its front (+Z of the
+    // BSDF, the data's incident side) toward them: transmission reaches
+    // the sky above, reflection the ground bin below. Klems, t4, and a t3
+    // tree that only reflects.
+    let sky = ReinhartSky::new(1).unwrap();
+    let rec = Receivers::sky(sky.clone());
+    for file in [
+        "blinds30.xml",
+        "blinds_20deg_t45_tensortree4.xml",
+        "testBSDF_tensortree_t3.xml",
+    ] {
+        let text = format!(
+            "void BSDF pane_mat 6 0 {} 0 1 0 . 0 0
+pane_mat polygon pane 0 0 12  -20 -20 1  -20 20 1  20 20 1  20 -20 1",
+            fixture(file)
+        );
+        let (_, t) = scene(&text);
+        let sensors = [
+            Sender::Sensor {
+                origin: [0.0, 0.0, 0.5],
+                normal: [0.0, 0.0, 1.0],
+            },
+            // Facing up too: no sensor sees the ground bin directly.
+            Sender::Sensor {
+                origin: [1.0, 2.0, 0.2],
+                normal: [0.0, 0.0, 1.0],
+            },
+        ];
+        let p = TraceParams {
+            bounces: 2,
+            samples: 1024,
+            ..TraceParams::default()
+        };
+        let g = groups(&rec, Some(&sky));
+        for black in [false, true] {
+            let p = TraceParams { black, ..p };
+            let Some((cpu, gpu)) = agree_bsdf(
+                &format!("{file}, black {black}"),
+                &t,
+                &sensors,
+                &rec,
+                &g,
+                &p,
+            ) else {
+                return;
+            };
+            // The ground bin holds what the pane reflected: under the
+            // override nothing, on both sides; without it, something.
+            for (side, reps) in [("cpu", &cpu), ("gpu", &gpu)] {
+                let ground: f64 = reps
+                    .iter()
+                    .map(|m| (0..2).map(|r| m.element(r, 0)[1] as f64).sum::<f64>())
+                    .sum();
+                if black {
+                    assert_eq!(ground, 0.0, "{file} {side}: reflection passed");
+                } else {
+                    assert!(ground > 0.0, "{file} {side}: no reflection");
+                }
+            }
+        }
     }
 }

@@ -394,8 +394,8 @@ impl Plan {
             return Ok((m, true));
         }
         let m = match self.compute(u, tracer, obs) {
-            // What the GPU tracer does not trace yet (paths scattered by a
-            // BSDF), the CPU does: the same matrix in expectation.
+            // What the GPU tracer does not trace (a tensor tree deeper than
+            // its walk), the CPU does: the same matrix in expectation.
             Err(ProjectError::Trace(GpuTraceError::Unsupported(why))) => {
                 obs.start(&format!("{why}: this unit traces on the CPU"), 0);
                 self.compute(u, &CpuTracer, obs)?
