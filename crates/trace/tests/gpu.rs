@@ -1094,7 +1094,7 @@ wglow polygon win 0 0 12  .5 -.05 .5  .5 -.05 2  2.5 -.05 2  2.5 -.05 .5";
         samples: 512,
         ..TraceParams::default()
     };
-    let Some((cpu, gpu)) = agree_bsdf("V, Klems", &t, &room_sensors(), &rec, &ring_groups(), &p)
+    let Some((cpu, _)) = agree_bsdf("V, Klems", &t, &room_sensors(), &rec, &ring_groups(), &p)
     else {
         return;
     };
@@ -1110,7 +1110,6 @@ wglow polygon win 0 0 12  .5 -.05 .5  .5 -.05 2  2.5 -.05 2  2.5 -.05 .5";
         z > 4.0 * K,
         "ignoring the BSDF went unnoticed: {z:.1} ({what})"
     );
-    drop(gpu);
 }
 
 fn gpu_tracer() -> GpuTracer {
