@@ -178,7 +178,15 @@ pub struct TraceScene {
     /// volume whose mask shares a bit makes the triangle invisible.
     pub(crate) tri_clip: Vec<u32>,
     pub(crate) materials: Vec<Material>,
+    /// Each BSDF material's packed record for the GPU tracer (or why it
+    /// cannot have one), built on first use (a sampling table takes a
+    /// moment) and kept for later calls; indexed as `materials`.
+    pub(crate) packed: Vec<std::sync::OnceLock<PackedRecord>>,
 }
+
+/// A BSDF material's packed record for the GPU, or why it has none.
+pub(crate) type PackedRecord =
+    Result<std::sync::Arc<daylight_bsdf::packed::PackedBsdf>, daylight_bsdf::packed::TooDeep>;
 
 /// A path's antimatter state: the clip bits of the volumes it is inside
 /// and how many more front faces than back faces of cut surfaces it has
@@ -268,6 +276,7 @@ impl TraceScene {
             .map(|t| clip_bits.of_chain(scene, t.primitive as usize))
             .collect();
         Ok(TraceScene {
+            packed: materials.iter().map(|_| Default::default()).collect(),
             accel,
             normals,
             tri_material,
