@@ -6,19 +6,21 @@ coefficients DC (`--matrix dc`) or the sun coefficients Cds (`--matrix cds`).
 
 FISHEYE: V of the occupant's 180-degree fisheye (scenes/office/occupant.vf)
 at 128 x 128, ours `daylight matrix view --view` at --ad N paths per pixel
-against `vwrays | rfluxmtx -c C` (default -ad), both -ab 3 -lw 1e-4; the
+against `vwrays -pj 0 | rfluxmtx -c C` (default -ad; both through each
+pixel's centre), both -ab 3 -lw 1e-4; the
 error is the relative RMSE of the pixels' luminance V . T . D . S over every
 daylight hour of the year (blinds30 T, Radiance's reference D, Oakland
 skies) against rfluxmtx at -c --ref-c (default 32), traced first.
 
 CDS: 192 sensors (the DC grid), the two-phase office with every plastic
-black (the glass kept), one sun per Reinhart MF:6 patch centre (5185, a
-0.533-degree disk each), ours `daylight matrix sun` against rcontrib with
-the suns as glow sources (-dj 0, the five-phase recipe's point of the disk)
-at -ab 0 and at -ab 1 -ad 1024; both are deterministic, so the error (the
-relative RMSE of a year's direct-sun illuminance Cds . Ssun, gendaymtx -5
-.533 -d -m 6) is taken against rcontrib -ab 0 and is a difference of
-implementations, not of noise.
+black (the glass kept; the slats block), one sun per Reinhart MF:6 patch
+centre (5185, a 0.533-degree disk each), ours `daylight matrix sun --disk
+N` against rcontrib -ab 0 with the suns as light sources: at N = 1 the
+disk's centre (-dj 0, the five-phase recipe), else N jittered shadow rays
+per sun (-dj 1 -c N). The error is the relative RMSE of a year's
+direct-sun illuminance Cds . Ssun (gendaymtx -5 .533 -d -m 6) against
+rcontrib -dj 1 -c --ref-c (default 1024), traced first: where a slat edge
+cuts a sun's disk only the disk's samples see how much of it shows.
 
 DC: 192 sensors on a 16 x 12 grid at desk height over the office floor,
 the two-phase office (the blinds modelled as geometry,
@@ -65,8 +67,9 @@ def main():
     ap.add_argument("--matrix", choices=["view", "fisheye", "dc", "cds"], default="view")
     ap.add_argument("--ref-ad", type=int, default=131072)
     ap.add_argument("--c", type=int, nargs="+", default=[1, 2, 4, 8],
-                    help="fisheye: rfluxmtx -c rungs (--ad gives ours)")
-    ap.add_argument("--ref-c", type=int, default=32)
+                    help="fisheye: rfluxmtx -c rungs (--ad gives ours); cds: rays per sun")
+    ap.add_argument("--ref-c", type=int, default=32,
+                    help="fisheye: the reference's rfluxmtx -c; cds: its rays per sun")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp()
     if args.matrix == "cds":
@@ -188,10 +191,13 @@ def fisheye(args, tmp, S, T, D):
                           check=True).stdout.split()
     def radiance(c, out):
         t0 = time.time()
-        rays = subprocess.Popen(["vwrays", "-ff", "-c", str(c), "-pj", ".7"] + res + ["-vf", vf],
+        # -pj 0: every ray through the pixel's centre, as ours traces a
+        # pixel (rfluxmtx's usual -pj .7 averages 70% of the pixel's area
+        # instead: a different quantity at edges, 6.6% RMSE here).
+        rays = subprocess.Popen(["vwrays", "-ff", "-c", str(c), "-pj", "0"] + res + ["-vf", vf],
                                 stdout=subprocess.PIPE)
         with open(out, "wb") as f:
-            subprocess.run(["rfluxmtx", "-ffc", "-c", str(c)] + dims +
+            subprocess.run(["rfluxmtx", "-fff", "-c", str(c)] + dims +
                            ["-ab", "3", "-lw", "1e-4", "-n", "2", "-", rec, "-i", oct_],
                            cwd=OFFICE, stdin=rays.stdout, stdout=f, check=True,
                            stderr=subprocess.DEVNULL)
@@ -245,49 +251,77 @@ def cds(args, tmp):
             if typ == "plastic":
                 reals = ["0"] * 5
             dst.write(f"{mod} {typ} {name} {ns} {' '.join(strs)} 0 {nr} {' '.join(reals)}\n")
+    # One sun per MF:6 patch centre, in reinhartb.cal's order (its rbin of
+    # each direction is checked to be the sun's index).
+    dirs = []
+    rowmax = 7 * 6 + 1
+    rah = (np.pi / 2) / (rowmax - 0.5)
+    for row in range(rowmax):
+        naz = 1 if row == rowmax - 1 else 6 * [30, 30, 24, 24, 18, 12, 6][row // 6]
+        alt = np.pi / 2 if row == rowmax - 1 else (row + 0.5) * rah
+        for col in range(naz):
+            az = 2 * np.pi * col / naz
+            dirs.append((np.sin(az) * np.cos(alt), np.cos(az) * np.cos(alt), np.sin(alt)))
+    text = "".join(f"{x:.9f} {y:.9f} {z:.9f}\n" for x, y, z in dirs)
+    bins = subprocess.run(["rcalc", "-f", "reinhartb.cal", "-e", "MF:6", "-e", "Dx=$1;Dy=$2;Dz=$3",
+                           "-o", "${rbin}"], input=text.encode(), capture_output=True,
+                          check=True).stdout.split()
+    assert [int(b) for b in bins] == list(range(len(dirs))), "sun order differs from rbin"
     suns = os.path.join(tmp, "suns.rad")
-    cnt = subprocess.run(["cnt", "5185"], capture_output=True, check=True).stdout
-    with open(suns, "wb") as f:
-        f.write(b"void light solar 0 0 3 1e6 1e6 1e6\n")
-        f.write(subprocess.run(["rcalc", "-e", "MF:6", "-f", "reinhart.cal", "-e", "Rbin=recno",
-                                "-o", "solar source sun 0 0 4 ${Dx} ${Dy} ${Dz} 0.533"],
-                               input=cnt, capture_output=True, check=True).stdout)
+    with open(suns, "w") as f:
+        f.write("void light solar 0 0 3 1e6 1e6 1e6\n")
+        for k, (x, y, z) in enumerate(dirs):
+            f.write(f"solar source sun{k} 0 0 4 {x:.9f} {y:.9f} {z:.9f} 0.533\n")
     oct_ = os.path.join(tmp, "black.oct")
     with open(oct_, "wb") as f:
         subprocess.run(["oconv", black, "room.rad", "desks.rad", "exterior.rad",
                         "window_blinds_geometry.rad", suns], cwd=OFFICE, stdout=f, check=True)
     def annual(C):
         return sum(179 * w * (C[..., c] @ Ssun[..., c]) for c, w in enumerate([0.265, 0.670, 0.065]))
-    def radiance(ab, out):
+    def radiance(c, out):
+        """rcontrib -ab 0: c = 0 the centre of each disk (-dj 0), else c
+        jittered shadow rays per sun (-dj 1 -c c)."""
+        samp = ["-dj", "0"] if c == 0 else ["-dj", "1", "-c", str(c)]
+        # rcontrib -c sums c input rays into each record: every sensor c
+        # times in a row.
+        src = grid
+        if c > 1:
+            src = os.path.join(tmp, f"grid_x{c}.pts")
+            with open(grid) as g, open(src, "w") as f:
+                f.write("".join(line * c for line in g))
         t0 = time.time()
-        amb = ["-ab", "0"] if ab == 0 else ["-ab", "1", "-ad", "1024", "-lw", "1e-5"]
-        with open(grid) as pts, open(out, "wb") as f:
-            subprocess.run(["rcontrib", "-I+", "-h", "-faf", "-n", "2", "-y", str(n)] + amb +
-                           ["-dc", "1", "-dt", "0", "-dj", "0", "-e", "MF:6", "-f", "reinhartb.cal",
+        with open(src) as pts, open(out, "wb") as f:
+            subprocess.run(["rcontrib", "-I+", "-h", "-faf", "-n", "2", "-y", str(n), "-ab", "0",
+                            "-dc", "1", "-dt", "0"] + samp +
+                           ["-f", "reinhartb.cal", "-e", "MF:6",
                             "-b", "rbin", "-bn", "Nrbins", "-m", "solar", oct_],
                            cwd=OFFICE, stdin=pts, stdout=f, check=True, stderr=subprocess.DEVNULL)
-        # rcontrib -h writes no header: give the array its shape.
-        a = np.fromfile(out, dtype="<f4").astype(float)
-        return time.time() - t0, a.reshape(n, -1, 3)
-    t_ref, ref_m = radiance(0, os.path.join(tmp, "cds_rad0.flt"))
+        # rcontrib -h writes no header: give the array its shape, and the
+        # ground column (reinhartb.cal bins the sky only) that the sky
+        # matrix and ours have first.
+        a = np.fromfile(out, dtype="<f4").astype(float).reshape(n, -1, 3)
+        return time.time() - t0, np.concatenate([np.zeros((n, 1, 3)), a], axis=1)
+    t_ref, ref_m = radiance(args.ref_c, os.path.join(tmp, "cds_ref.flt"))
+    print(f"reference: rcontrib -ab 0 -dj 1 -c {args.ref_c}: {t_ref:.1f} s", flush=True)
     ref = annual(ref_m)
     def rmse(C):
         e = annual(C)
         return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
-    print("| tool | settings | seconds | shadow rays/s | relative RMSE of annual direct-sun illuminance (vs rcontrib -ab 0) |")
+    print("| tool | shadow rays per sun | seconds | shadow rays/s | relative RMSE of annual direct-sun illuminance |")
     print("|---|---|---|---|---|")
     pairs = n * 5185
-    print(f"| rcontrib -n 2 | -ab 0 -dj 0 | {t_ref:.2f} | {pairs / t_ref:.3g} | 0 (the reference) |", flush=True)
-    out = os.path.join(tmp, "cds_ours.mtx")
-    t0 = time.time()
-    subprocess.run([DL, "matrix", "sun", "--sensors", grid, "-m", "6", "--backend", "cpu", "-o", out,
-                    "office.rad", "window_blinds_geometry.rad"], cwd=OFFICE, check=True,
-                   stderr=subprocess.DEVNULL)
-    t = time.time() - t0
-    print(f"| daylight (CPU) | point sun, exact shadow rays | {t:.2f} | {pairs / t:.3g} | {rmse(read(out)):.4f} |",
-          flush=True)
-    t, m = radiance(1, os.path.join(tmp, "cds_rad1.flt"))
-    print(f"| rcontrib -n 2 | -ab 1 -ad 1024 -dj 0 | {t:.2f} | {pairs / t:.3g} | {rmse(m):.4f} |", flush=True)
+    for k, c in enumerate(args.c):
+        out = os.path.join(tmp, f"cds_ours_{c}.mtx")
+        t0 = time.time()
+        subprocess.run([DL, "matrix", "sun", "--sensors", grid, "-m", "6", "--disk", str(c),
+                        "--backend", "cpu", "-o", out, "office.rad", "window_blinds_geometry.rad"],
+                       cwd=OFFICE, check=True, stderr=subprocess.DEVNULL)
+        t = time.time() - t0
+        print(f"| daylight (CPU) | {c} | {t:.2f} | {pairs * c / t:.3g} | {rmse(read(out)):.4f} |",
+              flush=True)
+        t, m = radiance(0 if c == 1 else c, os.path.join(tmp, f"cds_rad_{c}.flt"))
+        what = "1 (-dj 0)" if c == 1 else f"{c} (-dj 1 -c {c})"
+        print(f"| rcontrib -n 2 | {what} | {t:.2f} | {pairs * c / t:.3g} | {rmse(m):.4f} |", flush=True)
 
 def subprocess_out(cmd, path):
     subprocess.run(cmd, check=True, stderr=subprocess.DEVNULL, stdout=subprocess.DEVNULL)

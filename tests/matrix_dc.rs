@@ -185,3 +185,51 @@ fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
         .unwrap();
     assert_eq!(got[1].data(), want.data());
 }
+
+#[test]
+fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
+    let dir = tempfile::tempdir().unwrap();
+    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
+    let out = dir.path().join("cds-disk.mtx");
+    let run = |backend: &str| {
+        daylight(
+            dir.path(),
+            &[
+                "matrix",
+                "sun",
+                "--sensors",
+                pts.to_str().unwrap(),
+                "-m",
+                "2",
+                "--disk",
+                "16",
+                "--backend",
+                backend,
+                "-o",
+                out.to_str().unwrap(),
+                rad.to_str().unwrap(),
+            ],
+        )
+    };
+    let o = run("cpu");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("16 rays per sun disk"),
+        "{}",
+        stderr(&o)
+    );
+    let (t, senders, _) = library_inputs();
+    let sky = ReinhartSky::new(2).unwrap();
+    let suns: Vec<[f64; 3]> = (0..sky.len())
+        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
+        .collect();
+    let got = io::read(&out).unwrap().0;
+    assert_eq!(
+        got.data(),
+        t.sun_coefficients_disk(&senders, &suns, 16).data()
+    );
+    let o = run("gpu");
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("CPU only"), "{}", stderr(&o));
+}

@@ -203,6 +203,11 @@ struct SunArgs {
     /// Reinhart subdivision of the sun positions (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 6)]
     mf: usize,
+    /// Shadow rays per sun: 1 traces to the disk's centre (rcontrib -dj 0);
+    /// more sample the 0.533-degree disk (stratified), so a slat edge that
+    /// cuts it gives the part seen. More than 1 traces on the CPU.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    disk: u32,
     /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
     #[arg(long, default_value = "auto")]
     backend: Choice,
@@ -450,18 +455,27 @@ fn sun(a: SunArgs) -> anyhow::Result<()> {
     let suns: Vec<[f64; 3]> = (0..sky.len())
         .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
         .collect();
-    let (engine, notice) = backend::select_trace(a.backend)?;
-    if let Some(n) = notice {
-        eprintln!("daylight: {n}");
-    }
     let start = std::time::Instant::now();
-    let m = engine.sun_coefficients(&tracer, &senders, &suns)?;
-    report(
-        &format!("Cds on {}", engine.name()),
-        &m,
-        (senders.len() * suns.len()) as u64,
-        start,
-        &a.scene.output,
-    );
+    let (m, on) = if a.disk > 1 {
+        if a.backend == Choice::Gpu {
+            anyhow::bail!(
+                "--disk {} traces on the CPU only; leave out --backend gpu",
+                a.disk
+            );
+        }
+        let m = tracer.sun_coefficients_disk(&senders, &suns, a.disk);
+        (m, format!("cpu, {} rays per sun disk", a.disk))
+    } else {
+        let (engine, notice) = backend::select_trace(a.backend)?;
+        if let Some(n) = notice {
+            eprintln!("daylight: {n}");
+        }
+        (
+            engine.sun_coefficients(&tracer, &senders, &suns)?,
+            engine.name(),
+        )
+    };
+    let pairs = (senders.len() * suns.len()) as u64 * a.disk as u64;
+    report(&format!("Cds on {on}"), &m, pairs, start, &a.scene.output);
     write(&a.scene, &m)
 }

@@ -326,14 +326,33 @@ impl TraceScene {
     /// (unit vectors toward each sun): one row per sender, one column per
     /// sun, RGB, per unit sun radiance.
     pub fn sun_coefficients(&self, senders: &[Sender], suns: &[[f64; 3]]) -> Matrix {
+        self.sun_coefficients_disk(senders, suns, 1)
+    }
+
+    /// As [`TraceScene::sun_coefficients`], each sun a disk of
+    /// [`SUN_DIAMETER_DEG`] sampled by `samples` shadow rays (stratified
+    /// over its solid angle, the jitter hashed from the sender and sun, so
+    /// a run repeats): where a slat or a frame edge cuts the disk, the
+    /// coefficient is the part of the disk seen, not all or nothing as
+    /// with the one ray to the centre (`samples` 1, Radiance's `-dj 0`).
+    pub fn sun_coefficients_disk(
+        &self,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        samples: u32,
+    ) -> Matrix {
         let omega = sun_solid_angle(SUN_DIAMETER_DEG);
+        let cos_max = (SUN_DIAMETER_DEG.to_radians() / 2.0).cos();
+        let n = samples.max(1);
+        let grid = Stratified::new(n);
         let suns: Vec<DVec3> = suns
             .iter()
             .map(|&s| DVec3::from(s).normalize_or_zero())
             .collect();
         let rows: Vec<Vec<f64>> = senders
             .par_iter()
-            .map(|s| {
+            .enumerate()
+            .map(|(i, s)| {
                 let mut row = vec![0f64; suns.len() * 3];
                 let Some((point, normal, reflect, arrived)) = self.receiving_point(s) else {
                     return row;
@@ -351,12 +370,34 @@ impl TraceScene {
                     (point + (normal - arrived) * e, RAY_EPSILON / 16.0)
                 };
                 for (j, &sun) in suns.iter().enumerate() {
-                    let c = normal.dot(sun);
-                    if c <= 0.0 {
+                    if sun == DVec3::ZERO {
                         continue;
                     }
-                    let tau = self.transmittance_from(start, sun, tmin);
-                    let v = reflect * tau * (c * omega);
+                    let mut sum = DVec3::ZERO;
+                    if n == 1 {
+                        let c = normal.dot(sun);
+                        if c > 0.0 {
+                            sum = self.transmittance_from(start, sun, tmin) * c;
+                        }
+                    } else {
+                        let (a, b) = disk_frame(sun);
+                        for k in 0..n {
+                            let key = (j as u64) << 32 | k as u64;
+                            let mut rng = Sampler::new(0x5d15c, i as u64, key);
+                            let (u, v) = grid.sample(k, &mut rng);
+                            let ct = 1.0 - u * (1.0 - cos_max);
+                            let st = (1.0 - ct * ct).max(0.0).sqrt();
+                            let phi = 2.0 * PI * v;
+                            let d = (a * (st * phi.cos()) + b * (st * phi.sin()) + sun * ct)
+                                .normalize();
+                            let c = normal.dot(d);
+                            if c > 0.0 {
+                                sum += self.transmittance_from(start, d, tmin) * c;
+                            }
+                        }
+                        sum /= n as f64;
+                    }
+                    let v = reflect * sum * omega;
                     row[j * 3] = v.x;
                     row[j * 3 + 1] = v.y;
                     row[j * 3 + 2] = v.z;
@@ -467,6 +508,13 @@ impl TraceScene {
         }
         DVec3::ZERO
     }
+}
+
+/// Two unit vectors completing unit `d` to a frame (for the sun's disk).
+fn disk_frame(d: DVec3) -> (DVec3, DVec3) {
+    let t = if d.x.abs() < 0.6 { DVec3::X } else { DVec3::Y };
+    let a = t.cross(d).normalize();
+    (a, d.cross(a))
 }
 
 /// One sender's scattered sun: the coefficients of BSDF surfaces outside

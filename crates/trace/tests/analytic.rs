@@ -239,3 +239,32 @@ fn antimatter_cuts_a_hole_that_passes_its_projected_solid_angle() {
     ));
     assert!(sky_total(&wrong) < 1e-4);
 }
+
+#[test]
+fn a_sun_disk_cut_by_an_edge_gives_the_part_of_the_disk_seen() {
+    // An opaque sheet 1 m above an upward sensor covers x < 1 mm: the ray
+    // to the zenith sun's centre is blocked, but a chord 1 mm off the
+    // centre of the disk (radius tan 0.2665 deg = 4.65 mm there) leaves a
+    // segment of it in view: (acos(h) - h sqrt(1 - h^2)) / pi with h =
+    // d / R, 36.4% of the disk.
+    let (_, t) = scene(
+        "void plastic black 0 0 5 0 0 0 0 0\n\
+         black polygon sheet 0 0 12 -50 -50 1 0.001 -50 1 0.001 50 1 -50 50 1\n",
+    );
+    let (_, open) = scene("");
+    let zenith = [[0.0, 0.0, 1.0]];
+    let full = open.sun_coefficients_disk(&[UP], &zenith, 1).element(0, 0)[1] as f64;
+    assert!(full > 0.0);
+    assert_eq!(
+        t.sun_coefficients_disk(&[UP], &zenith, 1).element(0, 0)[1],
+        0.0
+    );
+    let r = (0.533f64 / 2.0).to_radians().tan();
+    let h = 0.001 / r;
+    let want = ((h).acos() - h * (1.0 - h * h).sqrt()) / PI;
+    let got = t.sun_coefficients_disk(&[UP], &zenith, 1024).element(0, 0)[1] as f64 / full;
+    assert!((got - want).abs() < 0.01, "seen {got:.4}, want {want:.4}");
+    // An unobstructed disk sums to the centre's value (cosines within 1e-5).
+    let disk = open.sun_coefficients_disk(&[UP], &zenith, 64).element(0, 0)[1] as f64;
+    assert!((disk / full - 1.0).abs() < 1e-5, "{disk} vs {full}");
+}
