@@ -151,19 +151,7 @@ fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
         let out = dir.path().join(format!("cds-{backend}.mtx"));
         let o = daylight(
             dir.path(),
-            &[
-                "matrix",
-                "sun",
-                "--sensors",
-                pts.to_str().unwrap(),
-                "-m",
-                "2",
-                "--backend",
-                backend,
-                "-o",
-                out.to_str().unwrap(),
-                rad.to_str().unwrap(),
-            ],
+            &sun_args(&pts, &rad, &out, &["--backend", backend]),
         );
         assert!(o.status.success(), "{}", stderr(&o));
         assert!(
@@ -174,10 +162,7 @@ fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
         got.push(io::read(&out).unwrap().0);
     }
     let (t, senders, _) = library_inputs();
-    let sky = ReinhartSky::new(2).unwrap();
-    let suns: Vec<[f64; 3]> = (0..sky.len())
-        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
-        .collect();
+    let suns = mf2_suns();
     assert_eq!(got[0].data(), t.sun_coefficients(&senders, &suns).data());
     let want = GpuTracer::new(&ctx)
         .unwrap()
@@ -195,21 +180,7 @@ fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
     let run = |backend: &str| {
         daylight(
             dir.path(),
-            &[
-                "matrix",
-                "sun",
-                "--sensors",
-                pts.to_str().unwrap(),
-                "-m",
-                "2",
-                "--disk",
-                "16",
-                "--backend",
-                backend,
-                "-o",
-                out.to_str().unwrap(),
-                rad.to_str().unwrap(),
-            ],
+            &sun_args(&pts, &rad, &out, &["--disk", "16", "--backend", backend]),
         )
     };
     let o = run("cpu");
@@ -220,10 +191,7 @@ fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
         stderr(&o)
     );
     let (t, senders, _) = library_inputs();
-    let sky = ReinhartSky::new(2).unwrap();
-    let suns: Vec<[f64; 3]> = (0..sky.len())
-        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
-        .collect();
+    let suns = mf2_suns();
     let got = io::read(&out).unwrap().0;
     assert_eq!(
         got.data(),
@@ -232,4 +200,28 @@ fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
     let o = run("gpu");
     assert!(!o.status.success());
     assert!(stderr(&o).contains("CPU only"), "{}", stderr(&o));
+}
+
+/// `daylight matrix sun -m 2`'s sun directions: one per MF:2 patch centre,
+/// a zero direction for the ground column.
+fn mf2_suns() -> Vec<[f64; 3]> {
+    let sky = ReinhartSky::new(2).unwrap();
+    (0..sky.len())
+        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
+        .collect()
+}
+
+/// `daylight matrix sun -m 2` of the demo room's sensors, with `extra`.
+fn sun_args<'a>(pts: &'a Path, rad: &'a Path, out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut v = vec![
+        "matrix",
+        "sun",
+        "--sensors",
+        pts.to_str().unwrap(),
+        "-m",
+        "2",
+    ];
+    v.extend_from_slice(extra);
+    v.extend(["-o", out.to_str().unwrap(), rad.to_str().unwrap()]);
+    v
 }
