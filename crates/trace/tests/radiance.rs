@@ -1,4 +1,6 @@
-//! V and D of the office against Radiance's rfluxmtx on the same scene
+//! V and D of the office against Radiance's rfluxmtx on the same scene,
+//! and the daylight coefficients (make_dc.sh) and sun coefficients
+//! (make_cds.sh) of a sensor grid in the two-phase office against rcontrib
 //! (scenes/office/reference/make_three_phase.sh: V at -ab 5 -ad 262144, D
 //! at -c 2000 -ab 2). Each of ours replaces Radiance's in the chain
 //! V . T . D . S with the blinds' T and a year of Oakland skies; the
@@ -83,4 +85,119 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
     // Measured: 1.7% and 1.7% (Radiance's own noise is part of both).
     assert!(with_our_v < 0.02, "V: relative RMSE {with_our_v:.4}");
     assert!(with_our_d < 0.02, "D: relative RMSE {with_our_d:.4}");
+}
+
+#[test]
+fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
+    // The two-phase office: the blinds as geometry (45 slats), 192 desk
+    // sensors, ground + MF:1 bins, -ab 4 -lw 1e-6; Radiance at -ad 524288
+    // (its noise about 0.65%), ours at 2^18 paths per sensor.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let office = root.join("scenes/office");
+    let (_, tracer) = load_scene(
+        &[
+            office.join("office.rad"),
+            office.join("window_blinds_geometry.rad"),
+        ],
+        &ParseOptions::default(),
+    )
+    .unwrap();
+    let sensors: Vec<Sender> =
+        daylight_scene::sensors::read_pts(&office.join("reference/grid192.pts"))
+            .unwrap()
+            .iter()
+            .map(|s| Sender::Sensor {
+                origin: s.pos,
+                normal: s.dir,
+            })
+            .collect();
+    assert_eq!(sensors.len(), 192);
+    let dc = tracer.trace(
+        &sensors,
+        &Receivers::sky(ReinhartSky::new(1).unwrap()),
+        &TraceParams {
+            bounces: 4,
+            samples: 1 << 18,
+            weight_limit: 1e-6,
+            ..TraceParams::default()
+        },
+    );
+    let (dc_rad, _) = io::read(office.join("reference/dc192.mtx")).unwrap();
+    let w = weather::read(root.join("scenes/demo-room/oakland.epw")).unwrap();
+    let s = sky_matrix(&w, &SkyOptions::default())
+        .unwrap()
+        .into_matrix();
+    let cpu = CpuBackend::default();
+    let ours = cpu.multiply(&dc, &s).unwrap();
+    let reference = cpu.multiply(&dc_rad, &s).unwrap();
+    let e = rmse(&ours, &reference);
+    // Measured 1.1% (Radiance's own noise, about 0.65%, included).
+    assert!(e < 0.02, "DC: relative RMSE of annual illuminance {e:.4}");
+    // The test can fail: a DC 3% too bright is caught.
+    let mut bright = dc.clone();
+    bright.data_mut().iter_mut().for_each(|v| *v *= 1.03);
+    assert!(rmse(&cpu.multiply(&bright, &s).unwrap(), &reference) > 0.02);
+}
+
+#[test]
+fn sun_coefficients_through_slats_agree_with_rcontrib() {
+    // The two-phase office with every plastic black (the slats block the
+    // beam), 192 desk sensors, one sun per MF:1 patch centre: rcontrib with
+    // 8192 jittered shadow rays per sun (-dj 1), ours 1024 stratified over
+    // the disk. Where a slat edge cuts a disk only the disk's samples see
+    // how much shows: one ray to the centre is far off (checked below).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let office = root.join("scenes/office");
+    let (_, tracer) = load_scene(
+        &[
+            office.join("office.rad"),
+            office.join("window_blinds_geometry.rad"),
+        ],
+        &ParseOptions::default(),
+    )
+    .unwrap();
+    let sensors: Vec<Sender> =
+        daylight_scene::sensors::read_pts(&office.join("reference/grid192.pts"))
+            .unwrap()
+            .iter()
+            .map(|s| Sender::Sensor {
+                origin: s.pos,
+                normal: s.dir,
+            })
+            .collect();
+    let sky = ReinhartSky::new(1).unwrap();
+    let suns: Vec<[f64; 3]> = (0..sky.len())
+        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
+        .collect();
+    // rcontrib's reinhartb.cal bins no ground: put the zero column first.
+    let (rad, _) = io::read(office.join("reference/cds192.mtx")).unwrap();
+    assert_eq!((rad.rows(), rad.cols()), (192, 145));
+    let mut reference = Matrix::zeros(192, 146, 3);
+    for r in 0..192 {
+        for c in 0..145 {
+            reference
+                .element_mut(r, c + 1)
+                .copy_from_slice(rad.element(r, c));
+        }
+    }
+    let w = weather::read(root.join("scenes/demo-room/oakland.epw")).unwrap();
+    let ssun = sky_matrix(
+        &w,
+        &SkyOptions::default().sun_only().five_phase(0.533).unwrap(),
+    )
+    .unwrap()
+    .into_matrix();
+    let cpu = CpuBackend::default();
+    let annual = |m: &Matrix| cpu.multiply(m, &ssun).unwrap();
+    let want = annual(&reference);
+    let ours = tracer.sun_coefficients_disk(&sensors, &suns, 1024);
+    let e = rmse(&annual(&ours), &want);
+    // Measured 2.7% (2.9% at 256 rays, 2.6% at 4096: converged, so not
+    // noise; rcontrib's 8192 rays leave about 1%). rcontrib's jittered sun
+    // acts slightly wider than the 0.533-degree disk: ours with a 5% larger
+    // radius is 1.4% from it, 5% smaller 4.5%; an equal-area square gives
+    // the disk's 2.6%. Our disk itself is exact (analytic.rs).
+    assert!(e < 0.03, "Cds: relative RMSE of annual direct sun {e:.4}");
+    let centre = rmse(&annual(&tracer.sun_coefficients(&sensors, &suns)), &want);
+    assert!(centre > 0.1, "one ray per sun centre: {centre:.4}");
 }
