@@ -7,13 +7,13 @@
 //! annual illuminance must stay within 2% relative RMSE of Radiance's
 //! chain at the high preset's samples (V: 65536 paths per sensor).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use daylight_matrix::product::{Backend, CpuBackend};
 use daylight_matrix::{io, Matrix};
 use daylight_scene::ParseOptions;
 use daylight_sky::{sky_matrix, weather, ReinhartSky, SkyOptions};
-use daylight_trace::{bsdf_windows, load_scene, Receivers, Sender, TraceParams};
+use daylight_trace::{bsdf_windows, load_scene, Receivers, Sender, TraceParams, TraceScene};
 
 fn rmse(a: &Matrix, b: &Matrix) -> f64 {
     let (a, b) = (a.to_photometric().unwrap(), b.to_photometric().unwrap());
@@ -38,14 +38,7 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
     )
     .unwrap();
     let window = bsdf_windows(&scene).unwrap().remove(0);
-    let sensors: Vec<Sender> = daylight_scene::sensors::read_pts(&office.join("sensors.pts"))
-        .unwrap()
-        .iter()
-        .map(|s| Sender::Sensor {
-            origin: s.pos,
-            normal: s.dir,
-        })
-        .collect();
+    let sensors = sensors_of(&office.join("sensors.pts"));
     let (rec, _) = Receivers::none().with_window(window.clone());
     let v = tracer.trace(
         &sensors,
@@ -92,25 +85,7 @@ fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
     // The two-phase office: the blinds as geometry (45 slats), 192 desk
     // sensors, ground + MF:1 bins, -ab 4 -lw 1e-6; Radiance at -ad 524288
     // (its noise about 0.65%), ours at 2^18 paths per sensor.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let office = root.join("scenes/office");
-    let (_, tracer) = load_scene(
-        &[
-            office.join("office.rad"),
-            office.join("window_blinds_geometry.rad"),
-        ],
-        &ParseOptions::default(),
-    )
-    .unwrap();
-    let sensors: Vec<Sender> =
-        daylight_scene::sensors::read_pts(&office.join("reference/grid192.pts"))
-            .unwrap()
-            .iter()
-            .map(|s| Sender::Sensor {
-                origin: s.pos,
-                normal: s.dir,
-            })
-            .collect();
+    let (root, office, tracer, sensors) = two_phase_office();
     assert_eq!(sensors.len(), 192);
     let dc = tracer.trace(
         &sensors,
@@ -146,25 +121,7 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     // 8192 jittered shadow rays per sun (-dj 1), ours 1024 stratified over
     // the disk. Where a slat edge cuts a disk only the disk's samples see
     // how much shows: one ray to the centre is far off (checked below).
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let office = root.join("scenes/office");
-    let (_, tracer) = load_scene(
-        &[
-            office.join("office.rad"),
-            office.join("window_blinds_geometry.rad"),
-        ],
-        &ParseOptions::default(),
-    )
-    .unwrap();
-    let sensors: Vec<Sender> =
-        daylight_scene::sensors::read_pts(&office.join("reference/grid192.pts"))
-            .unwrap()
-            .iter()
-            .map(|s| Sender::Sensor {
-                origin: s.pos,
-                normal: s.dir,
-            })
-            .collect();
+    let (root, office, tracer, sensors) = two_phase_office();
     let sky = ReinhartSky::new(1).unwrap();
     let suns: Vec<[f64; 3]> = (0..sky.len())
         .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
@@ -200,4 +157,33 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     assert!(e < 0.03, "Cds: relative RMSE of annual direct sun {e:.4}");
     let centre = rmse(&annual(&tracer.sun_coefficients(&sensors, &suns)), &want);
     assert!(centre > 0.1, "one ray per sun centre: {centre:.4}");
+}
+
+/// The sensors of a points file, as irradiance senders.
+fn sensors_of(path: &Path) -> Vec<Sender> {
+    daylight_scene::sensors::read_pts(path)
+        .unwrap()
+        .iter()
+        .map(|s| Sender::Sensor {
+            origin: s.pos,
+            normal: s.dir,
+        })
+        .collect()
+}
+
+/// The workspace root, the office folder, the two-phase office (the
+/// blinds as geometry) and the 192 desk sensors of reference/grid192.pts.
+fn two_phase_office() -> (PathBuf, PathBuf, TraceScene, Vec<Sender>) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let office = root.join("scenes/office");
+    let (_, tracer) = load_scene(
+        &[
+            office.join("office.rad"),
+            office.join("window_blinds_geometry.rad"),
+        ],
+        &ParseOptions::default(),
+    )
+    .unwrap();
+    let sensors = sensors_of(&office.join("reference/grid192.pts"));
+    (root, office, tracer, sensors)
 }
