@@ -5,9 +5,9 @@
 // (floats by bitcast): the tracer's other bindings leave room for only one
 // more storage buffer per stage on a default device. Layout, sampling and
 // its pdf are stated in daylight_bsdf::packed (crates/bsdf/src/packed.rs),
-// whose PackedBsdf::sample is the CPU twin of pbsdf_sample; the evaluation
-// is bsdf_eval.wgsl's (CPU twin daylight_bsdf::flat::eval_flat) reading
-// the packed record instead of four bindings. Names carry the pbsdf_ /
+// whose PackedBsdf::sample is the CPU twin of pbsdf_sample; the evaluation's
+// CPU twin is daylight_bsdf::flat::eval_flat, and bsdf_eval.wgsl runs
+// pbsdf_eval itself for the test that compares the two. Names carry the pbsdf_ /
 // PBSDF_ prefix: the file is concatenated with bsdf-free shaders that
 // have their own PI, nodes and so on.
 //
@@ -16,8 +16,8 @@
 //       words 0 .. 36: the sampling basis (Klems full), per ring
 //       cos(theta_lo), cos(theta_hi) (f32 bits), patch count, first patch;
 //       then records, each starting where a material's `data` points:
-//       words 0 .. 48 the four 12-word components (GpuComponent of
-//       bsdf_eval.wgsl; tree and ring indices count within the record's
+//       words 0 .. 48 the four 12-word components (daylight_bsdf::flat::
+//       GpuComponent; tree and ring indices count within the record's
 //       sections), 48 nodes, 49 values, 50 rings, 51 table (first words,
 //       relative to the record), 52 the defensive fraction (f32 bits),
 //       53 the sampler (0 the table, 1 the trees' own slices), 54 .. 56
@@ -38,7 +38,7 @@ fn pbsdf_f32(i: u32) -> f32 {
     return bitcast<f32>(bsdf_words[i]);
 }
 
-// ---- Evaluation: bsdf_eval.wgsl's eval_bsdf, statement for statement. ----
+// ---- Evaluation (CPU twin daylight_bsdf::flat::eval_flat). ----
 
 // A tree lookup in the record at `base`; `root` counts nodes.
 fn pbsdf_tree_lookup(base: u32, root: u32, ndim: u32, pos: vec4<f32>) -> f32 {

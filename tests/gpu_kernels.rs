@@ -95,9 +95,8 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
 
 #[test]
 fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
-    use daylight_bsdf::flat::{
-        eval_flat, FlatBsdf, GpuParams, GpuQuery, SHADER_SOURCE, WORKGROUP_SIZE,
-    };
+    use daylight_bsdf::flat::{eval_flat, GpuParams, GpuQuery, SHADER_SOURCE, WORKGROUP_SIZE};
+    use daylight_bsdf::packed::{pack, PackedBsdf};
     let Some(ctx) = GpuContext::for_tests() else {
         return;
     };
@@ -114,7 +113,10 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         "testBSDF_tensortree_t3.xml",
     ] {
         let bsdf = daylight_bsdf::Bsdf::load(dir.join(name)).unwrap();
-        let flat = FlatBsdf::new(&bsdf);
+        // The shader evaluates the packed record, as the path tracer does.
+        let packed = PackedBsdf::new(&bsdf).unwrap();
+        let (words, offsets) = pack(&[&packed], 128 << 20).unwrap();
+        let flat = &packed.flat;
         // Directions on both sides, grazing ones included.
         let mut u = uniform(0x9E3779B97F4A7C15);
         let mut dir3 = |side: f32| {
@@ -135,18 +137,24 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
             .collect();
         let params = GpuParams {
             count: queries.len() as u32,
-            pad: [0; 3],
+            base: offsets[0],
+            pad: [0; 2],
         };
+        // Bindings by number (flat::binding); 1 to 4 and 7 to 9 unused.
         let out = kernel
             .run(
                 &[
                     Binding::Uniform(bytemuck::bytes_of(&params)),
-                    Binding::Input(bytemuck::bytes_of(&flat.header)),
-                    Binding::Input(bytemuck::cast_slice(&flat.nodes)),
-                    Binding::Input(bytemuck::cast_slice(&flat.values)),
-                    Binding::Input(bytemuck::cast_slice(&flat.rings)),
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Unused,
                     Binding::Input(bytemuck::cast_slice(&queries)),
                     Binding::Output((queries.len() * 4) as u64),
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Unused,
+                    Binding::Input(bytemuck::cast_slice(&words)),
                 ],
                 [(queries.len() as u32).div_ceil(WORKGROUP_SIZE), 1, 1],
             )
@@ -161,7 +169,7 @@ fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
         for (q, g) in queries.iter().zip(gpu) {
             let inc = [q.inc[0], q.inc[1], q.inc[2]];
             let outd = [q.out[0], q.out[1], q.out[2]];
-            let c = eval_flat(&flat, inc, outd);
+            let c = eval_flat(flat, inc, outd);
             if (c - g).abs() > 1e-4 * c.abs().max(1e-6) {
                 differ += 1;
             }

@@ -1,7 +1,9 @@
 //! A flat, GPU-ready copy of a [`Bsdf`] and a CPU walk of the same buffers.
 //!
-//! The WGSL twin is `shaders/bsdf_eval.wgsl`; it declares the same structs
-//! in the same order. Four buffers, all plain 32-bit words:
+//! The shaders read these sections from one packed record per BSDF
+//! ([`crate::packed`], `shaders/bsdf_packed.wgsl`, which the path tracer
+//! and the evaluation kernel `shaders/bsdf_eval.wgsl` share). Four
+//! sections, all plain 32-bit words:
 //!
 //! - `header`: one [`GpuBsdfHeader`] (uniform or storage).
 //! - `nodes`: tree nodes, two `u32` each ([`GpuNode`]). A branch's children
@@ -12,7 +14,7 @@
 //!   (`out * ninc + inc`), with the Lambertian part already subtracted.
 //! - `rings`: Klems basis rings ([`GpuRing`]), each basis a run of rings.
 //!
-//! [`eval_flat`] walks these buffers in `f32` exactly as the shader does, so
+//! [`eval_flat`] walks these sections in `f32` exactly as the shader does, so
 //! the GPU result can be checked against it bit for bit, and it can be
 //! checked against [`Bsdf::eval`] (the `f64` tree walk) on a CPU-only
 //! machine. The two differ only on cell boundaries, where `f32` rounding
@@ -131,8 +133,11 @@ pub struct GpuQuery {
 pub struct GpuParams {
     /// Number of queries; invocations at or past it do nothing.
     pub count: u32,
+    /// The first word of the BSDF's record in the packed buffer
+    /// ([`binding::WORDS`], [`crate::packed::pack`]'s offset).
+    pub base: u32,
     /// Padding (always 0).
-    pub pad: [u32; 3],
+    pub pad: [u32; 2],
 }
 
 const _: () = assert!(std::mem::size_of::<GpuComponent>() == 48);
@@ -145,29 +150,28 @@ const _: () = assert!(std::mem::size_of::<GpuParams>() == 16);
 /// Workgroup size of `eval_main` in the shader.
 pub const WORKGROUP_SIZE: u32 = 64;
 
-/// Bindings of `shaders/bsdf_eval.wgsl`, all in group 0.
+/// Bindings of `shaders/bsdf_eval.wgsl`, all in group 0 (the ones between
+/// are unused: the words buffer has the tracer's binding number).
 pub mod binding {
     /// `var<uniform> params: GpuParams`.
     pub const PARAMS: u32 = 0;
-    /// `var<storage, read> header: GpuBsdfHeader`.
-    pub const HEADER: u32 = 1;
-    /// `var<storage, read> nodes: array<vec2<u32>>`.
-    pub const NODES: u32 = 2;
-    /// `var<storage, read> values: array<f32>`.
-    pub const VALUES: u32 = 3;
-    /// `var<storage, read> rings: array<GpuRing>`.
-    pub const RINGS: u32 = 4;
     /// `var<storage, read> queries: array<GpuQuery>`.
     pub const QUERIES: u32 = 5;
     /// `var<storage, read_write> results: array<f32>`.
     pub const RESULTS: u32 = 6;
+    /// `var<storage, read> bsdf_words: array<u32>`: the packed BSDF
+    /// records ([`crate::packed`]), as the path tracer binds them.
+    pub const WORDS: u32 = 10;
 }
 
 /// The WGSL source of the evaluation shader: `shaders/bsdf_eval.wgsl`
-/// after the Shirley-Chiu map it shares with the tracer
-/// (`shaders/shirley_chiu.wgsl`; WGSL has no includes).
+/// after the Shirley-Chiu map and the packed evaluation it calls, the
+/// tracer's own (`shaders/shirley_chiu.wgsl`, `shaders/bsdf_packed.wgsl`;
+/// WGSL has no includes).
 pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../../shaders/shirley_chiu.wgsl"),
+    "\n",
+    include_str!("../../../shaders/bsdf_packed.wgsl"),
     "\n",
     include_str!("../../../shaders/bsdf_eval.wgsl")
 );
@@ -175,14 +179,13 @@ pub const SHADER_SOURCE: &str = concat!(
 /// The flat buffers of one BSDF.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlatBsdf {
-    /// Binding [`binding::HEADER`].
+    /// The header: the record's first 48 words.
     pub header: GpuBsdfHeader,
-    /// Binding [`binding::NODES`] (at least one entry: WGSL arrays cannot be
-    /// empty).
+    /// Tree nodes (at least one entry: WGSL arrays cannot be empty).
     pub nodes: Vec<GpuNode>,
-    /// Binding [`binding::VALUES`] (at least one entry).
+    /// Tree leaf and Klems values (at least one entry).
     pub values: Vec<f32>,
-    /// Binding [`binding::RINGS`] (at least one entry).
+    /// Klems rings (at least one entry).
     pub rings: Vec<GpuRing>,
 }
 
@@ -309,7 +312,7 @@ impl FlatBsdf {
     }
 }
 
-// ---- the CPU twin of shaders/bsdf_eval.wgsl, statement for statement ----
+// ---- the CPU twin of pbsdf_eval (shaders/bsdf_packed.wgsl), statement for statement ----
 
 const FRAC_PI_4_F: f32 = std::f32::consts::FRAC_PI_4;
 const PI_F: f32 = std::f32::consts::PI;

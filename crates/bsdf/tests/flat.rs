@@ -102,15 +102,20 @@ fn shader_parses_and_validates_with_naga() {
     // the struct sizes the shader sees equal the Rust ones
     let mut layouter = naga::proc::Layouter::default();
     layouter.update(module.to_ctx()).unwrap();
+    let mut checked = 0;
     for (_, ty) in module.types.iter() {
         let want = match ty.name.as_deref() {
-            Some("GpuComponent") => 48,
-            Some("GpuBsdfHeader") => 192,
-            Some("GpuRing") => 16,
-            Some("GpuQuery") => 32,
-            Some("GpuParams") => 16,
+            Some("GpuQuery") => std::mem::size_of::<daylight_bsdf::flat::GpuQuery>(),
+            Some("GpuParams") => std::mem::size_of::<daylight_bsdf::flat::GpuParams>(),
             _ => continue,
         };
-        assert_eq!(ty.inner.size(module.to_ctx()), want, "{:?}", ty.name);
+        assert_eq!(
+            ty.inner.size(module.to_ctx()) as usize,
+            want,
+            "{:?}",
+            ty.name
+        );
+        checked += 1;
     }
+    assert_eq!(checked, 2, "GpuQuery and GpuParams declared in the shader");
 }
