@@ -88,10 +88,10 @@ nice gendaymtx -5 .533 -d -m 6 -of $EPW > "$T/ssun.smx"
 [ -s "$T/vd.mtx" ] || (cd .. && nice rfluxmtx -I+ -y 140 -ab 1 -ad 65536 -lw 1e-6 -n 2 -faf - "$T/window_in.rad" -i "$T/black.oct" < sensors.pts) > "$T/vd.mtx"
 [ -s "$T/dd.mtx" ] || (cd .. && nice rfluxmtx -c 2000 -ab 0 -lw 1e-5 -n 2 -ff "$T/window_out.rad" "$T/sky.rad" -i "$T/black.oct") > "$T/dd.mtx"
 
-# The suns: MF:6 patch centres that occur and face the window.
-"$PY" - "$T" <<'PY'
-import sys, numpy as np
-t = sys.argv[1]
+# The float matrix reader the Python steps below share (header, then
+# float32 RGB; rows from NROWS, or from NCOLS where a header lacks it).
+cat > "$T/rmtx.py" <<'PY'
+import numpy as np
 def read(path):
     with open(path, "rb") as f:
         head = {}
@@ -103,7 +103,16 @@ def read(path):
                 k, v = line.decode().strip().split("=", 1)
                 head[k] = v
         data = np.fromfile(f, dtype=np.float32)
-    return data.reshape(int(head["NROWS"]), int(head["NCOLS"]), 3)
+    rows = int(head.get("NROWS", 0)) or data.size // (3 * int(head["NCOLS"]))
+    return data.reshape(rows, -1, 3)
+PY
+
+# The suns: MF:6 patch centres that occur and face the window.
+"$PY" - "$T" <<'PY'
+import sys, numpy as np
+t = sys.argv[1]
+sys.path.insert(0, t)
+from rmtx import read
 ssun = read(f"{t}/ssun.smx")
 occurs = np.nonzero(ssun.max(axis=(1, 2)) > 0)[0]
 np.savetxt(f"{t}/occurs.txt", occurs, fmt="%d")
@@ -146,19 +155,8 @@ nice dctimestep -of "$T/vd.mtx" ../blinds30.xml "$T/dd.mtx" "$T/sd.smx" > "$T/e3
 "$PY" - "$T" "$EVERY" "$VIEW_HOURS" <<'PY'
 import sys, numpy as np
 t, every, view_hours = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-def read(path):
-    with open(path, "rb") as f:
-        head = {}
-        while True:
-            line = f.readline()
-            if line.strip() == b"":
-                break
-            if b"=" in line:
-                k, v = line.decode().strip().split("=", 1)
-                head[k] = v
-        data = np.fromfile(f, dtype=np.float32)
-    rows = int(head.get("NROWS", 0)) or data.size // (3 * int(head["NCOLS"]))
-    return data.reshape(rows, -1, 3)
+sys.path.insert(0, t)
+from rmtx import read
 lum = np.array([0.265, 0.670, 0.065]) * 179.0
 e3 = read(f"{t}/e3.mtx") @ lum          # sensors x hours
 e3d = read(f"{t}/e3d.mtx") @ lum
@@ -236,19 +234,8 @@ done < "$T/view_suns.txt"
 "$PY" - "$T" <<'PY'
 import sys, numpy as np
 t = sys.argv[1]
-def read(path):
-    with open(path, "rb") as f:
-        head = {}
-        while True:
-            line = f.readline()
-            if line.strip() == b"":
-                break
-            if b"=" in line:
-                k, v = line.decode().strip().split("=", 1)
-                head[k] = v
-        data = np.fromfile(f, dtype=np.float32)
-    rows = int(head.get("NROWS", 0)) or data.size // (3 * int(head["NCOLS"]))
-    return data.reshape(rows, -1, 3)
+sys.path.insert(0, t)
+from rmtx import read
 lum = np.array([0.265, 0.670, 0.065]) * 179.0
 sun = {int(a): float(b) for a, b in np.loadtxt(f"{t}/view_cds.txt", ndmin=2)}
 ev, evd = read(f"{t}/eview.mtx"), read(f"{t}/eviewd.mtx")
