@@ -29,12 +29,10 @@ fn settings(bounces: u32, samples: u32) -> Settings {
     }
 }
 
-#[test]
-fn study_tiny_ladder_on_the_demo_room() {
-    let dir = tempfile::tempdir().unwrap();
-    let config = demo_config(dir.path());
-    let samples = [16, 64, 256, 1024];
-    let ladder = Ladder {
+/// Rungs `ad<N>` at -ab 2 for each sample count, against a reference at
+/// -ad 8192, on the given tracers and products.
+fn samples_ladder(samples: &[u32], tracers: Vec<Tracer>, products: Vec<Products>) -> Ladder {
+    Ladder {
         rungs: samples
             .iter()
             .map(|&ad| Rung {
@@ -45,11 +43,23 @@ fn study_tiny_ladder_on_the_demo_room() {
             .collect(),
         reference: settings(2, 8192),
         reference_seed: daylight_study::REFERENCE_SEED,
-        tracers: vec![Tracer::Cpu],
-        products: vec![Products::Cpu, Products::Gpu],
+        tracers,
+        products,
         view_hours: Vec::new(),
         notes: Vec::new(),
-    };
+    }
+}
+
+#[test]
+fn study_tiny_ladder_on_the_demo_room() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = demo_config(dir.path());
+    let samples = [16, 64, 256, 1024];
+    let ladder = samples_ladder(
+        &samples,
+        vec![Tracer::Cpu],
+        vec![Products::Cpu, Products::Gpu],
+    );
     let out = dir.path().join("study");
     let opts = Options {
         out: out.clone(),
@@ -154,22 +164,11 @@ fn study_rungs_run_on_the_gpu_tracer_too() {
     }
     let dir = tempfile::tempdir().unwrap();
     let config = demo_config(dir.path());
-    let ladder = Ladder {
-        rungs: [256, 1024]
-            .iter()
-            .map(|&ad| Rung {
-                name: format!("ad{ad}"),
-                group: "samples".into(),
-                settings: settings(2, ad),
-            })
-            .collect(),
-        reference: settings(2, 8192),
-        reference_seed: daylight_study::REFERENCE_SEED,
-        tracers: vec![Tracer::Cpu, Tracer::Gpu],
-        products: vec![Products::Cpu],
-        view_hours: Vec::new(),
-        notes: Vec::new(),
-    };
+    let ladder = samples_ladder(
+        &[256, 1024],
+        vec![Tracer::Cpu, Tracer::Gpu],
+        vec![Products::Cpu],
+    );
     let opts = Options {
         out: dir.path().join("study"),
         budget_s: None,
