@@ -58,8 +58,16 @@ def read(p):
         a = np.frombuffer(b[i + 2:], dtype="<f4" if fmt == "float" else "<f8").astype(float)
     return a.reshape(r, c, n)
 
-def lux(a):
-    return 179 * (0.265 * a[..., 0] + 0.670 * a[..., 1] + 0.065 * a[..., 2])
+# 179 lm/W times Radiance's RGB luminance weights.
+RGB_LUX = [179 * 0.265, 179 * 0.670, 179 * 0.065]
+
+def lux_of(A, B):
+    """The photometric value of the RGB product A . B (A rows x B columns)."""
+    return sum(w * (A[..., c] @ B[..., c]) for c, w in enumerate(RGB_LUX))
+
+def rel_rmse(e, ref):
+    """Relative RMSE of e against ref."""
+    return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
 
 def main():
     ap = argparse.ArgumentParser()
@@ -83,18 +91,12 @@ def main():
     T = read(subprocess_out([DL, "bsdf", "klems", os.path.join(OFFICE, "blinds30.xml"),
                              "-o", os.path.join(tmp, "t.mtx")], os.path.join(tmp, "t.mtx")))
     D = read(os.path.join(OFFICE, "reference/d.mtx"))
-    def annual(V):
-        out = np.zeros((V.shape[0], S.shape[1]))
-        w = [0.265, 0.670, 0.065]
-        for c in range(3):
-            out += 179 * w[c] * (V[..., c] @ (T[..., c] @ (D[..., c] @ S[..., c])))
-        return out
     if args.matrix == "fisheye":
         return fisheye(args, tmp, S, T, D)
-    ref = annual(read(os.path.join(OFFICE, "reference/v.mtx")))
+    TDS = np.stack([T[..., c] @ (D[..., c] @ S[..., c]) for c in range(3)], axis=-1)
+    ref = lux_of(read(os.path.join(OFFICE, "reference/v.mtx")), TDS)
     def rmse(V):
-        e = annual(V)
-        return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
+        return rel_rmse(lux_of(V, TDS), ref)
     # Radiance's receiver and octree, as make_three_phase.sh.
     rec = os.path.join(tmp, "window_in.rad")
     open(rec, "w").write("#@rfluxmtx h=kf u=+Z\nvoid glow window_glow 0 0 4 1 1 1 0\n"
@@ -148,15 +150,12 @@ def dc(args, tmp, S):
                             "-n", "2", "-faf", "-", skyrec, "-i", oct_], cwd=OFFICE, stdin=pts,
                            stdout=f, check=True, stderr=subprocess.DEVNULL)
         return time.time() - t0
-    def annual(DC):
-        return sum(179 * w * (DC[..., c] @ S[..., c]) for c, w in enumerate([0.265, 0.670, 0.065]))
     ref_path = os.path.join(tmp, "dc_ref.mtx")
     t = radiance(args.ref_ad, ref_path)
     print(f"reference: rfluxmtx -ab 4 -ad {args.ref_ad}: {t:.1f} s", flush=True)
-    ref = annual(read(ref_path))
+    ref = lux_of(read(ref_path), S)
     def rmse(DC):
-        e = annual(DC)
-        return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
+        return rel_rmse(lux_of(DC, S), ref)
     print("| tool | -ad | seconds | paths/s | relative RMSE of annual illuminance |")
     print("|---|---|---|---|---|")
     for ad in args.ad:
@@ -184,9 +183,7 @@ def fisheye(args, tmp, S, T, D):
         subprocess.run(["oconv", "office.rad"], cwd=OFFICE, stdout=f, check=True)
     # Daylight hours only: the luminance of the rest is zero for both.
     day = np.where(S[..., 1].sum(axis=0) > 0)[0]
-    TDS = [T[..., c] @ (D[..., c] @ S[:, day, c]) for c in range(3)]
-    def lum(V):
-        return sum(179 * w * (V[..., c] @ TDS[c]) for c, w in enumerate([0.265, 0.670, 0.065]))
+    TDS = np.stack([T[..., c] @ (D[..., c] @ S[:, day, c]) for c in range(3)], axis=-1)
     dims = subprocess.run(["vwrays", "-d"] + res + ["-vf", vf], capture_output=True, text=True,
                           check=True).stdout.split()
     def radiance(c, out):
@@ -206,10 +203,9 @@ def fisheye(args, tmp, S, T, D):
     ref_path = os.path.join(tmp, "v_ref.mtx")
     t = radiance(args.ref_c, ref_path)
     print(f"reference: rfluxmtx -ab 3 -c {args.ref_c}: {t:.1f} s", flush=True)
-    ref = lum(read(ref_path))
+    ref = lux_of(read(ref_path), TDS)
     def rmse(V):
-        e = lum(V)
-        return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
+        return rel_rmse(lux_of(V, TDS), ref)
     px = 128 * 128
     print("| tool | paths per pixel | seconds | paths/s | relative RMSE of hourly pixel luminance |")
     print("|---|---|---|---|---|")
@@ -276,8 +272,6 @@ def cds(args, tmp):
     with open(oct_, "wb") as f:
         subprocess.run(["oconv", black, "room.rad", "desks.rad", "exterior.rad",
                         "window_blinds_geometry.rad", suns], cwd=OFFICE, stdout=f, check=True)
-    def annual(C):
-        return sum(179 * w * (C[..., c] @ Ssun[..., c]) for c, w in enumerate([0.265, 0.670, 0.065]))
     def radiance(c, out):
         """rcontrib -ab 0: c = 0 the centre of each disk (-dj 0), else c
         jittered shadow rays per sun (-dj 1 -c c)."""
@@ -303,10 +297,9 @@ def cds(args, tmp):
         return time.time() - t0, np.concatenate([np.zeros((n, 1, 3)), a], axis=1)
     t_ref, ref_m = radiance(args.ref_c, os.path.join(tmp, "cds_ref.flt"))
     print(f"reference: rcontrib -ab 0 -dj 1 -c {args.ref_c}: {t_ref:.1f} s", flush=True)
-    ref = annual(ref_m)
+    ref = lux_of(ref_m, Ssun)
     def rmse(C):
-        e = annual(C)
-        return np.sqrt(((e - ref) ** 2).sum() / (ref ** 2).sum())
+        return rel_rmse(lux_of(C, Ssun), ref)
     print("| tool | shadow rays per sun | seconds | shadow rays/s | relative RMSE of annual direct-sun illuminance |")
     print("|---|---|---|---|---|")
     pairs = n * 5185
