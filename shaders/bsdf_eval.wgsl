@@ -1,4 +1,4 @@
-// requires: shirley_chiu.wgsl bsdf_packed.wgsl
+// requires: shirley_chiu.wgsl pcg.wgsl bsdf_packed.wgsl
 //
 // bsdf_eval.wgsl: evaluate a BSDF (Klems matrix or tensor tree, as Radiance
 // 6.0a does) for a batch of direction pairs, with the tracer's own

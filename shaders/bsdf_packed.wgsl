@@ -1,4 +1,4 @@
-// requires: shirley_chiu.wgsl
+// requires: shirley_chiu.wgsl pcg.wgsl
 //
 // bsdf_packed.wgsl: BSDF materials for the path tracer (trace_paths.wgsl),
 // evaluated and importance-sampled from ONE storage buffer of u32 words
@@ -223,6 +223,22 @@ struct PbsdfSample {
     ok: bool,           // false: nothing scatters (the path ends)
 }
 
+// The sample of `light` drawn with density p per unit projected solid
+// angle: weight f(light, view) / p, none where p is not positive.
+fn pbsdf_weighted(base: u32, view: vec3<f32>, light: vec3<f32>, p: f32) -> PbsdfSample {
+    var s: PbsdfSample;
+    s.ok = false;
+    s.weight = 0.0;
+    s.light = view;
+    if (!(p > 0.0)) {
+        return s;
+    }
+    s.light = light;
+    s.weight = pbsdf_eval(base, light, view) / p;
+    s.ok = true;
+    return s;
+}
+
 // The light direction for a path arriving from `view` (BSDF frame, unit,
 // away from the surface) from four uniform numbers: with probability eps a
 // cosine-weighted direction on a side drawn 1/2 each, else a table bin
@@ -310,25 +326,13 @@ fn pbsdf_table_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
     if (has) {
         p = p + (1.0 - eps) * step / omega;
     }
-    if (!(p > 0.0)) {
-        return s;
-    }
-    s.light = light;
-    s.weight = pbsdf_eval(base, light, view) / p;
-    s.ok = true;
-    return s;
+    return pbsdf_weighted(base, view, light, p);
 }
 
 // ---- Tree sampling: Bsdf::sampler(view) of the CPU (crates/bsdf/src/
 // bsdf.rs), over the same strategies with the same pdf, so the GPU's paths
 // have the CPU's expectation whatever the data (reciprocal or not). ----
 
-// The PCG hash (Jarzynski and Olano 2020), for the reservoir below.
-fn pbsdf_pcg(v: u32) -> u32 {
-    let state = v * 747796405u + 2891336453u;
-    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-    return (word >> 22u) ^ word;
-}
 
 // One tree component's slice for a view: its total sum of value x cell
 // area (the hemispherical total over pi) and one cell drawn in proportion
@@ -437,7 +441,7 @@ fn pbsdf_slice(base: u32, kind: u32, root: u32, fixed: vec4<f32>, reverse: bool,
                         seen = seen + 1u;
                         // Kept with probability w / (running total): the
                         // survivor is drawn in proportion to w.
-                        let h = pbsdf_pcg(key ^ pbsdf_pcg(seen * 0x9E3779B9u));
+                        let h = pcg_hash(key ^ pcg_hash(seen * 0x9E3779B9u));
                         let x = f32(h >> 8u) * (1.0 / 16777216.0);
                         if (x * out.total < w) {
                             out.corner = vec2<f32>(c.x + f32(a) * cell, c.y + f32(b) * cell);
@@ -526,7 +530,7 @@ fn pbsdf_tree_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
         rs = 0u;
         ts = 2u;
     }
-    let key = pbsdf_pcg(bitcast<u32>(u.y));
+    let key = pcg_hash(bitcast<u32>(u.y));
     let rt = pbsdf_strategy(base, rs, view, key);
     let tt = pbsdf_strategy(base, ts, view, key ^ 0x5bd1e995u);
     if (!rt.ok || !tt.ok) {
@@ -613,11 +617,5 @@ fn pbsdf_tree_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
     // Hemispherical totals are pi times the slices' sums: the densities
     // per unit projected solid angle are value / (pi total).
     p = p / (PBSDF_PI * total);
-    if (!(p > 0.0)) {
-        return s;
-    }
-    s.light = light;
-    s.weight = pbsdf_eval(base, light, view) / p;
-    s.ok = true;
-    return s;
+    return pbsdf_weighted(base, view, light, p);
 }

@@ -1,4 +1,4 @@
-// requires: bvh_traverse.wgsl shirley_chiu.wgsl bsdf_packed.wgsl
+// requires: bvh_traverse.wgsl shirley_chiu.wgsl pcg.wgsl bsdf_packed.wgsl
 //
 // trace_paths.wgsl: Monte Carlo contribution tracing on the GPU, the twin of
 // daylight-trace's TraceScene::trace (crates/trace/src/tracer.rs). It is
@@ -120,14 +120,8 @@ const MAX_DEPTH: u32 = 256u;
 // Distance a new ray starts from the surface it leaves (tracer.rs).
 const RAY_EPSILON: f32 = 1e-4;
 
-// ---- Random numbers: the PCG hash (Jarzynski and Olano 2020), a bijection
-// of u32, keyed by (seed, sender, sample) per path, then by dimension. ----
-
-fn pcg(v: u32) -> u32 {
-    let state = v * 747796405u + 2891336453u;
-    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-    return (word >> 22u) ^ word;
-}
+// ---- Random numbers: the PCG hash (pcg.wgsl, a bijection of u32), keyed
+// by (seed, sender, sample) per path, then by dimension. ----
 
 struct Rng {
     key: u32,
@@ -138,7 +132,7 @@ fn rng_new(sender: u32, sample: u32) -> Rng {
     var r: Rng;
     // Nested hashing: within one sender distinct samples get distinct keys
     // (pcg is a bijection).
-    r.key = pcg(pcg(pcg(pcg(params.seed_lo) ^ params.seed_hi) ^ sender) ^ sample);
+    r.key = pcg_hash(pcg_hash(pcg_hash(pcg_hash(params.seed_lo) ^ params.seed_hi) ^ sender) ^ sample);
     r.dim = 0u;
     return r;
 }
@@ -146,7 +140,7 @@ fn rng_new(sender: u32, sample: u32) -> Rng {
 // The next number in [0, 1): 24 random bits.
 fn rand(r: ptr<function, Rng>) -> f32 {
     (*r).dim += 1u;
-    let h = pcg((*r).key ^ pcg((*r).dim * 0x9E3779B9u));
+    let h = pcg_hash((*r).key ^ pcg_hash((*r).dim * 0x9E3779B9u));
     return f32(h >> 8u) * (1.0 / 16777216.0);
 }
 

@@ -165,11 +165,14 @@ pub mod binding {
 }
 
 /// The WGSL source of the evaluation shader: `shaders/bsdf_eval.wgsl`
-/// after the Shirley-Chiu map and the packed evaluation it calls, the
-/// tracer's own (`shaders/shirley_chiu.wgsl`, `shaders/bsdf_packed.wgsl`;
+/// after the Shirley-Chiu map, the PCG hash and the packed evaluation it
+/// calls, the tracer's own (`shaders/shirley_chiu.wgsl`, `shaders/pcg.wgsl`,
+/// `shaders/bsdf_packed.wgsl`;
 /// WGSL has no includes).
 pub const SHADER_SOURCE: &str = concat!(
     include_str!("../../../shaders/shirley_chiu.wgsl"),
+    "\n",
+    include_str!("../../../shaders/pcg.wgsl"),
     "\n",
     include_str!("../../../shaders/bsdf_packed.wgsl"),
     "\n",

@@ -18,7 +18,8 @@ pub const GLARE_REDUCE: Shader = Shader {
 
 /// Monte Carlo contribution tracing (`shaders/trace_paths.wgsl`), appended
 /// to the BVH traversal (`shaders/bvh_traverse.wgsl`) whose `trace`
-/// function and bindings 0 and 1 it uses, and to the packed BSDFs
+/// function and bindings 0 and 1 it uses, to the PCG hash
+/// (`shaders/pcg.wgsl`) and to the packed BSDFs
 /// (`shaders/shirley_chiu.wgsl`, `shaders/bsdf_packed.wgsl`) that it
 /// scatters paths with: WGSL has no includes, so the files are
 /// concatenated here, at compile time, and validated together.
@@ -28,6 +29,8 @@ pub const TRACE_PATHS: Shader = Shader {
         include_str!("../../../shaders/bvh_traverse.wgsl"),
         "\n",
         include_str!("../../../shaders/shirley_chiu.wgsl"),
+        "\n",
+        include_str!("../../../shaders/pcg.wgsl"),
         "\n",
         include_str!("../../../shaders/bsdf_packed.wgsl"),
         "\n",
