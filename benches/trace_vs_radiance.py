@@ -123,17 +123,13 @@ def main():
         t = time.time() - t0
         print(f"| rfluxmtx -n 2 | {ad} | {t:.2f} | {140 * ad / t:.3g} | {rmse(read(out)):.4f} |", flush=True)
 
-def write_grid(tmp):
-    """The 192 desk-height sensors of the DC and Cds runs (16 x 12)."""
-    grid = os.path.join(tmp, "grid.pts")
-    with open(grid, "w") as f:
-        for i in range(16):
-            for j in range(12):
-                f.write(f"{0.25 + 5.5 * i / 15:.4f} {0.3 + 7.4 * j / 11:.4f} 0.8 0 0 1\n")
-    return grid, 192
+def desk_grid():
+    """The 192 desk-height sensors of the DC and Cds runs (16 x 12), the
+    tests' own (scenes/office/reference/make_dc.sh writes them)."""
+    return os.path.join(OFFICE, "reference/grid192.pts"), 192
 
 def dc(args, tmp, S):
-    grid, n = write_grid(tmp)
+    grid, n = desk_grid()
     skyrec = os.path.join(tmp, "sky.rad")
     open(skyrec, "w").write("#@rfluxmtx h=u u=+Y\nvoid glow ground_glow 0 0 4 1 1 1 0\n"
                             "ground_glow source ground 0 0 4 0 0 -1 180\n"
@@ -225,7 +221,7 @@ def fisheye(args, tmp, S, T, D):
               flush=True)
 
 def cds(args, tmp):
-    grid, n = write_grid(tmp)
+    grid, n = desk_grid()
     epw = os.path.join(ROOT, "scenes/demo-room/oakland.epw")
     ssun_path = os.path.join(tmp, "ssun.smx")
     with open(ssun_path, "wb") as f:

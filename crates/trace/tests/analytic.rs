@@ -221,10 +221,11 @@ fn antimatter_cuts_a_hole_that_passes_its_projected_solid_angle() {
         (1..146).map(|p| dc.element(0, p)[1] as f64).sum()
     };
     // The top opening limits the beam: E = pi L a^2 / (a^2 + h^2) with
-    // h = 1.01, less the inscribed polygon's 0.26% (50 segments at 1 mm
-    // sagitta).
+    // h = 1.01, less the inscribed polygon's area (the tessellation's
+    // segments at this radius: 50, 0.26%).
     let (a, h) = (0.5f64, 1.01f64);
-    let want = PI * a * a / (a * a + h * h) * (50.0 / (2.0 * PI) * (2.0 * PI / 50.0).sin());
+    let k = Tessellation::default().segments(a) as f64;
+    let want = PI * a * a / (a * a + h * h) * (k / (2.0 * PI) * (2.0 * PI / k).sin());
     let (_, cut) = scene(&roof_with(hole));
     let got = sky_total(&cut);
     assert!((got / want - 1.0).abs() < 5e-3, "E = {got}, want {want}");
