@@ -66,7 +66,7 @@ fn the_plan_says_two_phase_and_the_cache_saves_retracing() {
     let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
     let text = plan.describe();
     assert!(text.contains("two-phase (no window has a BSDF"), "{text}");
-    assert!(plan.units.iter().all(|u| !u.cached));
+    assert!(plan.units().iter().all(|u| !u.cached));
     let first = plan.run(&mut Quiet).unwrap();
     assert!(first.stages.iter().all(|s| !s.cached));
 
@@ -189,7 +189,7 @@ fn the_plan_picks_three_or_five_phase_from_the_scene_and_outputs() {
     for unit in ["Vd desks", "Cds desks", "Dd blinds30"] {
         assert!(text.contains(unit), "{unit} in {text}");
     }
-    let south = plan.suns.len();
+    let south = plan.suns().len();
     assert!(south > 0, "{text}");
 
     // Turn the site so the window faces north: most suns are culled.
@@ -208,7 +208,7 @@ fn the_plan_picks_three_or_five_phase_from_the_scene_and_outputs() {
         .lines()
         .find(|l| l.contains("culled"))
         .unwrap_or_else(|| panic!("{text}"));
-    assert!(plan.suns.len() < south / 4, "{culled}");
+    assert!(plan.suns().len() < south / 4, "{culled}");
     assert!(!culled.contains(" 0 culled"), "{culled}");
 }
 

@@ -26,3 +26,7 @@ mod matrix_dc;
 mod matrix_cli;
 // The accuracy study on a tiny ladder (`daylight study accuracy`).
 mod study;
+// The office's outputs against those of the code before the library split.
+mod outputs;
+// The programs under examples/, run.
+mod examples;

@@ -1,20 +1,13 @@
 //! `daylight matrix`: coefficient matrices by contribution tracing, one
 //! subcommand per matrix so a Radiance user can compare step by step.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use daylight::backend::{self, Choice};
-use daylight::matrix::io::{self};
-use daylight::matrix::{Format, Header};
-use daylight_scene::sensors::read_pts;
-use daylight_scene::view::View;
-use daylight_scene::{ParseOptions, Scene};
-use daylight_sky::ReinhartSky;
-use daylight_trace::{
-    bsdf_windows, load_scene, window_of_material, GpuTraceError, Receivers, Sender, TraceParams,
-    TraceScene, Window,
-};
+use daylight::backend::Choice;
+use daylight::matrices::{self, MatrixJob, MatrixKind, SceneInput, Senders, WindowSelect};
+use daylight::matrix::{io, Format, Header};
+use daylight::trace::TraceParams;
 
 /// Arguments of `daylight matrix`.
 #[derive(clap::Args)]
@@ -107,7 +100,7 @@ struct TraceArgs {
 }
 
 #[derive(clap::Args)]
-struct Senders {
+struct SendersArgs {
     /// Sensor points: x y z dx dy dz per line.
     #[arg(long, conflicts_with = "view")]
     sensors: Option<PathBuf>,
@@ -160,7 +153,7 @@ struct ViewArgs {
     #[command(flatten)]
     trace: TraceArgs,
     #[command(flatten)]
-    senders: Senders,
+    senders: SendersArgs,
     #[command(flatten)]
     window: WindowArgs,
     /// Paths per sensor (-ad) or per pixel (-c).
@@ -199,7 +192,7 @@ struct SunArgs {
     #[command(flatten)]
     scene: SceneArgs,
     #[command(flatten)]
-    senders: Senders,
+    senders: SendersArgs,
     /// Reinhart subdivision of the sun positions (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 6)]
     mf: usize,
@@ -213,14 +206,97 @@ struct SunArgs {
     backend: Choice,
 }
 
-/// Runs the command.
+/// Runs the command: one matrix job, then the matrix written.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    match args.what {
-        What::Dc(a) => dc(a),
-        What::View(a) => view(a),
-        What::Daylight(a) => daylight(a),
-        What::Sun(a) => sun(a),
+    let (scene, kind, params, backend) = match args.what {
+        What::Dc(a) => {
+            let kind = MatrixKind::Dc {
+                sensors: a.sensors,
+                mf: a.mf,
+            };
+            (a.scene, kind, params(&a.trace, a.ad), a.backend)
+        }
+        What::View(a) => {
+            let kind = MatrixKind::View {
+                senders: senders(&a.senders)?,
+                windows: windows(&a.window),
+            };
+            if let (Some(dir), Some(vf)) = (&a.images, &a.senders.view) {
+                let (x, y) = resolution(&a.senders.res)?;
+                let job = job(&a.scene, kind, params(&a.trace, a.ad), a.backend);
+                let t = traced("V", &job)?;
+                let n = matrices::column_images(&t.matrix, vf, x, y, dir)?;
+                eprintln!("daylight: {n} images in {}", dir.display());
+                return write(&a.scene, &t.matrix);
+            }
+            (a.scene, kind, params(&a.trace, a.ad), a.backend)
+        }
+        What::Daylight(a) => {
+            let kind = MatrixKind::Daylight {
+                windows: windows(&a.window),
+                mf: a.mf,
+            };
+            (a.scene, kind, params(&a.trace, a.c), a.backend)
+        }
+        What::Sun(a) => {
+            let kind = MatrixKind::Sun {
+                senders: senders(&a.senders)?,
+                mf: a.mf,
+                disk: a.disk,
+            };
+            // Cds traces direct sunlight only: no bounces, no samples.
+            let p = TraceParams {
+                bounces: 1,
+                samples: 1,
+                weight_limit: 1e-4,
+                seed: 1,
+                black: false,
+            };
+            (a.scene, kind, p, a.backend)
+        }
+    };
+    let what = match kind {
+        MatrixKind::Dc { .. } => "DC",
+        MatrixKind::View { .. } => "V",
+        MatrixKind::Daylight { .. } => "D",
+        MatrixKind::Sun { .. } => "Cds",
+    };
+    let t = traced(what, &job(&scene, kind, params, backend))?;
+    write(&scene, &t.matrix)
+}
+
+fn job(scene: &SceneArgs, kind: MatrixKind, params: TraceParams, backend: Choice) -> MatrixJob {
+    MatrixJob {
+        scene: SceneInput {
+            files: scene.scene.clone(),
+            allow_unsupported: scene.allow_unsupported,
+        },
+        kind,
+        params,
+        backend,
     }
+}
+
+/// Traces `job`, printing its warnings, notices and one line of what it did.
+fn traced(what: &str, job: &MatrixJob) -> anyhow::Result<matrices::Traced> {
+    let t = matrices::trace(job)?;
+    for w in &t.warnings {
+        eprintln!("daylight: warning: {w}");
+    }
+    for n in &t.notices {
+        eprintln!("daylight: {n}");
+    }
+    let m = &t.matrix;
+    eprintln!(
+        "daylight: {what} on {} {} x {} from {} paths in {:.2} s ({:.2} M paths/s)",
+        t.engine,
+        m.rows(),
+        m.cols(),
+        t.paths,
+        t.seconds,
+        t.paths as f64 / t.seconds.max(1e-9) / 1e6,
+    );
+    Ok(t)
 }
 
 fn params(t: &TraceArgs, samples: u32) -> TraceParams {
@@ -233,64 +309,36 @@ fn params(t: &TraceArgs, samples: u32) -> TraceParams {
     }
 }
 
-fn load(a: &SceneArgs) -> anyhow::Result<(Scene, TraceScene)> {
-    let opts = ParseOptions {
-        allow_unsupported: a.allow_unsupported,
-        ..ParseOptions::default()
-    };
-    let (scene, tracer) = load_scene(&a.scene, &opts)?;
-    for w in &scene.warnings {
-        eprintln!("daylight: warning: {w}");
-    }
-    Ok((scene, tracer))
-}
-
-fn senders(s: &Senders) -> anyhow::Result<Vec<Sender>> {
+fn senders(s: &SendersArgs) -> anyhow::Result<Senders> {
     if let Some(p) = &s.sensors {
-        return Ok(read_pts(p)?
-            .iter()
-            .map(|s| Sender::Sensor {
-                origin: s.pos,
-                normal: s.dir,
-            })
-            .collect());
+        return Ok(Senders::Sensors(p.clone()));
     }
     let Some(vf) = &s.view else {
         bail!("give the senders: --sensors FILE or --view FILE");
     };
-    let (x, y) = resolution(&s.res)?;
-    let setup = View::from_file(vf)?.setup()?;
-    Ok(setup
-        .pixel_rays(x, y)
-        .into_iter()
-        .map(|r| match r {
-            Some(r) => Sender::Ray {
-                origin: r.origin,
-                dir: r.dir,
-            },
-            // Pixels outside a fisheye's circle: a zero row, as vwrays.
-            None => Sender::Ray {
-                origin: [0.0; 3],
-                dir: [0.0; 3],
-            },
-        })
-        .collect())
+    let (xres, yres) = resolution(&s.res)?;
+    Ok(Senders::View {
+        file: vf.clone(),
+        xres,
+        yres,
+    })
 }
 
-fn windows(scene: &Scene, w: &WindowArgs) -> anyhow::Result<Vec<Window>> {
-    let found = match &w.window {
-        Some(name) => window_of_material(scene, name, [w.up[0], w.up[1], w.up[2]])?
-            .into_iter()
-            .collect(),
-        None => bsdf_windows(scene)?,
-    };
-    if found.is_empty() {
-        match &w.window {
-            Some(name) => bail!("no polygon of material {name:?} in the scene"),
-            None => bail!("the scene has no polygon with a BSDF material; name the window's material with --window"),
-        }
+fn windows(w: &WindowArgs) -> WindowSelect {
+    match &w.window {
+        Some(name) => WindowSelect::Material {
+            name: name.clone(),
+            up: [w.up[0], w.up[1], w.up[2]],
+        },
+        None => WindowSelect::EveryBsdf,
     }
-    Ok(found)
+}
+
+fn resolution(res: &str) -> anyhow::Result<(usize, usize)> {
+    res.split_once('x')
+        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
+        .filter(|&(x, y)| x > 0 && y > 0)
+        .with_context(|| format!("--res {res:?}: expected XxY, e.g. 128x128"))
 }
 
 fn write(a: &SceneArgs, m: &daylight::matrix::Matrix) -> anyhow::Result<()> {
@@ -302,180 +350,6 @@ fn write(a: &SceneArgs, m: &daylight::matrix::Matrix) -> anyhow::Result<()> {
         &Header::with_command(super::timestep::command_line()),
         format,
     )?;
+    eprintln!("daylight: wrote {}", a.output.display());
     Ok(())
-}
-
-fn report(
-    what: &str,
-    m: &daylight::matrix::Matrix,
-    paths: u64,
-    start: std::time::Instant,
-    out: &Path,
-) {
-    let secs = start.elapsed().as_secs_f64();
-    eprintln!(
-        "daylight: {what} {} x {} from {paths} paths in {secs:.2} s ({:.2} M paths/s) -> {}",
-        m.rows(),
-        m.cols(),
-        paths as f64 / secs.max(1e-9) / 1e6,
-        out.display()
-    );
-}
-
-/// Traces on the backend `choice` picks, printing its notice; `auto` also
-/// falls back to the CPU, with a notice, for what the GPU does not trace
-/// yet. Returns the matrix and the backend's name.
-fn trace_on(
-    choice: Choice,
-    tracer: &TraceScene,
-    senders: &[Sender],
-    rec: &Receivers,
-    params: &TraceParams,
-) -> anyhow::Result<(daylight::matrix::Matrix, String)> {
-    let (engine, notice) = backend::select_trace(choice)?;
-    if let Some(n) = notice {
-        eprintln!("daylight: {n}");
-    }
-    match engine.trace(tracer, senders, rec, params) {
-        Ok(m) => Ok((m, engine.name())),
-        Err(e @ GpuTraceError::Unsupported(_)) if choice == Choice::Auto => {
-            eprintln!("daylight: {e}; tracing on the CPU");
-            Ok((tracer.trace(senders, rec, params), "cpu".into()))
-        }
-        Err(e) => Err(e.into()),
-    }
-}
-
-fn dc(a: DcArgs) -> anyhow::Result<()> {
-    let (_, tracer) = load(&a.scene)?;
-    let senders = senders(&Senders {
-        sensors: Some(a.sensors.clone()),
-        view: None,
-        res: String::new(),
-    })?;
-    let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
-    let start = std::time::Instant::now();
-    let (m, on) = trace_on(a.backend, &tracer, &senders, &rec, &params(&a.trace, a.ad))?;
-    report(
-        &format!("DC on {on}"),
-        &m,
-        senders.len() as u64 * a.ad as u64,
-        start,
-        &a.scene.output,
-    );
-    write(&a.scene, &m)
-}
-
-fn view(a: ViewArgs) -> anyhow::Result<()> {
-    let (scene, tracer) = load(&a.scene)?;
-    let senders = senders(&a.senders)?;
-    let mut rec = Receivers::none();
-    for w in windows(&scene, &a.window)? {
-        rec = rec.with_window(w).0;
-    }
-    let start = std::time::Instant::now();
-    let (m, on) = trace_on(a.backend, &tracer, &senders, &rec, &params(&a.trace, a.ad))?;
-    report(
-        &format!("V on {on}"),
-        &m,
-        senders.len() as u64 * a.ad as u64,
-        start,
-        &a.scene.output,
-    );
-    if let (Some(dir), Some(vf)) = (&a.images, &a.senders.view) {
-        let (x, y) = resolution(&a.senders.res)?;
-        let text = std::fs::read_to_string(vf).with_context(|| vf.display().to_string())?;
-        let args = daylight::images::view_args(&text);
-        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
-        for c in 0..m.cols() {
-            let pixels: Vec<f32> = (0..m.rows())
-                .flat_map(|r| m.element(r, c).to_vec())
-                .collect();
-            let bytes =
-                daylight::images::encode(&pixels, x, y, daylight::images::ImageFormat::Hdr, &args)
-                    .map_err(|e| anyhow::anyhow!(e))?;
-            let path = dir.join(format!("view_{c:03}.hdr"));
-            let mut tmp = tempfile::NamedTempFile::new_in(dir)?;
-            std::io::Write::write_all(&mut tmp, &bytes)?;
-            tmp.persist(&path)
-                .map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.error))?;
-        }
-        eprintln!("daylight: {} images in {}", m.cols(), dir.display());
-    }
-    write(&a.scene, &m)
-}
-
-fn resolution(res: &str) -> anyhow::Result<(usize, usize)> {
-    res.split_once('x')
-        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
-        .filter(|&(x, y)| x > 0 && y > 0)
-        .with_context(|| format!("--res {res:?}: expected XxY, e.g. 128x128"))
-}
-
-fn daylight(a: DaylightArgs) -> anyhow::Result<()> {
-    let (scene, tracer) = load(&a.scene)?;
-    let groups = windows(&scene, &a.window)?;
-    let rec = Receivers::sky(ReinhartSky::new(a.mf)?);
-    let (engine, notice) = backend::select_trace(a.backend)?;
-    if let Some(n) = notice {
-        eprintln!("daylight: {n}");
-    }
-    let mut on = engine.name();
-    let p = params(&a.trace, a.c);
-    let start = std::time::Instant::now();
-    // One block of 145 rows per window group, stacked.
-    let mut blocks = Vec::new();
-    for w in &groups {
-        blocks.push(match engine.trace_window(&tracer, w, &rec, &p) {
-            Ok(m) => m,
-            Err(e @ GpuTraceError::Unsupported(_)) if a.backend == Choice::Auto => {
-                eprintln!("daylight: {e}; tracing on the CPU");
-                on = "cpu".into();
-                tracer.trace_window(w, &rec, &p)
-            }
-            Err(e) => return Err(e.into()),
-        });
-    }
-    let m = daylight::matrix::Matrix::stack_rows(&blocks)?;
-    report(
-        &format!("D on {on}"),
-        &m,
-        m.rows() as u64 * a.c as u64,
-        start,
-        &a.scene.output,
-    );
-    write(&a.scene, &m)
-}
-
-fn sun(a: SunArgs) -> anyhow::Result<()> {
-    let (_, tracer) = load(&a.scene)?;
-    let senders = senders(&a.senders)?;
-    let sky = ReinhartSky::new(a.mf)?;
-    // Column 0 is the ground: no sun there (a zero direction gives zeros).
-    let suns: Vec<[f64; 3]> = (0..sky.len())
-        .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
-        .collect();
-    let start = std::time::Instant::now();
-    let (m, on) = if a.disk > 1 {
-        if a.backend == Choice::Gpu {
-            anyhow::bail!(
-                "--disk {} traces on the CPU only; leave out --backend gpu",
-                a.disk
-            );
-        }
-        let m = tracer.sun_coefficients_disk(&senders, &suns, a.disk);
-        (m, format!("cpu, {} rays per sun disk", a.disk))
-    } else {
-        let (engine, notice) = backend::select_trace(a.backend)?;
-        if let Some(n) = notice {
-            eprintln!("daylight: {n}");
-        }
-        (
-            engine.sun_coefficients(&tracer, &senders, &suns)?,
-            engine.name(),
-        )
-    };
-    let pairs = (senders.len() * suns.len()) as u64 * a.disk as u64;
-    report(&format!("Cds on {on}"), &m, pairs, start, &a.scene.output);
-    write(&a.scene, &m)
 }

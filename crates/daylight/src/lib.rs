@@ -1,28 +1,56 @@
 //! daylight: annual, climate-based daylight simulation, as a library.
 //!
-//! This crate is the facade other Rust tools depend on: it re-exports the
-//! engine's crates and holds what ties them together. Today that is the
-//! matrix layer (Radiance matrix files, the hourly products) and the one
-//! place that picks a product backend ([`backend::select`]).
+//! This crate is the one an embedding tool depends on. It re-exports every
+//! engine crate under one name, and the pipeline that ties them together:
+//!
+//! | module | what it offers |
+//! |---|---|
+//! | [`project`] | a project from its config file: [`Project::from_config`], [`project::Plan`] (the work units, cached or not, with estimates), [`project::Plan::run`] with an [`project::Observer`] for progress |
+//! | [`matrices`] | what `daylight matrix dc\|view\|daylight\|sun` does: coefficient matrices traced from sensors or a view |
+//! | [`backend`] | the one place that picks the GPU or the CPU: [`backend::Engines`] (products, tracer and one shared device), the `auto` policy |
+//! | [`sky`] | weather files (EPW, .wea, TMY3) and Perez sky matrices, as gendaymtx |
+//! | [`scene`] | Radiance scenes, views and sensor files |
+//! | [`accel`] | triangles and the BVH |
+//! | [`bsdf`] | LBNL WINDOW XML BSDFs: Klems matrices and tensor trees |
+//! | [`trace`] | contribution tracing (the CPU engine and, with `gpu`, the WGSL one) |
+//! | [`matrix`] | Radiance matrix files and the hourly products |
+//! | [`metrics`] | annual metrics (DA, UDI, sDA, ASE), glare as evalglare, pictures |
+//! | [`study`] | what accuracy costs in time |
+//! | [`images`] | luminance images out (.hdr, .exr) |
+//! | [`bench`] | the products' benchmark harness |
+//! | `gpu` | the wgpu device and kernels (feature `gpu`, on by default) |
+//!
+//! Without the default `gpu` feature (`default-features = false`) nothing
+//! of wgpu is built, and every engine is the CPU's.
 //!
 //! ```
-//! use daylight::matrix::{Backend, Matrix};
+//! use daylight::matrix::Matrix;
+//! use daylight::backend::{Choice, Engines};
 //! let dc = Matrix::from_fn(2, 3, |r, c| [r as f32, c as f32, 1.0]);
 //! let sky = Matrix::from_fn(3, 4, |_, t| [t as f32; 3]);
-//! let (backend, _notice) = daylight::backend::select(daylight::backend::Choice::Cpu).unwrap();
-//! let e = backend.multiply(&dc, &sky).unwrap();
+//! let engines = Engines::open(Choice::Cpu, Choice::Cpu).unwrap();
+//! let e = engines.products().multiply(&dc, &sky).unwrap();
 //! assert_eq!(e.shape(), "2x4");
 //! ```
 
-pub mod backend;
-pub mod bench;
-pub mod images;
-pub mod project;
+pub use daylight_pipeline::{backend, bench, images, matrices, project, Project};
 
-pub use project::Project;
-
+/// BVH and triangles of a scene.
+pub use daylight_accel as accel;
+/// WINDOW XML BSDFs: Klems matrices, tensor trees, evaluation.
+pub use daylight_bsdf as bsdf;
+/// The GPU device and kernels (wgpu).
+#[cfg(feature = "gpu")]
+pub use daylight_gpu as gpu;
 /// Matrices, Radiance matrix files and the CPU products.
 pub use daylight_matrix as matrix;
-
-/// The GPU device and kernels (wgpu).
-pub use daylight_gpu as gpu;
+/// Annual metrics, glare and pictures.
+pub use daylight_metrics as metrics;
+/// Radiance scenes, views and sensors.
+pub use daylight_scene as scene;
+/// Weather files and sky matrices.
+pub use daylight_sky as sky;
+/// The accuracy study.
+pub use daylight_study as study;
+/// Contribution tracing: the CPU engine and (feature `gpu`) the WGSL one.
+pub use daylight_trace as trace;

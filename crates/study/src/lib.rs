@@ -39,11 +39,11 @@ pub mod report;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use daylight::project::{config, Observer, ProjectError, UnitKind};
-use daylight::Project;
 use daylight_metrics::glare::{evaluate_image, GlareOptions};
 use daylight_metrics::hdr::HdrImage;
 use daylight_metrics::illuminance::{Annual, Layout};
+use daylight_pipeline::project::{config, Observer, ProjectError, UnitKind};
+use daylight_pipeline::Project;
 
 pub use compare::{compare, Errors, Outputs};
 
@@ -321,8 +321,9 @@ fn tensor_tree_windows(project: &Project) -> Vec<String> {
         return Vec::new();
     };
     let mut out = Vec::new();
-    for w in &plan.windows {
-        for (_, xml) in &w.states {
+    for w in plan.windows() {
+        for st in &w.states {
+            let xml = &st.bsdf;
             let tree = daylight_bsdf::Bsdf::load(xml).is_ok_and(|b| {
                 b.components
                     .iter()
@@ -459,7 +460,7 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
         cached: true,
         ..Timing::default()
     };
-    for (u, st) in plan.units.iter().zip(&summary.stages) {
+    for (u, st) in plan.units().iter().zip(&summary.stages) {
         match u.kind {
             UnitKind::Sky(_) => t.sky_s += st.seconds,
             UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => t.product_s += st.seconds,
@@ -475,15 +476,15 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
         direct: Vec::new(),
         dgp: Vec::new(),
     };
-    for g in &plan.grids {
+    for g in plan.grids() {
         match g.kind {
-            daylight::project::GridKind::Sensors => {
-                let path = plan.out_dir.join(format!("{}.ill.mtx", g.name));
+            daylight_pipeline::project::GridKind::Sensors => {
+                let path = plan.out_dir().join(format!("{}.ill.mtx", g.name));
                 let (m, _) = daylight_matrix::io::read(&path).map_err(ProjectError::from)?;
                 let a = Annual::from_matrix(&m, Layout::HoursBySensors, m.rows())?;
                 out.grids.push((g.name.clone(), a));
                 // Five-phase runs write the direct sun alone (for ASE).
-                let path = plan.out_dir.join(format!("{}.direct.ill.mtx", g.name));
+                let path = plan.out_dir().join(format!("{}.direct.ill.mtx", g.name));
                 let direct = if path.exists() {
                     let (m, _) = daylight_matrix::io::read(&path).map_err(ProjectError::from)?;
                     Some(Annual::from_matrix(&m, Layout::HoursBySensors, m.rows())?)
@@ -492,7 +493,7 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
                 };
                 out.direct.push(direct);
             }
-            daylight::project::GridKind::View { .. } => {
+            daylight_pipeline::project::GridKind::View { .. } => {
                 let prefix = format!("{}_", g.name);
                 let mut dgp = Vec::new();
                 for o in &summary.outputs {
@@ -511,7 +512,7 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
 }
 
 fn estimate(project: &Project) -> Result<f64, StudyError> {
-    Ok(project.plan()?.units.iter().map(|u| u.estimate_s).sum())
+    Ok(project.plan()?.units().iter().map(|u| u.estimate_s).sum())
 }
 
 /// Runs the study of `config` on `ladder`; `progress` hears one line per

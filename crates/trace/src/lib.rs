@@ -20,10 +20,12 @@
 //!   run repeats exactly for the same seed whatever the thread count.
 //!
 //! Two engines trace the same paths ([`TraceBackend`]): the CPU reference
-//! (rayon, f64, [`CpuTracer`]) and a WGSL kernel ([`GpuTracer`], f32,
-//! module [`gpu`]); they agree within Monte Carlo noise, not path for path.
+//! (rayon, f64, [`CpuTracer`]) and, with the default `gpu` feature, a WGSL
+//! kernel (`GpuTracer`, f32, module `gpu`); they agree within Monte Carlo
+//! noise, not path for path.
 
 mod backend;
+#[cfg(feature = "gpu")]
 pub mod gpu;
 mod material;
 mod rng;
@@ -31,9 +33,10 @@ mod sun;
 mod tracer;
 mod window;
 
-pub use backend::{CpuTracer, TraceBackend};
+pub use backend::{CpuTracer, TraceBackend, TraceError};
 /// Klems full-basis patches: the bins of one window group.
 pub use daylight_accel::klems::FULL_BASIS_PATCHES;
+#[cfg(feature = "gpu")]
 pub use gpu::{GpuTraceError, GpuTracer, TraceStats};
 pub use material::{Material, MaterialError};
 pub use rng::Sampler;

@@ -1223,8 +1223,7 @@ fn the_gpu_refuses_antimatter_so_that_the_cpu_traces_it() {
     let p = TraceParams::default();
     for r in [
         g.trace(&t, &[UP], &rec, &p).map(|_| ()),
-        g.sun_coefficients(&t, &[UP], &[[0.0, 0.0, 1.0]])
-            .map(|_| ()),
+        TraceBackend::sun_coefficients(&g, &t, &[UP], &[[0.0, 0.0, 1.0]]).map(|_| ()),
     ] {
         let e = r.expect_err("refused").to_string();
         assert!(e.contains("antimatter"), "{e}");

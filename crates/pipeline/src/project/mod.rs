@@ -26,7 +26,9 @@ mod run;
 
 use std::path::{Path, PathBuf};
 
-pub use plan::{Grid, GridKind, Plan, Unit, UnitKind};
+pub use plan::{
+    Grid, GridKind, MethodChoice, Plan, PlanWindow, ShadingState, SkyKind, Unit, UnitKind,
+};
 pub use run::{Observer, StageReport, Summary};
 
 /// Errors of a project: each names the file (and key or line) involved.
@@ -75,9 +77,9 @@ pub enum ProjectError {
     /// The backend.
     #[error(transparent)]
     Backend(#[from] crate::backend::BackendError),
-    /// The GPU tracer.
+    /// The tracer.
     #[error(transparent)]
-    Trace(#[from] daylight_trace::GpuTraceError),
+    Trace(#[from] daylight_trace::TraceError),
     /// A cached matrix does not have the shape its kind needs (a cache
     /// written by another version); delete it to recompute.
     #[error("{path}: {message}")]

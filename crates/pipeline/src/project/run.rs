@@ -9,12 +9,10 @@ use daylight_matrix::io;
 use daylight_matrix::product::Backend;
 use daylight_matrix::{Format, Header, Matrix};
 use daylight_sky::{sky_matrix, ReinhartSky};
-use daylight_trace::{
-    CpuTracer, GpuTraceError, Receivers, TraceBackend, TraceParams, WindowSunCoefficients,
-};
+use daylight_trace::{CpuTracer, Receivers, TraceBackend, TraceParams, WindowSunCoefficients};
 
 use super::config::{ImageFormat, Method};
-use super::plan::{GridKind, Plan, SkyKind, UnitKind, SUN_SUBDIVISION};
+use super::plan::{GridKind, Plan, SkyKind, Unit, UnitKind, SUN_SUBDIVISION};
 use super::ProjectError;
 use daylight_trace::FULL_BASIS_PATCHES;
 
@@ -196,14 +194,11 @@ impl Plan {
             ..Results::default()
         };
         let mut outputs = Vec::new();
-        let (backend, notice) = crate::backend::select(self.backend)?;
-        if let Some(n) = notice {
+        let mut engines = crate::backend::Engines::open(self.backend, self.tracer_choice)?;
+        for n in engines.take_notices() {
             obs.start(&n, 0);
         }
-        let (tracer, notice) = crate::backend::select_trace(self.tracer_choice)?;
-        if let Some(n) = notice {
-            obs.start(&n, 0);
-        }
+        let (backend, tracer) = (engines.products(), engines.tracer());
         // T of every shading state, read once for all the products.
         let mut ts: Option<Transmissions> = None;
         let skip_factors = self.daylight_skies_cached();
@@ -216,7 +211,7 @@ impl Plan {
                         ts = Some(self.transmissions()?);
                     }
                     let ts = ts.as_ref().expect("read above");
-                    outputs.extend(self.product(*grid, &res, ts, backend.as_ref())?);
+                    outputs.extend(self.product(*grid, &res, ts, backend)?);
                     false
                 }
                 // With every D . S in the cache, the products need neither
@@ -224,15 +219,8 @@ impl Plan {
                 // reads its own factors).
                 UnitKind::Sky(_) | UnitKind::Daylight { .. } if skip_factors => true,
                 UnitKind::DaylightSky { window, direct } => {
-                    let (m, cached) = self.daylight_sky(
-                        u,
-                        &res,
-                        *window,
-                        *direct,
-                        backend.as_ref(),
-                        tracer.as_ref(),
-                        obs,
-                    )?;
+                    let (m, cached) =
+                        self.daylight_sky(u, &res, *window, *direct, backend, tracer, obs)?;
                     if *direct {
                         res.dsd[*window] = Some(m);
                     } else {
@@ -241,7 +229,7 @@ impl Plan {
                     cached
                 }
                 _ => {
-                    let (m, cached) = self.matrix_unit(u, tracer.as_ref(), obs)?;
+                    let (m, cached) = self.matrix_unit(u, tracer, obs)?;
                     match u.kind {
                         UnitKind::Sky(SkyKind::Full) => res.sky = Some(m),
                         UnitKind::Sky(SkyKind::Direct) => res.sky_direct = Some(m),
@@ -292,12 +280,16 @@ impl Plan {
                 cached,
                 seconds: start.elapsed().as_secs_f64(),
             };
+            // What `auto` sent to the CPU, said once per unit.
+            for n in tracer.take_notices() {
+                obs.start(&n, 0);
+            }
             obs.finish(&report);
             stages.push(report);
         }
         let mut summary = Summary {
             config: self.config_path.display().to_string(),
-            method: self.method.0.name().into(),
+            method: self.method.method.name().into(),
             backend: backend.name(),
             stages,
             outputs,
@@ -331,7 +323,7 @@ impl Plan {
             .iter()
             .filter(|u| matches!(u.kind, UnitKind::DaylightSky { .. }))
             .peekable();
-        self.method.0 != Method::TwoPhase && ds.peek().is_some() && ds.all(|u| u.cached)
+        self.method.method != Method::TwoPhase && ds.peek().is_some() && ds.all(|u| u.cached)
     }
 
     /// D . S (or Dd . Sd) of a window, from the cache or multiplied on the
@@ -341,7 +333,7 @@ impl Plan {
     #[allow(clippy::too_many_arguments)]
     fn daylight_sky(
         &self,
-        u: &super::plan::Unit,
+        u: &Unit,
         res: &Results,
         window: usize,
         direct: bool,
@@ -385,7 +377,7 @@ impl Plan {
 
     fn matrix_unit(
         &self,
-        u: &super::plan::Unit,
+        u: &Unit,
         tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
@@ -393,16 +385,10 @@ impl Plan {
         if let Some(m) = self.cached(u) {
             return Ok((m, true));
         }
-        let m = match self.compute(u, tracer, obs) {
-            // What the GPU tracer does not trace (antimatter, a tensor tree
-            // deeper than its walk), the CPU does: the same matrix in
-            // expectation.
-            Err(ProjectError::Trace(GpuTraceError::Unsupported(why))) => {
-                obs.start(&format!("{why}: this unit traces on the CPU"), 0);
-                self.compute(u, &CpuTracer, obs)?
-            }
-            r => r?,
-        };
+        // What the GPU tracer does not trace (antimatter, a tensor tree
+        // deeper than its walk) the tracer's `auto` policy sends to the
+        // CPU: the same matrix in expectation.
+        let m = self.compute(u, tracer, obs)?;
         io::write(&path, &m, &self.header(&u.description), Format::Float)?;
         Ok((m, false))
     }
@@ -456,7 +442,7 @@ impl Plan {
 
     fn compute(
         &self,
-        u: &super::plan::Unit,
+        u: &Unit,
         tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<Matrix, ProjectError> {
@@ -505,29 +491,27 @@ impl Plan {
                 if *direct {
                     p.black = true;
                 }
-                tracer.trace_window(&self.tracer, &self.windows[*window].window, &sky_rec()?, &p)?
+                tracer.trace_window(&self.scene, &self.windows[*window].window, &sky_rec()?, &p)?
             }
             UnitKind::Sun { grid, senders } => {
                 let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
                 let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
                 let s = &self.grids[*grid].senders[senders.clone()];
                 let p = self.grids[*grid].params;
-                if self.tracer.has_bsdf() {
-                    // Sunlight scattered by BSDF surfaces (CPU only for
-                    // now), kept per window patch so that the windows'
-                    // BSDFs are applied in the products.
+                if self.scene.has_bsdf() {
+                    // Sunlight scattered by BSDF surfaces, kept per window
+                    // patch so that the windows' BSDFs are applied in the
+                    // products. Only the CPU engine scatters sunlight
+                    // through BSDFs: the plan gives this unit to it
+                    // whichever tracer was asked for (README, `tracer`).
                     let windows: Vec<daylight_trace::Window> =
                         self.windows.iter().map(|w| w.window.clone()).collect();
-                    self.tracer
-                        .sun_coefficients_by_patch(s, &dirs, &p, &windows)
+                    CpuTracer
+                        .sun_coefficients_by_patch(&self.scene, s, &dirs, &p, &windows)?
                         .to_matrix()
                 } else {
-                    WindowSunCoefficients::direct(tracer.sun_coefficients(
-                        &self.tracer,
-                        s,
-                        &dirs,
-                    )?)
-                    .to_matrix()
+                    WindowSunCoefficients::direct(tracer.sun_coefficients(&self.scene, s, &dirs)?)
+                        .to_matrix()
                 }
             }
             UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => {
@@ -556,7 +540,7 @@ impl Plan {
         obs.start(what, senders.len() as u64);
         for (i, chunk) in senders.chunks(piece).enumerate() {
             let part =
-                tracer.trace_from(&self.tracer, range.start + i * piece, chunk, rec, params)?;
+                tracer.trace_from(&self.scene, range.start + i * piece, chunk, rec, params)?;
             for r in 0..part.rows() {
                 m.row_mut(i * piece + r).copy_from_slice(part.row(r));
             }
@@ -568,7 +552,7 @@ impl Plan {
     /// The Klems T of every window's shading states, and in five-phase
     /// their BSDF factors for the suns, read once per run.
     fn transmissions(&self) -> Result<Transmissions, ProjectError> {
-        let five = self.method.0 == Method::FivePhase;
+        let five = self.method.method == Method::FivePhase;
         let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
         let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
         let mut out = Transmissions::default();
@@ -579,8 +563,8 @@ impl Plan {
             };
             let mut t = Vec::new();
             let mut sun = Vec::new();
-            for (_, xml) in &w.states {
-                let mut b = daylight_bsdf::Bsdf::load(xml).map_err(bad)?;
+            for st in &w.states {
+                let mut b = daylight_bsdf::Bsdf::load(&st.bsdf).map_err(bad)?;
                 t.push(b.transmission_matrix());
                 if five {
                     if self.sun_bsdf == super::config::SunBsdf::Klems {
@@ -723,7 +707,7 @@ impl Plan {
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
-        Ok(match self.method.0 {
+        Ok(match self.method.method {
             Method::TwoPhase => {
                 let sky = res.sky.as_ref().expect("the sky unit comes first");
                 let dc = stack(&res.dc[grid])?;

@@ -1,0 +1,554 @@
+//! Stage two of the configuration: the resolved plan, a list of
+//! independent, content-addressed work units.
+//!
+//! What is simulated follows from the scene and the outputs
+//! (docs/design.md, "What runs"):
+//! - no window group (no BSDF material, none configured): two-phase, one
+//!   daylight-coefficient matrix per grid;
+//! - window groups: three-phase, V per grid (all windows at once, 145
+//!   columns each) and D per window, T from the window's BSDF (one per
+//!   shading state);
+//! - an output that needs the direct sun resolved (`output.direct_sun`, or
+//!   method = "five-phase"): five-phase, adding Vd and Dd (black room) and
+//!   Cds for only the suns that occur in the weather and face a window;
+//! - night hours are skipped by the products; every traced matrix is
+//!   cached under the hash of what it depends on. T is not traced: a new
+//!   BSDF re-runs only the products.
+//!
+//! [`resolve`] runs the stages in order, each in its own module:
+//! [`settings`] (the preset and its overrides, the method), [`windows`]
+//! (window groups, shading states and schedules), [`grids`] (sensors and
+//! views), [`suns`] (the five-phase suns that occur and face a window) and
+//! [`units`] (cache keys and work units).
+
+mod grids;
+mod settings;
+mod suns;
+mod units;
+mod windows;
+
+use std::fmt::Write as _;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use daylight_scene::ParseOptions;
+use daylight_sky::weather::{self, Weather};
+use daylight_sky::{SkyOptions, SunEntry};
+use daylight_trace::{load_scene, Sender, TraceParams, TraceScene, Window};
+
+use super::config::{ImageFormat, Method, SunBsdf};
+use super::{Project, ProjectError};
+use crate::backend::Choice;
+
+/// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
+pub(crate) const SUN_SUBDIVISION: usize = 6;
+
+/// Which sky a sky unit makes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkyKind {
+    /// Sky, ground and sun (gendaymtx).
+    Full,
+    /// The sun alone, spread over patches (gendaymtx -d): five-phase Sd.
+    Direct,
+}
+
+/// What a unit computes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum UnitKind {
+    /// A sky matrix of the weather file.
+    Sky(SkyKind),
+    /// Daylight coefficients of a range of one grid's senders.
+    Dc {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders of the grid this unit traces.
+        senders: Range<usize>,
+    },
+    /// The view matrix V (or Vd, `direct`) of a range of senders to every
+    /// window group.
+    View {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders.
+        senders: Range<usize>,
+        /// The direct-only Vd (black room, one bounce).
+        direct: bool,
+    },
+    /// The daylight matrix D (or Dd) of a window group.
+    Daylight {
+        /// Index of the window group.
+        window: usize,
+        /// The direct-only Dd (black outside).
+        direct: bool,
+    },
+    /// Sun coefficients Cds of a range of senders, for the plan's suns.
+    Sun {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders.
+        senders: Range<usize>,
+    },
+    /// The sky through a window's daylight matrix, D . S (or Dd . Sd):
+    /// 145 patches x every time step. It holds neither V nor T, so a
+    /// BSDF-only change, a shading state or another grid re-uses it, and
+    /// the products multiply V T by it (K = 145) instead of V T D by the
+    /// sky (K = the sky's patches), as dctimestep associates.
+    DaylightSky {
+        /// Index of the window group.
+        window: usize,
+        /// Dd . Sd (the direct-only terms of five-phase).
+        direct: bool,
+    },
+    /// The hourly values of a grid: illuminance, or a view's images.
+    Product {
+        /// Index of the grid.
+        grid: usize,
+    },
+}
+
+/// One unit of work, named by the hash of everything it depends on.
+#[derive(Clone, Debug)]
+pub struct Unit {
+    /// What it computes.
+    pub kind: UnitKind,
+    /// Content hash (hex) of its inputs: its cache key.
+    pub key: String,
+    /// One line for people.
+    pub description: String,
+    /// Whether its result is already in the cache.
+    pub cached: bool,
+    /// Estimated seconds (0 when cached).
+    pub estimate_s: f64,
+    /// Paths (or shadow rays, for sun coefficients) the unit starts when
+    /// computed: senders x samples; 0 for skies and products. The
+    /// accuracy study reports it beside each setting's time.
+    pub paths: u64,
+}
+
+impl Unit {
+    /// The cache file of a traced or sky unit.
+    pub(crate) fn cache_file(&self, dir: &Path) -> PathBuf {
+        let stem = match &self.kind {
+            UnitKind::Sky(SkyKind::Full) => "sky",
+            UnitKind::Sky(SkyKind::Direct) => "skyd",
+            UnitKind::Dc { .. } => "dc",
+            UnitKind::View { direct: false, .. } => "v",
+            UnitKind::View { direct: true, .. } => "vd",
+            UnitKind::Daylight { direct: false, .. } => "d",
+            UnitKind::Daylight { direct: true, .. } => "dd",
+            UnitKind::Sun { .. } => "cds",
+            UnitKind::DaylightSky { direct: false, .. } => "ds",
+            UnitKind::DaylightSky { direct: true, .. } => "dsd",
+            UnitKind::Product { .. } => "product",
+        };
+        dir.join(format!("{stem}-{}.mtx", self.key))
+    }
+}
+
+/// What a grid's senders are.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GridKind {
+    /// Illuminance sensors.
+    Sensors,
+    /// View pixels, scanlines from the top.
+    View {
+        /// Width in pixels.
+        xres: usize,
+        /// Height in pixels.
+        yres: usize,
+        /// Weather records written as images.
+        hours: Vec<usize>,
+        /// Image format.
+        format: ImageFormat,
+        /// The view as rvu options, for the images' VIEW= line.
+        view_args: String,
+    },
+}
+
+/// A sensor grid or a view, read.
+pub struct Grid {
+    /// Its name (output files are named after it).
+    pub name: String,
+    /// Sensors or pixels.
+    pub kind: GridKind,
+    /// One sender per sensor or pixel.
+    pub senders: Vec<Sender>,
+    /// Tracing parameters for this grid.
+    pub params: TraceParams,
+}
+
+/// A shading state of a window group: its name and the WINDOW XML that is
+/// its T.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadingState {
+    /// The state's name, as the schedule names it.
+    pub name: String,
+    /// The WINDOW XML file of its BSDF.
+    pub bsdf: PathBuf,
+}
+
+/// A window group of the plan.
+pub struct PlanWindow {
+    /// Its geometry and Klems frame.
+    pub window: Window,
+    /// Shading states. One state without a schedule is always used.
+    pub states: Vec<ShadingState>,
+    /// The state of each weather record (index into `states`).
+    pub schedule: Vec<usize>,
+}
+
+/// The method that runs, and why it was chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodChoice {
+    /// The method.
+    pub method: Method,
+    /// Why, for people.
+    pub reason: String,
+}
+
+/// The resolved plan of a project. Its parts are read through accessors:
+/// a plan is made whole by [`Project::plan`] and run as made.
+pub struct Plan {
+    pub(super) config_path: PathBuf,
+    pub(super) method: MethodChoice,
+    pub(super) weather_path: PathBuf,
+    pub(super) weather: Weather,
+    pub(super) sky: SkyOptions,
+    pub(super) scene: TraceScene,
+    pub(super) grids: Vec<Grid>,
+    pub(super) windows: Vec<PlanWindow>,
+    pub(super) suns: Vec<usize>,
+    pub(super) sun_hours: Vec<SunEntry>,
+    pub(super) params: TraceParams,
+    pub(super) backend: Choice,
+    pub(super) tracer_choice: Choice,
+    pub(super) sun_bsdf: SunBsdf,
+    pub(super) daylight_params: TraceParams,
+    pub(super) out_dir: PathBuf,
+    pub(super) cache_dir: PathBuf,
+    pub(super) units: Vec<Unit>,
+    pub(super) warnings: Vec<String>,
+    pub(super) notes: Vec<String>,
+}
+
+/// Resolves a project's configuration into a plan, stage by stage (reads
+/// the scene, sensors and weather; computes nothing heavy).
+pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
+    let c = &p.config;
+    let sim = &c.simulation;
+    let settings = settings::Settings::of(sim);
+
+    let weather_path = p.existing("site.weather", &c.site.weather)?;
+    let weather = weather::read(&weather_path)?;
+    let mut warnings: Vec<String> = weather
+        .warnings
+        .iter()
+        .map(|w| {
+            format!(
+                "{}: {} time steps from line {}: {}",
+                c.site.weather, w.count, w.first_line, w.message
+            )
+        })
+        .collect();
+    let mut notes = Vec::new();
+    let sky = settings.sky(&c.site);
+
+    let mut scene_paths = Vec::new();
+    for (i, f) in c.scene.files.iter().enumerate() {
+        scene_paths.push(p.existing(&format!("scene.files[{i}]"), f)?);
+    }
+    let (scene, tracer) = load_scene(&scene_paths, &ParseOptions::default())?;
+    let windows = windows::plan_windows(p, &scene, &weather)?;
+
+    let method = settings::choose_method(p, windows.len(), &mut notes)?;
+    // The tracer is part of every traced matrix's key: the CPU and GPU
+    // tracers agree in expectation, not bit for bit.
+    let tracer_choice = settings::choice(sim.tracer.unwrap_or(super::config::BackendName::Cpu));
+    let five = method.method == Method::FivePhase;
+    let windows = if method.method == Method::TwoPhase {
+        Vec::new()
+    } else {
+        windows
+    };
+    if five {
+        warnings.extend(windows::non_bsdf_warnings(p, &scene));
+    }
+
+    let grids = grids::read_grids(p, &weather, settings.params)?;
+
+    let out_dir = p.dir.join(&c.output.dir);
+    let cache_dir = out_dir.join("cache");
+
+    let (suns, sun_hours) = if five {
+        let s = suns::facing_suns(&weather, &sky, &windows)?;
+        notes.push(s.note);
+        (s.suns, s.hours)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+
+    let units::Units { units, dparams } = units::Builder {
+        project: p,
+        scene: &scene,
+        weather_path: &weather_path,
+        weather: &weather,
+        sky: &sky,
+        mf: settings.mf,
+        params: settings.params,
+        method: method.method,
+        tracer_choice,
+        windows: &windows,
+        grids: &grids,
+        suns: &suns,
+        cache_dir: &cache_dir,
+    }
+    .build()?;
+
+    for w in &windows {
+        if w.states.len() > 1 {
+            notes.push(format!(
+                "window {}: {} shading states, chosen per hour by its schedule",
+                w.window.name(),
+                w.states.len()
+            ));
+        }
+    }
+    if suns.is_empty() && five {
+        warnings.push("no sun faces a window: the five-phase sun term is zero".into());
+    }
+    Ok(Plan {
+        config_path: p.path.clone(),
+        method,
+        weather_path,
+        weather,
+        sky,
+        scene: tracer,
+        grids: grids.into_iter().map(|g| g.grid).collect(),
+        windows,
+        suns,
+        sun_hours,
+        params: settings.params,
+        backend: settings::choice(sim.backend),
+        tracer_choice,
+        sun_bsdf: sim.sun_bsdf,
+        daylight_params: dparams,
+        out_dir,
+        cache_dir,
+        units,
+        warnings,
+        notes,
+    })
+}
+
+impl Plan {
+    /// The configuration file the plan was made from.
+    pub fn config_path(&self) -> &Path {
+        &self.config_path
+    }
+
+    /// The method that will run, and why.
+    pub fn method(&self) -> &MethodChoice {
+        &self.method
+    }
+
+    /// The weather file.
+    pub fn weather_path(&self) -> &Path {
+        &self.weather_path
+    }
+
+    /// The weather, read.
+    pub fn weather(&self) -> &Weather {
+        &self.weather
+    }
+
+    /// The sky options of the sky matrices (subdivision, rotation, ground).
+    pub fn sky(&self) -> &SkyOptions {
+        &self.sky
+    }
+
+    /// The scene, ready to trace.
+    pub fn scene(&self) -> &TraceScene {
+        &self.scene
+    }
+
+    /// The sensor grids and views.
+    pub fn grids(&self) -> &[Grid] {
+        &self.grids
+    }
+
+    /// The window groups (none for two-phase).
+    pub fn windows(&self) -> &[PlanWindow] {
+        &self.windows
+    }
+
+    /// The five-phase suns traced: the MF:6 patch of each.
+    pub fn suns(&self) -> &[usize] {
+        &self.suns
+    }
+
+    /// Each hour's sun (five-phase only).
+    pub fn sun_hours(&self) -> &[SunEntry] {
+        &self.sun_hours
+    }
+
+    /// Tracing parameters of the sensor grids.
+    pub fn params(&self) -> &TraceParams {
+        &self.params
+    }
+
+    /// Tracing parameters of the daylight matrices D (and Dd).
+    pub fn daylight_params(&self) -> &TraceParams {
+        &self.daylight_params
+    }
+
+    /// The product backend asked for.
+    pub fn backend(&self) -> Choice {
+        self.backend
+    }
+
+    /// The tracer asked for.
+    pub fn tracer_choice(&self) -> Choice {
+        self.tracer_choice
+    }
+
+    /// How the sun term sees the windows' BSDFs.
+    pub fn sun_bsdf(&self) -> SunBsdf {
+        self.sun_bsdf
+    }
+
+    /// The results folder.
+    pub fn out_dir(&self) -> &Path {
+        &self.out_dir
+    }
+
+    /// The cache folder.
+    pub fn cache_dir(&self) -> &Path {
+        &self.cache_dir
+    }
+
+    /// The work, in an order that respects dependencies.
+    pub fn units(&self) -> &[Unit] {
+        &self.units
+    }
+
+    /// Warnings (suspicious weather data, culling).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+
+    /// Notes on what was left out and why.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// What will be computed and why, for people.
+    pub fn describe(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "plan for {}", self.config_path.display());
+        let _ = writeln!(
+            s,
+            "method: {} ({})",
+            self.method.method.name(),
+            self.method.reason
+        );
+        let lit = self
+            .weather
+            .records
+            .iter()
+            .filter(|r| r.direct + r.diffuse > 0.0)
+            .count();
+        let _ = writeln!(
+            s,
+            "weather: {} ({} records; {lit} with daylight, the products skip the other {})",
+            self.weather_path.display(),
+            self.weather.records.len(),
+            self.weather.records.len() - lit
+        );
+        for w in &self.windows {
+            let _ = writeln!(
+                s,
+                "window {}: {:.2} m2, T from {}",
+                w.window.name(),
+                w.window.area(),
+                w.states
+                    .iter()
+                    .map(|st| format!("{} = {}", st.name, st.bsdf.display()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        for n in &self.notes {
+            let _ = writeln!(s, "  {n}");
+        }
+        for w in &self.warnings {
+            let _ = writeln!(s, "  warning: {w}");
+        }
+        let total: f64 = self.units.iter().map(|u| u.estimate_s).sum();
+        let _ = writeln!(
+            s,
+            "work units ({}, estimated {:.0} s on 2 cores):",
+            self.units.len(),
+            total.max(1.0)
+        );
+        for u in &self.units {
+            let _ = writeln!(
+                s,
+                "  [{}] {} ({})",
+                if u.cached { "cached" } else { "to run" },
+                u.description,
+                &u.key[..12]
+            );
+        }
+        let _ = writeln!(s, "outputs in {}:", self.out_dir.display());
+        for g in &self.grids {
+            match &g.kind {
+                GridKind::Sensors => {
+                    let _ = writeln!(
+                        s,
+                        "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux){1}",
+                        g.name,
+                        if self.method.method == Method::FivePhase {
+                            format!(
+                                ", {}.direct.ill.mtx (the direct sun alone, for ASE)",
+                                g.name
+                            )
+                        } else {
+                            String::new()
+                        }
+                    );
+                }
+                GridKind::View { hours, format, .. } => {
+                    let _ = writeln!(
+                        s,
+                        "  {} {} images of {}",
+                        hours.len(),
+                        match format {
+                            ImageFormat::Hdr => ".hdr",
+                            ImageFormat::Exr => ".exr",
+                        },
+                        g.name
+                    );
+                }
+            }
+        }
+        let _ = writeln!(s, "  summary.json, summary.txt");
+        s
+    }
+}
+
+/// The content hash of `parts` (length-prefixed), as a cache key.
+fn hash(parts: &[&[u8]]) -> String {
+    let mut h = blake3::Hasher::new();
+    for p in parts {
+        h.update(&(p.len() as u64).to_le_bytes());
+        h.update(p);
+    }
+    h.finalize().to_hex()[..24].to_string()
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, ProjectError> {
+    std::fs::read(path).map_err(|e| ProjectError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })
+}

@@ -1,0 +1,385 @@
+//! Plan stage: the work units, each named by the content hash of what it
+//! depends on (its cache key), with an estimate of its cost.
+//!
+//! Skies depend on the weather file and the sky options only; traced
+//! matrices on every scene file read (includes too), the senders and the
+//! tracing parameters, not on the weather nor on the T of the products;
+//! D . S on its two factors' keys.
+
+use std::path::Path;
+
+use daylight_scene::Scene;
+use daylight_sky::weather::Weather;
+use daylight_sky::SkyOptions;
+use daylight_trace::{TraceParams, FULL_BASIS_PATCHES};
+
+use super::super::config::Method;
+use super::super::{Project, ProjectError};
+use super::grids::ReadGrid;
+use super::windows::bsdf_file_of;
+use super::{hash, read_bytes, GridKind, PlanWindow, SkyKind, Unit, UnitKind};
+use crate::backend::Choice;
+
+/// Sensors per tracing unit: units are independent, so a scheduler may
+/// spread them over machines.
+const SENSORS_PER_UNIT: usize = 256;
+/// Pixels per tracing unit of a view (a tile of scanlines).
+const PIXELS_PER_UNIT: usize = 4096;
+/// Paths per second on two cores at four bounces, measured on the demo
+/// room; only used to print an estimate.
+const PATHS_PER_SECOND: f64 = 6e5;
+/// Shadow rays per second for sun coefficients (estimate only).
+const SUN_RAYS_PER_SECOND: f64 = 4e6;
+
+/// What the unit stage needs from the stages before it.
+pub(super) struct Builder<'a> {
+    pub project: &'a Project,
+    pub scene: &'a Scene,
+    pub weather_path: &'a Path,
+    pub weather: &'a Weather,
+    pub sky: &'a SkyOptions,
+    pub mf: usize,
+    pub params: TraceParams,
+    pub method: Method,
+    pub tracer_choice: Choice,
+    pub windows: &'a [PlanWindow],
+    pub grids: &'a [ReadGrid],
+    pub suns: &'a [usize],
+    pub cache_dir: &'a Path,
+}
+
+/// The units, and the tracing parameters of the daylight matrices.
+pub(super) struct Units {
+    pub units: Vec<Unit>,
+    pub dparams: TraceParams,
+}
+
+impl Builder<'_> {
+    /// Every unit, in an order that respects dependencies: skies, traced
+    /// matrices, D . S, products.
+    pub fn build(self) -> Result<Units, ProjectError> {
+        let Builder {
+            project: p,
+            scene,
+            weather_path,
+            weather,
+            sky,
+            mf,
+            params,
+            method,
+            tracer_choice,
+            windows,
+            grids,
+            suns,
+            cache_dir,
+        } = self;
+        let c = &p.config;
+        let two_phase = method == Method::TwoPhase;
+        let five = method == Method::FivePhase;
+        let mut units = Vec::new();
+        let steps = weather.records.len();
+        let patches = 144 * mf * mf + 2;
+        // Skies depend on the weather file and the sky options only.
+        let weather_bytes = read_bytes(weather_path)?;
+        let sky_unit = |kind: SkyKind, opts: &SkyOptions, what: String| {
+            let key = hash(&[
+                format!("sky v1 {kind:?}").as_bytes(),
+                &weather_bytes,
+                format!("{opts:?}").as_bytes(),
+            ]);
+            let mut u = Unit {
+                kind: UnitKind::Sky(kind),
+                key,
+                description: what,
+                cached: false,
+                estimate_s: 1.0,
+                paths: 0,
+            };
+            u.cached = u.cache_file(cache_dir).exists();
+            u
+        };
+        units.push(sky_unit(
+            SkyKind::Full,
+            sky,
+            format!(
+                "sky matrix: {} ({steps} time steps), Reinhart MF:{mf}, {patches} patches",
+                c.site.weather
+            ),
+        ));
+
+        if five {
+            units.push(sky_unit(
+                SkyKind::Direct,
+                &sky.clone().sun_only(),
+                "direct-only sky Sd (the sun spread over its patches)".into(),
+            ));
+        }
+
+        // Traced matrices depend on every scene file read (includes too), the
+        // senders and the tracing parameters; not on the weather nor on the T
+        // of the products. Sun coefficients also see the BSDF files of the
+        // scene's other BSDF materials (the sun is traced through them) and
+        // the windows (their patches are Cds's bins).
+        // Paths enter the keys relative to the config's folder, so that the
+        // cache is found whichever folder `daylight run` starts in.
+        let mut scene_bytes = Vec::new();
+        for f in &scene.files {
+            let named = f.strip_prefix(&p.dir).unwrap_or(f);
+            scene_bytes.extend_from_slice(named.display().to_string().as_bytes());
+            scene_bytes.extend_from_slice(&read_bytes(f)?);
+        }
+        // The windows' own BSDF materials are not traced through (Cds keeps
+        // their light per patch; T comes from the config), so only the other
+        // BSDF materials' files enter the keys.
+        let window_prims: std::collections::HashSet<u32> = windows
+            .iter()
+            .flat_map(|w| w.window.primitives().iter().copied())
+            .collect();
+        let mut material_bytes = Vec::new();
+        for (mi, m) in scene.primitives.iter().enumerate() {
+            let of_window = scene
+                .primitives
+                .iter()
+                .enumerate()
+                .any(|(i, q)| q.modifier_ref == Some(mi) && window_prims.contains(&(i as u32)));
+            if m.kind != "BSDF" || of_window {
+                continue;
+            }
+            if let Some(f) = bsdf_file_of(scene, &m.name) {
+                material_bytes.extend_from_slice(&read_bytes(&f)?);
+            }
+        }
+        let window_text: String = windows
+            .iter()
+            .map(|w| format!("{:?} {:?};", w.window.primitives(), w.window.frame()))
+            .collect();
+        let sun_text = format!("{suns:?}");
+        let has_bsdf = scene.primitives.iter().any(|m| m.kind == "BSDF");
+        let mut push_traced =
+            |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64, paths: u64| {
+                let key = hash(key_parts);
+                let mut u = Unit {
+                    kind,
+                    key,
+                    description,
+                    cached: false,
+                    estimate_s: cost,
+                    paths,
+                };
+                u.cached = u.cache_file(cache_dir).exists();
+                if u.cached {
+                    u.estimate_s = 0.0;
+                }
+                units.push(u);
+            };
+        for (
+            gi,
+            ReadGrid {
+                grid: g,
+                key_bytes: bytes,
+            },
+        ) in grids.iter().enumerate()
+        {
+            let per_unit = match g.kind {
+                GridKind::Sensors => SENSORS_PER_UNIT,
+                GridKind::View { .. } => PIXELS_PER_UNIT,
+            };
+            let gp = g.params;
+            let param_text = format!("{gp:?} mf {mf} tracer {tracer_choice:?}");
+            for start in (0..g.senders.len()).step_by(per_unit) {
+                let end = (start + per_unit).min(g.senders.len());
+                let range = format!("{start}..{end}");
+                let paths = (end - start) as f64 * gp.samples as f64;
+                let what = |m: &str| {
+                    format!(
+                        "{m} {} {start}..{end}: {} paths each, -ab {} -lw {}",
+                        g.name, gp.samples, gp.bounces, gp.weight_limit
+                    )
+                };
+                if two_phase {
+                    push_traced(
+                        UnitKind::Dc {
+                            grid: gi,
+                            senders: start..end,
+                        },
+                        &[
+                            b"dc v1",
+                            &scene_bytes,
+                            bytes,
+                            range.as_bytes(),
+                            param_text.as_bytes(),
+                        ],
+                        what("DC"),
+                        paths / PATHS_PER_SECOND,
+                        paths as u64,
+                    );
+                    continue;
+                }
+                push_traced(
+                    UnitKind::View {
+                        grid: gi,
+                        senders: start..end,
+                        direct: false,
+                    },
+                    &[
+                        b"v v1",
+                        &scene_bytes,
+                        bytes,
+                        range.as_bytes(),
+                        param_text.as_bytes(),
+                        window_text.as_bytes(),
+                    ],
+                    what("V"),
+                    paths / PATHS_PER_SECOND,
+                    paths as u64,
+                );
+                if five {
+                    push_traced(
+                        UnitKind::View {
+                            grid: gi,
+                            senders: start..end,
+                            direct: true,
+                        },
+                        &[
+                            b"vd v1",
+                            &scene_bytes,
+                            bytes,
+                            range.as_bytes(),
+                            param_text.as_bytes(),
+                            window_text.as_bytes(),
+                        ],
+                        format!("Vd {} {start}..{end}: black room, one bounce", g.name),
+                        paths / PATHS_PER_SECOND / 4.0,
+                        paths as u64,
+                    );
+                    push_traced(
+                        UnitKind::Sun {
+                            grid: gi,
+                            senders: start..end,
+                        },
+                        &[
+                            b"cds v2 per window patch",
+                            &scene_bytes,
+                            &material_bytes,
+                            bytes,
+                            range.as_bytes(),
+                            param_text.as_bytes(),
+                            sun_text.as_bytes(),
+                            window_text.as_bytes(),
+                        ],
+                        format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
+                        (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,
+                        // A shadow ray per sender and sun, and through BSDF
+                        // materials up to 1024 paths per sender (trace's sun.rs).
+                        ((end - start) * suns.len()) as u64
+                            + if has_bsdf {
+                                ((end - start) as u64) * u64::from(gp.samples.clamp(1, 1024))
+                            } else {
+                                0
+                            },
+                    );
+                }
+            }
+        }
+        let dparams = TraceParams {
+            bounces: params.bounces.min(2),
+            samples: (params.samples / 8).clamp(256, 4000),
+            ..params
+        };
+        for (wi, w) in windows.iter().enumerate() {
+            let text = format!("{dparams:?} mf {mf} {wi} {window_text} tracer {tracer_choice:?}");
+            push_traced(
+                UnitKind::Daylight {
+                    window: wi,
+                    direct: false,
+                },
+                &[b"d v1", &scene_bytes, text.as_bytes()],
+                format!(
+                    "D {}: {FULL_BASIS_PATCHES} patches x {} paths, -ab {}",
+                    w.window.name(),
+                    dparams.samples,
+                    dparams.bounces
+                ),
+                FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND,
+                FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
+            );
+            if five {
+                push_traced(
+                    UnitKind::Daylight {
+                        window: wi,
+                        direct: true,
+                    },
+                    &[b"dd v1", &scene_bytes, text.as_bytes()],
+                    format!("Dd {}: black outside", w.window.name()),
+                    FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+                    FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
+                );
+            }
+        }
+        // D . S and Dd . Sd of each window: keyed by their two factors' keys.
+        let key_of = |units: &[Unit], k: &UnitKind| {
+            units
+                .iter()
+                .find(|u| u.kind == *k)
+                .map(|u| u.key.clone())
+                .unwrap_or_default()
+        };
+        for (wi, w) in windows.iter().enumerate() {
+            for direct in [false, true] {
+                if direct && !five {
+                    continue;
+                }
+                let d = key_of(&units, &UnitKind::Daylight { window: wi, direct });
+                let sky_kind = if direct {
+                    SkyKind::Direct
+                } else {
+                    SkyKind::Full
+                };
+                let s = key_of(&units, &UnitKind::Sky(sky_kind));
+                let key = hash(&[b"ds v1", d.as_bytes(), s.as_bytes()]);
+                let mut u = Unit {
+                    kind: UnitKind::DaylightSky { window: wi, direct },
+                    key,
+                    description: format!(
+                        "{} {}: the sky through the daylight matrix, {FULL_BASIS_PATCHES} x {steps}",
+                        if direct { "Dd . Sd" } else { "D . S" },
+                        w.window.name()
+                    ),
+                    cached: false,
+                    estimate_s: (FULL_BASIS_PATCHES * patches * steps) as f64 * 3.0 * 2.0 / 5e9,
+                    paths: 0,
+                };
+                u.cached = u.cache_file(cache_dir).exists();
+                if u.cached {
+                    u.estimate_s = 0.0;
+                }
+                units.push(u);
+            }
+        }
+        for (gi, ReadGrid { grid: g, .. }) in grids.iter().enumerate() {
+            let what = match &g.kind {
+                GridKind::Sensors => format!("annual illuminance {}", g.name),
+                GridKind::View { hours, .. } => {
+                    format!("{} images of view {}", hours.len(), g.name)
+                }
+            };
+            let formula = match method {
+                Method::TwoPhase => format!(
+                    "DC({} x {patches}) . S({patches} x {steps})",
+                    g.senders.len()
+                ),
+                Method::ThreePhase => format!("V T D S over {} window(s)", windows.len()),
+                _ => "V T D S - Vd T Dd Sd + Cds Ssun".to_string(),
+            };
+            units.push(Unit {
+                kind: UnitKind::Product { grid: gi },
+                key: hash(&[b"product v1", g.name.as_bytes()]),
+                description: format!("{what}: {formula}, night hours skipped"),
+                cached: false,
+                estimate_s: 0.1,
+                paths: 0,
+            });
+        }
+        Ok(Units { units, dparams })
+    }
+}

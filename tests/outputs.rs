@@ -1,0 +1,90 @@
+//! The office project's outputs are byte for byte those of the code before
+//! the library was split into a facade and a pipeline crate (issue 15):
+//! tests/fixtures/office-outputs.txt holds the blake3 hash of every output
+//! file of `scenes/office/daylight.toml` (CPU products and tracer, the
+//! temporary folder's path replaced by `<dir>`), written by this same test
+//! run on that older commit with `DAYLIGHT_WRITE_OUTPUT_HASHES=1`.
+
+use std::path::Path;
+
+use daylight::project::{config::BackendName, Observer};
+use daylight::Project;
+
+struct Quiet;
+impl Observer for Quiet {}
+
+/// A copy of the office's files (not its results) in `dir`; returns its
+/// config file.
+pub fn copy_office(dir: &Path) -> std::path::PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office");
+    for e in std::fs::read_dir(&src).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_file() {
+            std::fs::copy(e.path(), dir.join(e.file_name())).unwrap();
+        }
+    }
+    dir.join("daylight.toml")
+}
+
+/// `name blake3` per output file of a fresh run of the office in `dir`.
+fn office_output_hashes(dir: &Path) -> String {
+    let mut project = Project::from_config(copy_office(dir)).unwrap();
+    project.simulation_mut().backend = BackendName::Cpu;
+    project.simulation_mut().tracer = Some(BackendName::Cpu);
+    project.plan().unwrap().run(&mut Quiet).unwrap();
+    hashes(dir)
+}
+
+/// `name blake3` per file of `dir/results` but the summary, with `dir`'s
+/// path replaced by `<dir>`.
+pub fn hashes(dir: &Path) -> String {
+    let results = dir.join("results");
+    let mut names: Vec<String> = std::fs::read_dir(&results)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with("summary.") && n != "cache")
+        .collect();
+    names.sort();
+    let here = dir.display().to_string();
+    let mut out = String::new();
+    for n in names {
+        let bytes = std::fs::read(results.join(&n)).unwrap();
+        // Matrix headers name the config file: its folder is temporary.
+        let text_safe = replace(&bytes, here.as_bytes(), b"<dir>");
+        out += &format!("{n} {}\n", blake3::hash(&text_safe).to_hex());
+    }
+    out
+}
+
+fn replace(hay: &[u8], from: &[u8], to: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(hay.len());
+    let mut i = 0;
+    while i < hay.len() {
+        if hay[i..].starts_with(from) {
+            out.extend_from_slice(to);
+            i += from.len();
+        } else {
+            out.push(hay[i]);
+            i += 1;
+        }
+    }
+    out
+}
+
+#[test]
+fn the_office_outputs_equal_those_before_the_library_split() {
+    let dir = tempfile::tempdir().unwrap();
+    let got = office_output_hashes(dir.path());
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/office-outputs.txt");
+    if std::env::var_os("DAYLIGHT_WRITE_OUTPUT_HASHES").is_some() {
+        std::fs::write(&fixture, &got).unwrap();
+        return;
+    }
+    assert_eq!(got, fixture_hashes(), "the office's outputs changed");
+}
+
+/// The hashes of the office's outputs before the split.
+pub fn fixture_hashes() -> String {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/office-outputs.txt");
+    std::fs::read_to_string(fixture).unwrap()
+}
