@@ -7,11 +7,14 @@
 # is timed on N_RAD hours (default 20) and extrapolated to every daylight
 # hour, stated as such. Correctness: DGP of the same hours, ours minus
 # evalglare's (ours with --no-low-light, as evalglare 3.06 prints DGP).
-# Needs real Radiance on PATH (eval "$(../shared/tools/radiance-oracle.sh)")
-# and a built daylight (DAYLIGHT=path, default target/debug/daylight: the dev
+# Needs Radiance on PATH (docs/radiance.md; RADIANCE_PYTHON a Python with
+# numpy, default python3) and a built daylight (DAYLIGHT=path, default target/debug/daylight: the dev
 # profile builds daylight-metrics and daylight-matrix at opt-level 3).
 # Run from the repository root: bash benches/glare_vs_evalglare.sh [WORKDIR]
 set -euo pipefail
+for t in oconv vwrays rcontrib dctimestep evalglare; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 root=$(pwd)
 DAYLIGHT=${DAYLIGHT:-$root/target/debug/daylight}
 N_RAD=${N_RAD:-20}

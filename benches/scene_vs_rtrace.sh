@@ -2,8 +2,11 @@
 # rtrace on the benchmark terrain of crates/accel/benches/bvh.rs: the same
 # 707 x 707 x 2 triangles (as Radiance polygons) and the same 100,000 rays.
 # Prints oconv and rtrace times, the hit count and the sum of hit distances.
-# Needs Radiance on PATH and python3. Usage: benches/scene_vs_rtrace.sh [workdir]
+# Needs Radiance on PATH (docs/radiance.md) and python3. Usage: benches/scene_vs_rtrace.sh [workdir]
 set -e
+for t in oconv rtrace; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 w=${1:-target/bench-scene}
 mkdir -p "$w"
 python3 - "$w" <<'PY'

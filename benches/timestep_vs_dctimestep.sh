@@ -3,14 +3,20 @@
 # dctimestep on the same float inputs: DC(1000 x 146) . S(146 x 8760), float
 # output, 5 interleaved runs each; prints each wall time and the medians,
 # and checks that both outputs hold the same numbers.
-#   eval "$(../shared/tools/radiance-oracle.sh)"; cargo build --release
+# Needs dctimestep on PATH (docs/radiance.md) and numpy in RADIANCE_PYTHON
+# (default python3). From the repository root:
+#   eval "$(sh tools/radiance-env.sh)"; cargo build --release
 #   benches/timestep_vs_dctimestep.sh
 set -euo pipefail
+for t in dctimestep; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
+PY=${RADIANCE_PYTHON:-python3}
 DAYLIGHT=${DAYLIGHT:-target/release/daylight}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # Inputs as the bench harness makes them (deterministic), written once.
-"$RADIANCE_PYTHON" - "$work" <<'PY'
+"$PY" - "$work" <<'PY'
 import sys, numpy as np
 d = sys.argv[1]; rng = np.random.default_rng(1)
 def w(name, a):
@@ -33,7 +39,7 @@ med() { printf '%s\n' "$@" | sort -g | sed -n 3p; }
 echo "daylight timestep: ${ours[*]} s (median $(med "${ours[@]}"))"
 echo "dctimestep:        ${theirs[*]} s (median $(med "${theirs[@]}"))"
 echo "speed-up (medians): $(echo "scale=1; $(med "${theirs[@]}") / $(med "${ours[@]}")" | bc)x"
-"$RADIANCE_PYTHON" - "$work" <<'PY'
+"$PY" - "$work" <<'PY'
 import sys, numpy as np
 d = sys.argv[1]
 def r(p):

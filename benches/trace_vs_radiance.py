@@ -35,11 +35,11 @@ with the same D, T and sky (Radiance's reference D, blinds30.xml, a year of
 Oakland skies from `daylight sky`) and measures the relative RMSE of annual
 illuminance against the converged reference (rfluxmtx -ad 262144,
 scenes/office/reference/v.mtx, a separate run). Needs Radiance on PATH
-(eval "$(../shared/tools/radiance-oracle.sh)") and numpy.
+(docs/radiance.md) and numpy.
 
 Usage: python3 benches/trace_vs_radiance.py [--matrix view|dc] [--ad 1024 4096 16384 65536]
 """
-import argparse, os, subprocess, sys, tempfile, time
+import argparse, os, shutil, subprocess, sys, tempfile, time
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -79,6 +79,11 @@ def main():
     ap.add_argument("--ref-c", type=int, default=32,
                     help="fisheye: the reference's rfluxmtx -c; cds: its rays per sun")
     args = ap.parse_args()
+    missing = [t for t in ("oconv", "rfluxmtx", "rcontrib", "vwrays", "rcalc", "gendaymtx")
+               if shutil.which(t) is None]
+    if missing:
+        sys.exit(f"{sys.argv[0]}: {' '.join(missing)} not on PATH: "
+                 "put Radiance on PATH first (docs/radiance.md)")
     tmp = tempfile.mkdtemp()
     if args.matrix == "cds":
         return cds(args, tmp)

@@ -3,9 +3,12 @@
 # -ad 65536, about 0.6% noise in annual illuminance) with
 # Radiance's rcontrib, and test.smx (gendaymtx of Radiance's test weather:
 # 21 March, 21 June, 21 December in Mountain View), the sky the example
-# multiplies by. Run from this folder after
-#   eval "$(../../../shared/tools/radiance-oracle.sh)"
+# multiplies by. Run from this folder, with Radiance on PATH
+# (docs/radiance.md).
 set -euo pipefail
+for t in oconv rcontrib gendaymtx dctimestep rmtxop; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 oconv sky.rad room.rad > room.oct
 rcontrib -I+ -ab 4 -ad 65536 -lw 1e-6 -faa -y 12 \
   -bn 1 -b 'if(-Dz,0,-1)' -m groundglow \

@@ -2,10 +2,14 @@
 """Time pyradiance.bsdf.query (Radiance 6.0a) on the same 10,000 pairs as
 benches/eval.rs and print evaluations per second and the checksum.
 
-    python3 benches/pyradiance_query.py   # with pyradiance 1.3.1 installed
+    "$RADIANCE_PYTHON" benches/pyradiance_query.py   # pyradiance 1.3.1: docs/radiance.md
 """
-import os, time
-import pyradiance.bsdf as bsdf
+import os, sys, time
+
+try:
+    import pyradiance.bsdf as bsdf
+except ImportError:
+    sys.exit("pyradiance_query.py: needs pyradiance 1.3.1: run it with the Python of docs/radiance.md")
 
 here = os.path.dirname(os.path.abspath(__file__))
 fx = os.path.join(here, "..", "tests", "fixtures")

@@ -7,8 +7,11 @@
 # -dt 0 -dj 1 with 8192 jittered shadow rays per sun (each sensor fed 8192
 # times: rcontrib -c sums that many rays per record). reinhartb.cal bins no
 # ground: the output has 145 columns. About a minute on 2 cores. Run from this
-# folder: eval "$(../../../../shared/tools/radiance-oracle.sh)" && sh make_cds.sh
+# folder, with Radiance on PATH (docs/radiance.md): sh make_cds.sh
 set -e
+for t in oconv rcontrib rcalc xform genbox; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 awk 'BEGIN { split("30 30 24 24 18 12 6", n, " "); rah = 3.14159265358979 / 2 / 7.5

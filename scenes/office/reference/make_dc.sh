@@ -5,9 +5,12 @@
 # Reinhart MF:1 bins (reinhartb.cal through rfluxmtx, h=u and h=r1 u=+Y),
 # rfluxmtx -I+ -ab 4 -ad 524288 -lw 1e-6: its own noise is about 0.65% of
 # annual illuminance (1.3% at -ad 131072, benches/results/trace_vs_radiance.md).
-# About 10 minutes on 2 cores. Run from this folder:
-#   eval "$(../../../../shared/tools/radiance-oracle.sh)" && sh make_dc.sh
+# About 10 minutes on 2 cores. Run from this folder, with Radiance on
+# PATH (docs/radiance.md): sh make_dc.sh
 set -e
+for t in oconv rfluxmtx xform genbox; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 awk 'BEGIN { for (i = 0; i < 16; i++) for (j = 0; j < 12; j++)

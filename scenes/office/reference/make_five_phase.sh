@@ -2,8 +2,8 @@
 # Radiance's three- and five-phase annual illuminance, and three-phase
 # view luminance, for scenes/office with the blinds as a Klems BSDF
 # (window_blinds_bsdf.rad), made with pyradiance 1.3.1 (Radiance 6.0a):
-# eval "$(../../../../shared/tools/radiance-oracle.sh)" first, then run
-# this script from this folder (numpy from that environment's python).
+# put Radiance on PATH first (docs/radiance.md), then run this script
+# from this folder (numpy from $RADIANCE_PYTHON, default python3).
 # It reuses v.mtx and d.mtx of make_three_phase.sh. Outputs (lux or
 # cd/m2 = 179 (.265 R + .670 G + .065 B)):
 #   ill3.mtx    dctimestep v.mtx blinds30.xml d.mtx sky: 140 sensors x
@@ -37,6 +37,9 @@
 #   view rfluxmtx -ab 4 -ad 256 -lw 1e-4 -c 16 (vwrays -c 16 -pj .7)
 # KEEP=dir keeps the intermediate matrices there.
 set -eu
+for t in oconv rfluxmtx rtrace vwrays gendaymtx dctimestep rcalc cnt xform genbox; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 cd "$(dirname "$0")"
 T=${KEEP:-$(mktemp -d)}
 mkdir -p "$T"

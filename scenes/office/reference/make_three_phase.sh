@@ -1,13 +1,16 @@
 #!/bin/sh
 # Radiance's three-phase matrices for scenes/office with the blinds as a
 # Klems BSDF (window_blinds_bsdf.rad), made with pyradiance 1.3.1
-# (Radiance 6.0a): eval "$(../../../../shared/tools/radiance-oracle.sh)"
-# first, then run this script from this folder. Outputs:
+# (Radiance 6.0a): put Radiance on PATH first (docs/radiance.md), then
+# run this script from this folder. Outputs:
 #   v.mtx   rfluxmtx V: 140 sensors x 145 Klems patches (room side)
 #   d.mtx   rfluxmtx D: 145 Klems patches (exterior side) x 146 sky bins
 # The settings are well above the `high` preset so that Radiance's own
 # noise is small next to the 2% tolerance the tests use.
 set -eu
+for t in oconv rfluxmtx xform genbox; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 cd "$(dirname "$0")"
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT

@@ -2,10 +2,14 @@
 # Side-by-side timing of `daylight sky` and Radiance's gendaymtx 6.0a for a
 # full year (Oakland, 8760 steps) at MF:6, interleaved, output to /dev/null,
 # plus a checksum of each program's matrix data (header excluded) as the
-# correctness column. Needs gendaymtx on PATH and a release build
-# (cargo build --release -p daylight-cli). Run from the repository root:
+# correctness column. Needs gendaymtx on PATH (docs/radiance.md) and a
+# release build (cargo build --release -p daylight-cli). Run from the
+# repository root:
 #   sh crates/sky/benches/results/sky_timing.sh [rounds]
 set -eu
+for t in gendaymtx; do
+    command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
+done
 ROUNDS=${1:-3}
 OURS=target/release/daylight
 W=crates/sky/tests/fixtures/oak.wea
