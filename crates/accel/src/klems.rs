@@ -2,10 +2,11 @@
 //! genklemsamp: stratified points on a window polygon, and for each patch
 //! of the Klems full basis a set of directions inside that patch.
 //!
-//! Klems full basis (DESIGN.md section 3): theta bounds 0, 5, 15, 25, 35,
-//! 45, 55, 65, 75, 90 degrees with 1, 8, 16, 20, 24, 24, 24, 16, 12 patches
-//! per ring (145); patch k of a ring is centred at phi = 2 pi k / n,
-//! phi measured from local +X toward local +Y.
+//! Klems full basis (docs/conventions.md, "Klems bases and patch
+//! numbering"): theta bounds 0, 5, 15, 25, 35, 45, 55, 65, 75, 90 degrees
+//! with 1, 8, 16, 20, 24, 24, 24, 16, 12 patches per ring (145); patch k of
+//! a ring is centred at phi = 2 pi k / n, phi measured from local +X toward
+//! local +Y.
 //!
 //! Local frame: +Z is the sampling side of the window (its polygon normal,
 //! or the opposite when [`Side::Back`]), +Y is the up vector made

@@ -6,10 +6,11 @@
 //! `data[(row * cols + col) * ncomp + comp]`. Storage is `f32`, as Radiance's
 //! `COLOR`; every product accumulates in `f64`.
 //!
-//! Conventions shared with Radiance (see DESIGN.md section 3): sky matrices
-//! have one row per patch (row 0 the ground) and one column per time step;
-//! coefficient matrices have one row per sensor or pixel. Luminance and
-//! illuminance are `179 (0.265 R + 0.670 G + 0.065 B)`.
+//! Conventions shared with Radiance (see docs/conventions.md, "Matrix
+//! files" and "Units"): sky matrices have one row per patch (row 0 the
+//! ground) and one column per time step; coefficient matrices have one row
+//! per sensor or pixel. Luminance and illuminance are
+//! `179 (0.265 R + 0.670 G + 0.065 B)`.
 
 mod error;
 pub mod io;

@@ -14,9 +14,10 @@
 //! how DA / UDI / sDA / ASE compare with honeybee, frads and IES LM-83, in
 //! [`illuminance`]; the occupancy default in [`schedule`]; where
 //! evalglare 3.06 (what pyradiance 1.3.1 ships, the reference of the
-//! tests) differs from its older published source and from DESIGN.md
-//! (default threshold 2000 cd/m2, luminance-weighted source centroids,
-//! background (Ev - Ev_dir) / pi, no low-light correction), in [`glare`].
+//! tests) differs from its older published source and from the formula of
+//! docs/conventions.md, "Glare" (default threshold 2000 cd/m2,
+//! luminance-weighted source centroids, background (Ev - Ev_dir) / pi, no
+//! low-light correction), in [`glare`].
 #![warn(missing_docs)]
 
 pub mod annual;

@@ -11,8 +11,9 @@
 //!   sun-only form for the five-phase method.
 //! - [`format`]: gendaymtx's header and ascii/float/double output.
 //!
-//! Conventions are DESIGN.md's: +Z up, +Y north, +X east; row 0 the ground;
-//! longitude and meridian positive west; hours at mid-interval.
+//! Conventions are those of docs/conventions.md: +Z up, +Y north, +X east;
+//! row 0 the ground; longitude and meridian positive west; hours at
+//! mid-interval.
 //!
 //! ```
 //! use daylight_sky::{sky_matrix, sun_compact, weather, ReinhartSky, SkyOptions};

@@ -1,11 +1,11 @@
 //! Reinhart MF:n sky subdivision (Tregenza when n = 1): the patch layout
 //! every part of daylight shares.
 //!
-//! Conventions (DESIGN.md section 3): index 0 is the ground (solid angle
-//! 2 pi, the whole lower hemisphere); then the sky patches band by band from
-//! the horizon up, each band starting at azimuth 0 (north, +Y) and turning
-//! east (+X); the last index is the zenith cap. With
-//! `alpha = (pi/2) / (7 n + 0.5)`, band `i` (0-based, `7 n` bands) spans
+//! Conventions (docs/conventions.md, "Sky patches"): index 0 is the
+//! ground (solid angle 2 pi, the whole lower hemisphere); then the sky
+//! patches band by band from the horizon up, each band starting at azimuth
+//! 0 (north, +Y) and turning east (+X); the last index is the zenith cap.
+//! With `alpha = (pi/2) / (7 n + 0.5)`, band `i` (0-based, `7 n` bands) spans
 //! altitudes `[alpha i, alpha (i+1)]` and holds `n * [30,30,24,24,18,12,6][i / n]` patches; patch `j`
 //! is centred at azimuth `2 pi j / count` and spans half a patch width to
 //! either side. The zenith cap covers altitudes above `7 n alpha`.

@@ -1,12 +1,13 @@
 //! The Perez all-weather sky (Perez, Seals and Michalsky 1993) with the
 //! luminous efficacy model of Perez et al. 1990, as gendaymtx computes it.
 //!
-//! Every clamp of gendaymtx is kept (DESIGN.md section 4): sun zenith in
-//! `[3, 90]` degrees, clearness epsilon in `[1, 11.9]`, brightness Delta in
-//! `[0.01, 0.6]` and at least 0.2 when `1.065 < epsilon < 2.8`, Kasten's air
-//! mass, the eccentricity from the day angle, a negative direct luminous
-//! efficacy floored at 0. The functions take and return `f64`; the sky
-//! matrix code decides where gendaymtx rounds to `f32`.
+//! Every clamp of gendaymtx is kept (docs/conventions.md, "Sky matrices
+//! (gendaymtx)"): sun zenith in `[3, 90]` degrees, clearness epsilon in
+//! `[1, 11.9]`, brightness Delta in `[0.01, 0.6]` and at least 0.2 when
+//! `1.065 < epsilon < 2.8`, Kasten's air mass, the eccentricity from the
+//! day angle, a negative direct luminous efficacy floored at 0. The
+//! functions take and return `f64`; the sky matrix code decides where
+//! gendaymtx rounds to `f32`.
 
 use std::f64::consts::PI;
 

@@ -1,8 +1,8 @@
 //! Solar position: Radiance's formula exactly, and a more accurate one.
 //!
-//! Conventions (DESIGN.md sections 3 and 4): angles in radians; altitude
-//! above the horizon; azimuth measured from north (+Y) turning east (+X).
-//! Longitude and standard meridian are positive **west**, as in Radiance's
+//! Conventions (docs/conventions.md, "Solar position"): angles in radians;
+//! altitude above the horizon; azimuth measured from north (+Y) turning
+//! east (+X). Longitude and standard meridian are positive **west**, as in Radiance's
 //! `.wea` files and `sun.c`; hours are local standard (clock) time, Feb 29
 //! excluded from the day count as gendaymtx does.
 //!

@@ -2,7 +2,8 @@
 //! independent, content-addressed work units.
 //!
 //! What is simulated follows from the scene and the outputs
-//! (DESIGN.md section 5):
+//! (docs/design.md, "The pipeline: simulate only what the scene calls
+//! for"):
 //! - no window group (no BSDF material, none configured): two-phase, one
 //!   daylight-coefficient matrix per grid;
 //! - window groups: three-phase, V per grid (all windows at once, 145

@@ -10,9 +10,10 @@
 //! DGP = 5.87e-5 Ev + 0.092 log10(1 + sum L_s^2 omega_s / (Ev^1.87 P_s^2)) + 0.159,
 //!
 //! capped at 1 and multiplied, when Ev < 1000 lux, by the low-light
-//! correction exp(0.024 Ev - 4) / (1 + exp(0.024 Ev - 4)) (DESIGN.md; an
-//! option, on by default: evalglare 3.06 no longer applies it). Also the
-//! band statistics (`-B`), zones (`-l`, `-L`), UGR and DGI.
+//! correction exp(0.024 Ev - 4) / (1 + exp(0.024 Ev - 4))
+//! (docs/conventions.md, "Glare"; an option, on by default: evalglare 3.06
+//! no longer applies it). Also the band statistics (`-B`), zones (`-l`,
+//! `-L`), UGR and DGI.
 //!
 //! The threshold follows evalglare's `-b`: a value above 100 is a
 //! luminance in cd/m2 (default 2000, as evalglare 3); otherwise it is a
@@ -82,7 +83,7 @@ pub struct GlareOptions {
     /// `-l` / `-L`: zones.
     pub zones: Option<Zones>,
     /// Multiply DGP by the low-light correction when Ev < 1000 lux
-    /// (DESIGN.md section 4, evalglare 1.03 to 2.x). Default on.
+    /// (docs/conventions.md, "Glare"; evalglare 1.03 to 2.x). Default on.
     /// evalglare 3.06 (pyradiance 1.3.1) prints DGP without it: turn it off
     /// to compare with that version.
     pub low_light_correction: bool,
@@ -218,7 +219,7 @@ pub struct GlareResult {
 }
 
 /// DGP from Ev and the sources' `(L, omega, P)`, with the low-light
-/// correction (DESIGN.md section 4; evalglare's `get_dgp`).
+/// correction (docs/conventions.md, "Glare"; evalglare's `get_dgp`).
 pub fn dgp(ev: f64, sources: impl IntoIterator<Item = (f64, f64, f64)>) -> f64 {
     low_light_correction(ev) * dgp_uncorrected(ev, sources)
 }

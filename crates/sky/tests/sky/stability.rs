@@ -2,8 +2,9 @@
 //! `stability_*`): the sun at and just below the horizon, DNI at night and
 //! DHI = 0, polar day and night at Longyearbyen, and NaN or overflowing
 //! numbers in weather files reported with their line. References are
-//! independent of the crate: patch centres from DESIGN.md's formulas,
-//! nearest patches by brute force, the declination bound of the altitude.
+//! independent of the crate: patch centres from the formulas of
+//! docs/conventions.md ("Sky patches"), nearest patches by brute force,
+//! the declination bound of the altitude.
 
 use std::f64::consts::PI;
 
@@ -13,10 +14,11 @@ use daylight_sky::{perez, sky_matrix, sun_compact, weather, SkyOptions, Weather}
 use crate::common::assert_clean;
 use crate::hard_cases::wea;
 
-/// Patch centre directions of MF:n from DESIGN.md section 3 (row 0, the
-/// ground, is `None`): band height alpha = (pi/2) / (7n + 0.5), band i has
-/// n [30,30,24,24,18,12,6][i/n] patches at altitude alpha (i + 0.5),
-/// azimuth 2 pi j / count from north turning east; the last is the zenith.
+/// Patch centre directions of MF:n from docs/conventions.md, "Sky
+/// patches" (row 0, the ground, is `None`): band height alpha = (pi/2) /
+/// (7n + 0.5), band i has n [30,30,24,24,18,12,6][i/n] patches at altitude
+/// alpha (i + 0.5), azimuth 2 pi j / count from north turning east; the
+/// last is the zenith.
 fn centres(n: usize) -> Vec<Option<[f64; 3]>> {
     const COUNTS: [usize; 7] = [30, 30, 24, 24, 18, 12, 6];
     let alpha = (PI / 2.) / (7. * n as f64 + 0.5);
@@ -49,8 +51,8 @@ fn nearest(centres: &[Option<[f64; 3]>], d: [f64; 3]) -> Vec<(usize, f64)> {
     v
 }
 
-/// Solid angles from DESIGN.md: 2 pi (sin a(i+1) - sin a i) / count, the
-/// zenith 2 pi (1 - cos(alpha / 2)).
+/// Solid angles from docs/conventions.md: 2 pi (sin a(i+1) - sin a i) /
+/// count, the zenith 2 pi (1 - cos(alpha / 2)).
 fn solid_angles(n: usize) -> Vec<f64> {
     const COUNTS: [usize; 7] = [30, 30, 24, 24, 18, 12, 6];
     let alpha = (PI / 2.) / (7. * n as f64 + 0.5);
@@ -247,8 +249,8 @@ fn stability_polar_day_and_night_at_78_north() {
     assert_eq!(w.records.len(), 8760);
     let site = w.location.site();
     let lat = 78.22f64;
-    // Radiance's declination (DESIGN.md 4); over a day the altitude stays
-    // within [lat + dec - 90, 90 - |lat - dec|]
+    // Radiance's declination (docs/conventions.md, "Solar position"); over
+    // a day the altitude stays within [lat + dec - 90, 90 - |lat - dec|]
     let dec = |jd: i32| (0.4093 * (2. * PI * (jd - 81) as f64 / 365.).sin()).to_degrees();
     let (mut night, mut day) = (Vec::new(), Vec::new());
     for (i, r) in w.records.iter().enumerate() {
