@@ -181,6 +181,7 @@ pub struct TraceScene {
     /// Each BSDF material's packed record for the GPU tracer (or why it
     /// cannot have one), built on first use (a sampling table takes a
     /// moment) and kept for later calls; indexed as `materials`.
+    #[cfg_attr(not(feature = "gpu"), allow(dead_code))]
     pub(crate) packed: Vec<std::sync::OnceLock<PackedRecord>>,
 }
 
@@ -681,6 +682,7 @@ impl ClipBits {
 
 // Read access for the GPU backend (gpu.rs), which builds its buffers from
 // the same receivers.
+#[cfg_attr(not(feature = "gpu"), allow(dead_code))]
 impl Receivers {
     pub(crate) fn sky_layout(&self) -> Option<&ReinhartSky> {
         self.sky.as_ref()

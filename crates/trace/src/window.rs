@@ -231,6 +231,7 @@ impl Window {
 
     /// The triangles and their cumulative area fractions, for the GPU's
     /// copy of [`Window::point`].
+    #[cfg_attr(not(feature = "gpu"), allow(dead_code))]
     pub(crate) fn sampling(&self) -> (&[[DVec3; 3]], &[f64]) {
         (&self.triangles, &self.cdf)
     }
