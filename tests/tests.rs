@@ -30,3 +30,5 @@ mod study;
 mod outputs;
 // The programs under examples/, run.
 mod examples;
+// Meaningless or oversized settings refused before tracing (issue 20).
+mod reliability;

@@ -163,6 +163,10 @@ pub struct Simulation {
     /// or klems.
     #[serde(default)]
     pub sun_bsdf: SunBsdf,
+    /// The most memory a run may use, in GB (10^9 bytes): the plan
+    /// estimates every stage's peak and refuses a run that would not fit.
+    /// Default: half of this machine's physical memory.
+    pub max_memory_gb: Option<f64>,
 }
 
 /// The BSDF of the five-phase sun term (`simulation.sun_bsdf`).

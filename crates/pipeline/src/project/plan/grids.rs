@@ -29,7 +29,14 @@ pub(super) fn read_grids(
     let mut grids = Vec::new();
     for (i, g) in c.sensors.iter().enumerate() {
         let path = p.existing(&format!("sensors[{i}].file"), &g.file)?;
-        let senders = read_pts(&path)?
+        let sensors = read_pts(&path)?;
+        if sensors.is_empty() {
+            return Err(ProjectError::Config {
+                path: path.clone(),
+                message: format!("sensors[{i}].file = {:?}: no sensor in the file", g.file),
+            });
+        }
+        let senders = sensors
             .iter()
             .map(|s| Sender::Sensor {
                 origin: s.pos,
@@ -50,15 +57,8 @@ pub(super) fn read_grids(
         let path = p.existing(&format!("views[{i}].file"), &v.file)?;
         let view = View::from_file(&path)?;
         let setup = view.setup()?;
+        // Checked in range by the validation stage.
         let [x, y] = v.resolution;
-        if x == 0 || y == 0 || x * y > 4096 * 4096 {
-            return Err(ProjectError::Config {
-                path: p.path.clone(),
-                message: format!(
-                    "views[{i}].resolution = [{x}, {y}]: expected 1..4096 pixels each way"
-                ),
-            });
-        }
         let mut hours = Vec::new();
         for (j, h) in v.hours.iter().enumerate() {
             hours.push(record_of(weather, h).ok_or_else(|| ProjectError::Config {

@@ -17,15 +17,18 @@
 //!   BSDF re-runs only the products.
 //!
 //! [`resolve`] runs the stages in order, each in its own module:
-//! [`settings`] (the preset and its overrides, the method), [`windows`]
+//! [`validate`] (every configuration value in its range), [`settings`] (the preset and its overrides, the method), [`windows`]
 //! (window groups, shading states and schedules), [`grids`] (sensors and
 //! views), [`suns`] (the five-phase suns that occur and face a window) and
-//! [`units`] (cache keys and work units).
+//! [`units`] (cache keys and work units), then [`resources`] (the memory
+//! and disk of each stage, and the refusal of what cannot fit).
 
 mod grids;
+mod resources;
 mod settings;
 mod suns;
 mod units;
+mod validate;
 mod windows;
 
 use std::fmt::Write as _;
@@ -40,6 +43,8 @@ use daylight_trace::{load_scene, Sender, TraceParams, TraceScene, Window};
 use super::config::{ImageFormat, Method, SunBsdf};
 use super::{Project, ProjectError};
 use crate::backend::Choice;
+
+pub use resources::{human, physical_memory, Resources};
 
 /// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
 pub(crate) const SUN_SUBDIVISION: usize = 6;
@@ -230,11 +235,13 @@ pub struct Plan {
     pub(super) units: Vec<Unit>,
     pub(super) warnings: Vec<String>,
     pub(super) notes: Vec<String>,
+    pub(super) resources: Resources,
 }
 
 /// Resolves a project's configuration into a plan, stage by stage (reads
 /// the scene, sensors and weather; computes nothing heavy).
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
+    validate::check(p)?;
     let c = &p.config;
     let sim = &c.simulation;
     let settings = settings::Settings::of(sim);
@@ -317,7 +324,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     if suns.is_empty() && five {
         warnings.push("no sun faces a window: the five-phase sun term is zero".into());
     }
-    Ok(Plan {
+    let mut plan = Plan {
         config_path: p.path.clone(),
         method,
         weather_path,
@@ -338,7 +345,40 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         units,
         warnings,
         notes,
-    })
+        // Estimated below, from the plan itself.
+        resources: Resources::default(),
+    };
+    let limit = match sim.max_memory_gb {
+        Some(gb) => (gb * 1e9) as u64,
+        None => resources::default_memory_limit(),
+    };
+    let r = resources::estimate(&plan, limit);
+    if r.peak_memory > r.memory_limit {
+        let stage = r
+            .stages
+            .iter()
+            .max_by_key(|s| s.1)
+            .map_or("", |s| s.0.as_str());
+        return Err(ProjectError::Config {
+            path: p.path.clone(),
+            message: format!(
+                "the run needs an estimated {} of memory at its peak ({stage}), more than \
+                 simulation.max_memory_gb allows ({}{}); make the sky, the grids or the views \
+                 smaller, or raise simulation.max_memory_gb (estimated cache {}, results {})",
+                human(r.peak_memory),
+                human(r.memory_limit),
+                if sim.max_memory_gb.is_none() {
+                    format!(", half of this machine's {}", human(physical_memory()))
+                } else {
+                    String::new()
+                },
+                human(r.cache),
+                human(r.results),
+            ),
+        });
+    }
+    plan.resources = r;
+    Ok(plan)
 }
 
 impl Plan {
@@ -442,6 +482,11 @@ impl Plan {
         &self.notes
     }
 
+    /// The estimated memory and disk of the run.
+    pub fn resources(&self) -> &Resources {
+        &self.resources
+    }
+
     /// What will be computed and why, for people.
     pub fn describe(&self) -> String {
         let mut s = String::new();
@@ -500,6 +545,15 @@ impl Plan {
                 &u.key[..12]
             );
         }
+        let r = self.resources();
+        let _ = writeln!(
+            s,
+            "estimated peak memory {} (limit {}, simulation.max_memory_gb), cache {}, results {}",
+            human(r.peak_memory),
+            human(r.memory_limit),
+            human(r.cache),
+            human(r.results)
+        );
         let _ = writeln!(s, "outputs in {}:", self.out_dir.display());
         for g in &self.grids {
             match &g.kind {

@@ -1,0 +1,103 @@
+//! Plan stage zero: every configuration value checked before anything is
+//! read, traced or written: ranges, finiteness, sizes that would not fit.
+//! An error names the key and the value as the file has them.
+
+use super::super::config::Config;
+use super::super::{Project, ProjectError};
+
+/// The largest Reinhart subdivision accepted (MF:n, 144 n^2 + 1 sky
+/// patches); the memory check below refuses most large ones first.
+pub(super) const MAX_SUBDIVISION: usize = 100;
+/// The largest image side accepted, in pixels.
+pub(super) const MAX_IMAGE_SIDE: usize = 16384;
+/// The largest image accepted, in pixels (4096 x 4096).
+pub(super) const MAX_IMAGE_PIXELS: usize = 4096 * 4096;
+/// The most diffuse bounces accepted (-ab).
+const MAX_BOUNCES: u32 = 1000;
+
+/// Checks every value of `p`'s configuration that has a range.
+pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
+    let c: &Config = &p.config;
+    let bad = |key: String, message: String| ProjectError::Config {
+        path: p.path.clone(),
+        message: format!("{key}: {message}"),
+    };
+    for (i, &g) in c.site.ground_reflectance.iter().enumerate() {
+        if !g.is_finite() || !(0.0..=1.0).contains(&g) {
+            return Err(bad(
+                format!("site.ground_reflectance[{i}] = {g}"),
+                "expected a reflectance from 0 to 1".into(),
+            ));
+        }
+    }
+    let r = c.site.rotation;
+    if !r.is_finite() || r.abs() > 360.0 {
+        return Err(bad(
+            format!("site.rotation = {r}"),
+            "expected degrees from -360 to 360".into(),
+        ));
+    }
+    let sim = &c.simulation;
+    if let Some(b) = sim.bounces {
+        if b == 0 || b > MAX_BOUNCES {
+            return Err(bad(
+                format!("simulation.bounces = {b}"),
+                format!("expected 1 to {MAX_BOUNCES} diffuse bounces (-ab)"),
+            ));
+        }
+    }
+    if sim.samples == Some(0) {
+        return Err(bad(
+            "simulation.samples = 0".into(),
+            "expected at least 1 path per sensor (-ad)".into(),
+        ));
+    }
+    if let Some(w) = sim.weight_limit {
+        if !w.is_finite() || !(0.0..1.0).contains(&w) {
+            return Err(bad(
+                format!("simulation.weight_limit = {w}"),
+                "expected a weight from 0 (no roulette) to below 1 (-lw)".into(),
+            ));
+        }
+    }
+    if let Some(m) = sim.sky_subdivision {
+        if m == 0 || m > MAX_SUBDIVISION {
+            return Err(bad(
+                format!("simulation.sky_subdivision = {m}"),
+                format!("expected a Reinhart subdivision MF:1 to MF:{MAX_SUBDIVISION}"),
+            ));
+        }
+    }
+    if let Some(gb) = sim.max_memory_gb {
+        if !gb.is_finite() || gb <= 0.0 {
+            return Err(bad(
+                format!("simulation.max_memory_gb = {gb}"),
+                "expected a positive number of GB".into(),
+            ));
+        }
+    }
+    for (i, v) in c.views.iter().enumerate() {
+        let [x, y] = v.resolution;
+        let pixels = x.checked_mul(y);
+        if x == 0
+            || y == 0
+            || x > MAX_IMAGE_SIDE
+            || y > MAX_IMAGE_SIDE
+            || pixels.is_none_or(|n| n > MAX_IMAGE_PIXELS)
+        {
+            return Err(bad(
+                format!("views[{i}].resolution = [{x}, {y}]"),
+                format!(
+                    "expected 1 to {MAX_IMAGE_SIDE} pixels each way and at most {MAX_IMAGE_PIXELS} in all"
+                ),
+            ));
+        }
+        if v.samples == Some(0) {
+            return Err(bad(
+                format!("views[{i}].samples = 0"),
+                "expected at least 1 path per pixel".into(),
+            ));
+        }
+    }
+    Ok(())
+}
