@@ -126,3 +126,34 @@ fn the_plan_prints_its_memory_and_disk_estimate() {
     assert!(out.contains("estimated peak memory"), "{out}");
     assert!(out.contains("simulation.max_memory_gb"), "{out}");
 }
+
+#[test]
+fn a_weather_year_without_sun_runs_five_phase_to_zero_direct_sun() {
+    // Every irradiance zero: no sun occurs, so no sun is traced and the
+    // five-phase sun term is zero (it panicked on an empty sun list).
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(
+        dir.path(),
+        &format!("{}[output]\ndirect_sun = true\n", crate::run::FAST),
+    );
+    let wea = dir.path().join("test.wea");
+    let dark: String = std::fs::read_to_string(&wea)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let f: Vec<&str> = l.split_whitespace().collect();
+            match f.as_slice() {
+                [m, d, h, _, _] if m.parse::<u32>().is_ok() => format!("{m} {d} {h} 0 0\n"),
+                _ => format!("{l}\n"),
+            }
+        })
+        .collect();
+    std::fs::write(&wea, dark).unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (direct, _) =
+        daylight::matrix::io::read(dir.path().join("results/desks.direct.ill.mtx")).unwrap();
+    let (total, _) = daylight::matrix::io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    assert!(direct.data().iter().all(|&v| v == 0.0));
+    assert!(total.data().iter().all(|&v| v == 0.0));
+}

@@ -133,7 +133,7 @@ fn broken_configs_name_the_problem_and_write_nothing() {
 
 /// A copy of the office (blinds as a Klems BSDF) in `dir`, with the
 /// three-day test weather and `extra` appended to the config.
-fn office(dir: &Path, extra: &str) -> std::path::PathBuf {
+pub(crate) fn office(dir: &Path, extra: &str) -> std::path::PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let src = root.join("scenes/office");
     for f in [
@@ -167,7 +167,8 @@ fn office(dir: &Path, extra: &str) -> std::path::PathBuf {
     cfg
 }
 
-const FAST: &str = "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 256\n";
+pub(crate) const FAST: &str =
+    "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 256\n";
 
 #[test]
 fn the_plan_picks_three_or_five_phase_from_the_scene_and_outputs() {

@@ -747,6 +747,10 @@ pub fn patch_factors(bsdf: &Bsdf, window: &Window, suns: &[[f64; 3]]) -> Vec<f64
             (l.z != 0.0 && l.is_finite()).then(|| l.to_array())
         })
         .collect();
+    if suns.is_empty() {
+        // A year without sun (or every sun culled): nothing to weigh.
+        return Vec::new();
+    }
     let mut t = vec![0.0; FULL_BASIS_PATCHES * suns.len()];
     t.par_chunks_mut(suns.len())
         .enumerate()
