@@ -157,3 +157,18 @@ fn a_weather_year_without_sun_runs_five_phase_to_zero_direct_sun() {
     assert!(direct.data().iter().all(|&v| v == 0.0));
     assert!(total.data().iter().all(|&v| v == 0.0));
 }
+
+#[test]
+fn a_truncated_window_bsdf_is_refused_by_the_plan_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    crate::run::office(
+        dir.path(),
+        &format!(
+            "[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\nbsdf = \"cut.xml\"\n{}",
+            crate::run::FAST
+        ),
+    );
+    let xml = std::fs::read(dir.path().join("blinds30.xml")).unwrap();
+    std::fs::write(dir.path().join("cut.xml"), &xml[..xml.len() / 2]).unwrap();
+    refused(dir.path(), &["windows[0].bsdf", "cut.xml"]);
+}

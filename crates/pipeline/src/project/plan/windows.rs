@@ -29,6 +29,7 @@ pub(super) fn plan_windows(
                 path: p.path.clone(),
                 message: format!("BSDF material {:?} names no file", w.name()),
             })?;
+            check_bsdf(p, &format!("the BSDF of material {:?}", w.name()), &file)?;
             out.push(PlanWindow {
                 window: w,
                 states: vec![ShadingState {
@@ -81,6 +82,14 @@ pub(super) fn plan_windows(
                 });
             }
         }
+        for (j, st) in states.iter().enumerate() {
+            let k = if g.states.is_empty() {
+                key("bsdf")
+            } else {
+                key(&format!("states[{j}].bsdf"))
+            };
+            check_bsdf(p, &k, &st.bsdf)?;
+        }
         let n = weather.records.len();
         let schedule = match &g.schedule {
             None if states.len() > 1 => {
@@ -106,6 +115,17 @@ pub(super) fn plan_windows(
         });
     }
     Ok(out)
+}
+
+/// Parses the WINDOW XML a window state names, so that a broken file is
+/// refused by the plan, before anything is traced or written.
+fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<(), ProjectError> {
+    daylight_bsdf::Bsdf::load(file)
+        .map(|_| ())
+        .map_err(|e| ProjectError::Config {
+            path: p.path.clone(),
+            message: format!("{key}: {e}"),
+        })
 }
 
 /// One state name per non-empty line (a CSV's first field), one line per
