@@ -64,6 +64,13 @@ fn main() {
         Command::Study(a) => commands::study::run(a),
     };
     if let Err(e) = result {
+        if matches!(
+            e.downcast_ref::<daylight::project::ProjectError>(),
+            Some(daylight::project::ProjectError::Cancelled)
+        ) {
+            eprintln!("daylight: {e}");
+            std::process::exit(130);
+        }
         eprintln!("daylight: error: {e:#}");
         std::process::exit(1);
     }

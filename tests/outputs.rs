@@ -42,7 +42,8 @@ pub fn hashes(dir: &Path) -> String {
     let mut names: Vec<String> = std::fs::read_dir(&results)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| !n.starts_with("summary.") && n != "cache")
+        // The summary holds timings; dot files are the folder's bookkeeping.
+        .filter(|n| !n.starts_with("summary.") && !n.starts_with(".") && n != "cache")
         .collect();
     names.sort();
     let here = dir.display().to_string();

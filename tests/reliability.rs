@@ -172,3 +172,140 @@ fn a_truncated_window_bsdf_is_refused_by_the_plan_and_nothing_is_written() {
     std::fs::write(dir.path().join("cut.xml"), &xml[..xml.len() / 2]).unwrap();
     refused(dir.path(), &["windows[0].bsdf", "cut.xml"]);
 }
+
+/// Files whose names mark a temporary or staging file, under `dir`.
+fn leftovers(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for sub in [dir.to_path_buf(), dir.join("cache")] {
+        if let Ok(rd) = std::fs::read_dir(&sub) {
+            for e in rd.flatten() {
+                let n = e.file_name().to_string_lossy().into_owned();
+                if n.ends_with(".tmp")
+                    || n.starts_with(".daylight-staging")
+                    || n == ".daylight.lock"
+                {
+                    out.push(n);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The office at enough paths that a run takes a few seconds.
+fn slow_office(dir: &Path) -> std::path::PathBuf {
+    crate::run::office(
+        dir,
+        "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 4096\n[output]\ndirect_sun = true\n",
+    )
+}
+
+/// Starts `daylight run` on `cfg`, waits until its first traced unit is
+/// cached, then sends `signal` and waits for it to end.
+fn interrupted(cfg: &Path, signal: &str) -> std::process::ExitStatus {
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_daylight"))
+        .args(["run", "-q", cfg.to_str().unwrap()])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let cache = cfg.parent().unwrap().join("results/cache");
+    let t0 = std::time::Instant::now();
+    while t0.elapsed().as_secs() < 60 {
+        let units = std::fs::read_dir(&cache)
+            .map(|rd| {
+                rd.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().ends_with(".mtx"))
+                    .count()
+            })
+            .unwrap_or(0);
+        if units >= 2 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let pid = child.id().to_string();
+    std::process::Command::new("kill")
+        .args([signal, &pid])
+        .status()
+        .unwrap();
+    child.wait().unwrap()
+}
+
+#[test]
+fn an_interrupted_run_leaves_no_temporary_file_and_resumes_to_the_same_results() {
+    let reference = tempfile::tempdir().unwrap();
+    let cfg = slow_office(reference.path());
+    let o = daylight(reference.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let want = std::fs::read(reference.path().join("results/desks.ill.mtx")).unwrap();
+    for signal in ["-INT", "-KILL"] {
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = slow_office(dir.path());
+        let status = interrupted(&cfg, signal);
+        assert!(!status.success(), "{signal}: the run finished first");
+        let results = dir.path().join("results");
+        if signal == "-INT" {
+            assert_eq!(status.code(), Some(130), "{signal}");
+            assert_eq!(leftovers(&results), Vec::<String>::new(), "{signal}");
+        }
+        assert!(
+            !results.join("desks.ill.mtx").exists(),
+            "{signal}: nothing is published by an interrupted run"
+        );
+        let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+        assert!(o.status.success(), "{signal}: {}", stderr(&o));
+        assert_eq!(leftovers(&results), Vec::<String>::new(), "{signal}");
+        let got = std::fs::read(results.join("desks.ill.mtx")).unwrap();
+        // The header names the config's folder: compare the data.
+        let data = |b: &[u8]| b[b.windows(2).position(|w| w == b"\n\n").unwrap()..].to_vec();
+        assert!(
+            data(&got) == data(&want),
+            "{signal}: resumed results differ"
+        );
+    }
+}
+
+#[test]
+fn a_results_folder_holds_the_outputs_of_one_run_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(dir.path(), crate::run::FAST);
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results = dir.path().join("results");
+    assert!(results.join("desks.ill.csv").exists());
+    // The same folder, the grid renamed: the first run's files go.
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(&cfg, text.replace("name = \"desks\"", "name = \"tables\"")).unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(results.join("tables.ill.csv").exists());
+    assert!(!results.join("desks.ill.csv").exists());
+    assert!(!results.join("desks.ill.mtx").exists());
+}
+
+#[test]
+fn a_second_run_into_a_locked_results_folder_fails_clearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(dir.path(), crate::run::FAST);
+    let results = dir.path().join("results");
+    std::fs::create_dir_all(&results).unwrap();
+    // Held by a live process (this test's): refused, naming the lock.
+    std::fs::write(
+        results.join(".daylight.lock"),
+        std::process::id().to_string(),
+    )
+    .unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("another daylight run"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!results.join("desks.ill.csv").exists());
+    // Left by a process that is gone: taken over.
+    std::fs::write(results.join(".daylight.lock"), "4194303999").unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!results.join(".daylight.lock").exists());
+}

@@ -1,6 +1,8 @@
 //! `daylight plan` and `daylight run`: a project from its config file.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use daylight::project::{Observer, StageReport};
 use daylight::Project;
@@ -32,13 +34,18 @@ pub fn plan(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Progress bars for stages, with ETA.
+/// Progress bars for stages, with ETA; Ctrl-C asks the run to stop.
 struct Bars {
     quiet: bool,
     bar: Option<ProgressBar>,
+    stop: Arc<AtomicBool>,
 }
 
 impl Observer for Bars {
+    fn cancelled(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
     fn start(&mut self, stage: &str, total: u64) {
         if self.quiet {
             return;
@@ -83,9 +90,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if !args.quiet && !args.json {
         eprint!("{}", plan.describe());
     }
+    // The first Ctrl-C lets the unit in flight finish (or drops it) and
+    // publishes nothing; a second one ends the process at once.
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!(
+            "daylight: interrupted; stopping after the unit in flight (Ctrl-C again to quit now)"
+        );
+    });
     let mut bars = Bars {
         quiet: args.quiet || args.json,
         bar: None,
+        stop,
     };
     let summary = plan.run(&mut bars)?;
     if args.json {

@@ -22,6 +22,7 @@
 
 pub mod config;
 mod plan;
+mod publish;
 mod run;
 
 use std::path::{Path, PathBuf};
@@ -89,6 +90,18 @@ pub enum ProjectError {
         /// What is wrong.
         message: String,
     },
+    /// Another run holds the results folder.
+    #[error("{path}: another daylight run (process {pid}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
+    Busy {
+        /// The lock file.
+        path: PathBuf,
+        /// The process holding it.
+        pid: u32,
+    },
+    /// The observer asked the run to stop (Ctrl-C): the unit in flight
+    /// was finished or dropped, nothing was published.
+    #[error("interrupted: the finished units are cached, no results were published")]
+    Cancelled,
     /// Writing results.
     #[error("{path}: {source}")]
     Io {

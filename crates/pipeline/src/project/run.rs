@@ -30,6 +30,12 @@ pub trait Observer {
     fn finish(&mut self, report: &StageReport) {
         let _ = report;
     }
+    /// Whether the run should stop (e.g. after Ctrl-C): asked between
+    /// units and between pieces of a unit; a stopped run publishes
+    /// nothing and returns [`ProjectError::Cancelled`].
+    fn cancelled(&self) -> bool {
+        false
+    }
 }
 
 /// What one stage did.
@@ -181,6 +187,7 @@ impl Plan {
     pub fn run(&self, obs: &mut dyn Observer) -> Result<Summary, ProjectError> {
         let t0 = Instant::now();
         std::fs::create_dir_all(&self.cache_dir).map_err(io_err(&self.cache_dir))?;
+        let mut results = super::publish::Results::open(&self.out_dir, &self.cache_dir)?;
         let mut stages = Vec::new();
         let mut res = Results {
             dc: vec![Vec::new(); self.grids.len()],
@@ -203,6 +210,9 @@ impl Plan {
         let mut ts: Option<Transmissions> = None;
         let skip_factors = self.daylight_skies_cached();
         for u in &self.units {
+            if obs.cancelled() {
+                return Err(ProjectError::Cancelled);
+            }
             let start = Instant::now();
             obs.start(&u.description, 1);
             let cached = match &u.kind {
@@ -211,7 +221,7 @@ impl Plan {
                         ts = Some(self.transmissions()?);
                     }
                     let ts = ts.as_ref().expect("read above");
-                    outputs.extend(self.product(*grid, &res, ts, backend)?);
+                    outputs.extend(self.product(*grid, &res, ts, backend, &mut results)?);
                     false
                 }
                 // With every D . S in the cache, the products need neither
@@ -295,13 +305,18 @@ impl Plan {
             outputs,
             seconds: t0.elapsed().as_secs_f64(),
         };
-        let json_path = self.out_dir.join("summary.json");
-        let text_path = self.out_dir.join("summary.txt");
-        summary.outputs.push(json_path.display().to_string());
-        summary.outputs.push(text_path.display().to_string());
+        for name in ["summary.json", "summary.txt"] {
+            summary
+                .outputs
+                .push(results.published(name).display().to_string());
+        }
         let json = serde_json::to_string_pretty(&summary).expect("plain data serialises");
-        write_atomic(&json_path, json.as_bytes())?;
-        write_atomic(&text_path, summary.text().as_bytes())?;
+        write_atomic(&results.staged("summary.json"), json.as_bytes())?;
+        write_atomic(&results.staged("summary.txt"), summary.text().as_bytes())?;
+        if obs.cancelled() {
+            return Err(ProjectError::Cancelled);
+        }
+        results.publish()?;
         Ok(summary)
     }
 
@@ -539,6 +554,9 @@ impl Plan {
         let mut m = Matrix::zeros(senders.len(), rec.bins(), 3);
         obs.start(what, senders.len() as u64);
         for (i, chunk) in senders.chunks(piece).enumerate() {
+            if obs.cancelled() {
+                return Err(ProjectError::Cancelled);
+            }
             let part =
                 tracer.trace_from(&self.scene, range.start + i * piece, chunk, rec, params)?;
             for r in 0..part.rows() {
@@ -744,9 +762,9 @@ impl Plan {
         res: &Results,
         ts: &Transmissions,
         backend: &dyn Backend,
+        out: &mut super::publish::Results,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
-        std::fs::create_dir_all(&self.out_dir).map_err(io_err(&self.out_dir))?;
         let mut written = Vec::new();
         match &g.kind {
             GridKind::Sensors => {
@@ -754,28 +772,28 @@ impl Plan {
                 let (e, direct) = self.hourly(grid, res, ts, &steps, backend)?;
                 if let Some(direct) = direct {
                     // The direct sun alone, for ASE (IES LM-83).
-                    let path = self.out_dir.join(format!("{}.direct.ill.mtx", g.name));
+                    let name = format!("{}.direct.ill.mtx", g.name);
                     io::write(
-                        &path,
+                        out.staged(&name),
                         &direct.to_photometric()?.transpose(),
                         &self.header("direct-sun illuminance in lux (Cds . Ssun), hours x sensors"),
                         Format::Float,
                     )?;
-                    written.push(path.display().to_string());
+                    written.push(out.published(&name).display().to_string());
                 }
                 let e = e.to_photometric()?;
                 let ill = e.transpose(); // hours x sensors, as .ill files
-                let mtx = self.out_dir.join(format!("{}.ill.mtx", g.name));
+                let mtx = format!("{}.ill.mtx", g.name);
                 io::write(
-                    &mtx,
+                    out.staged(&mtx),
                     &ill,
                     &self.header("illuminance in lux, hours x sensors"),
                     Format::Float,
                 )?;
-                let csv = self.out_dir.join(format!("{}.ill.csv", g.name));
-                write_atomic(&csv, self.csv(&ill, &steps).as_bytes())?;
-                written.push(mtx.display().to_string());
-                written.push(csv.display().to_string());
+                let csv = format!("{}.ill.csv", g.name);
+                write_atomic(&out.staged(&csv), self.csv(&ill, &steps).as_bytes())?;
+                written.push(out.published(&mtx).display().to_string());
+                written.push(out.published(&csv).display().to_string());
             }
             GridKind::View {
                 xres,
@@ -794,14 +812,15 @@ impl Plan {
                         ImageFormat::Hdr => "hdr",
                         ImageFormat::Exr => "exr",
                     };
-                    let path = self.out_dir.join(format!(
+                    let name = format!(
                         "{}_{:02}{:02}_{:02}{:02}.{ext}",
                         g.name,
                         r.month,
                         r.day,
                         r.hour.floor() as u32,
                         ((r.hour.fract()) * 60.0).round() as u32
-                    ));
+                    );
+                    let path = out.published(&name);
                     let pixels: Vec<f32> = (0..e.rows())
                         .flat_map(|p| e.element(p, j).to_vec())
                         .collect();
@@ -810,7 +829,7 @@ impl Plan {
                             path: path.clone(),
                             message,
                         })?;
-                    write_atomic(&path, &bytes)?;
+                    write_atomic(&out.staged(&name), &bytes)?;
                     written.push(path.display().to_string());
                 }
             }
