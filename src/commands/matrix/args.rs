@@ -1,23 +1,19 @@
-//! `daylight matrix`: coefficient matrices by contribution tracing, one
-//! subcommand per matrix so a Radiance user can compare step by step.
+//! The clap arguments of `daylight matrix`'s subcommands: the scene, the
+//! tracing settings, the senders and the window groups.
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
 use daylight::backend::Choice;
-use daylight::matrices::{self, MatrixJob, MatrixKind, SceneInput, Senders, WindowSelect};
-use daylight::matrix::{io, Format, Header};
-use daylight::trace::TraceParams;
 
 /// Arguments of `daylight matrix`.
 #[derive(clap::Args)]
 pub struct Args {
     #[command(subcommand)]
-    what: What,
+    pub(super) what: What,
 }
 
 #[derive(clap::Subcommand)]
-enum What {
+pub(super) enum What {
     /// Daylight coefficients of sensors (rcontrib -I+ with reinhartb.cal):
     /// one row per sensor, one column per sky patch (row 0 of a sky
     /// matrix is the ground).
@@ -67,289 +63,141 @@ Example:
 }
 
 #[derive(clap::Args)]
-struct SceneArgs {
+pub(super) struct SceneArgs {
     /// Radiance scene and material files (sky glow sources are ignored:
     /// the sky is whatever the paths escape to).
     #[arg(required = true)]
-    scene: Vec<PathBuf>,
+    pub(super) scene: Vec<PathBuf>,
     /// Demote unsupported scene types to warnings.
     #[arg(long)]
-    allow_unsupported: bool,
+    pub(super) allow_unsupported: bool,
     /// Output file (written atomically).
     #[arg(short = 'o', long)]
-    output: PathBuf,
+    pub(super) output: PathBuf,
     /// Output format.
     #[arg(long, default_value = "float")]
-    format: String,
+    pub(super) format: String,
 }
 
 #[derive(clap::Args)]
-struct TraceArgs {
+pub(super) struct TraceArgs {
     /// Diffuse bounces (-ab).
     #[arg(long, default_value_t = 4)]
-    ab: u32,
+    pub(super) ab: u32,
     /// Russian roulette weight limit (-lw).
     #[arg(long, default_value_t = 1e-4)]
-    lw: f64,
+    pub(super) lw: f64,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
-    seed: u64,
+    pub(super) seed: u64,
     /// Every reflecting surface black (the direct-only Vd and Dd).
     #[arg(long)]
-    black: bool,
+    pub(super) black: bool,
 }
 
 #[derive(clap::Args)]
-struct SendersArgs {
+pub(super) struct SendersArgs {
     /// Sensor points: x y z dx dy dz per line.
     #[arg(long, conflicts_with = "view")]
-    sensors: Option<PathBuf>,
+    pub(super) sensors: Option<PathBuf>,
     /// A view file (.vf, rvu options); one row per pixel, scanlines from
     /// the top as vwrays.
     #[arg(long)]
-    view: Option<PathBuf>,
+    pub(super) view: Option<PathBuf>,
     /// Image size for --view, as XxY.
     #[arg(long, default_value = "128x128")]
-    res: String,
+    pub(super) res: String,
 }
 
 #[derive(clap::Args)]
-struct DcArgs {
+pub(super) struct DcArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(super) scene: SceneArgs,
     #[command(flatten)]
-    trace: TraceArgs,
+    pub(super) trace: TraceArgs,
     /// Sensor points: x y z dx dy dz per line.
     #[arg(long)]
-    sensors: PathBuf,
+    pub(super) sensors: PathBuf,
     /// Reinhart sky subdivision (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 1)]
-    mf: usize,
+    pub(super) mf: usize,
     /// Paths per sensor (-ad).
     #[arg(long, default_value_t = 4096)]
-    ad: u32,
+    pub(super) ad: u32,
     /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu. The
     /// two agree within Monte Carlo noise, not path for path.
     #[arg(long, default_value = "auto")]
-    backend: Choice,
+    pub(super) backend: Choice,
 }
 
 #[derive(clap::Args)]
-struct WindowArgs {
+pub(super) struct WindowArgs {
     /// The material of the window polygons (default: every BSDF material,
     /// one group each).
     #[arg(long)]
-    window: Option<String>,
+    pub(super) window: Option<String>,
     /// Up vector of the window's Klems frame when --window names a
     /// material that has none (a BSDF material's own is used otherwise).
     #[arg(long, num_args = 3, default_values_t = [0.0, 0.0, 1.0], allow_negative_numbers = true)]
-    up: Vec<f64>,
+    pub(super) up: Vec<f64>,
 }
 
 #[derive(clap::Args)]
-struct ViewArgs {
+pub(super) struct ViewArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(super) scene: SceneArgs,
     #[command(flatten)]
-    trace: TraceArgs,
+    pub(super) trace: TraceArgs,
     #[command(flatten)]
-    senders: SendersArgs,
+    pub(super) senders: SendersArgs,
     #[command(flatten)]
-    window: WindowArgs,
+    pub(super) window: WindowArgs,
     /// Paths per sensor (-ad) or per pixel (-c).
     #[arg(long, default_value_t = 4096)]
-    ad: u32,
+    pub(super) ad: u32,
     /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
     #[arg(long, default_value = "auto")]
-    backend: Choice,
+    pub(super) backend: Choice,
     /// With --view: also write one .hdr image per column (per Klems patch
     /// of each window) into this folder, as rfluxmtx -o view_%03d.hdr.
     #[arg(long, requires = "view")]
-    images: Option<PathBuf>,
+    pub(super) images: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
-struct DaylightArgs {
+pub(super) struct DaylightArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(super) scene: SceneArgs,
     #[command(flatten)]
-    trace: TraceArgs,
+    pub(super) trace: TraceArgs,
     #[command(flatten)]
-    window: WindowArgs,
+    pub(super) window: WindowArgs,
     /// Reinhart sky subdivision (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 1)]
-    mf: usize,
+    pub(super) mf: usize,
     /// Paths per Klems patch (rfluxmtx -c).
     #[arg(short = 'c', default_value_t = 1000)]
-    c: u32,
+    pub(super) c: u32,
     /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
     #[arg(long, default_value = "auto")]
-    backend: Choice,
+    pub(super) backend: Choice,
 }
 
 #[derive(clap::Args)]
-struct SunArgs {
+pub(super) struct SunArgs {
     #[command(flatten)]
-    scene: SceneArgs,
+    pub(super) scene: SceneArgs,
     #[command(flatten)]
-    senders: SendersArgs,
+    pub(super) senders: SendersArgs,
     /// Reinhart subdivision of the sun positions (MF:n).
     #[arg(short = 'm', long = "mf", default_value_t = 6)]
-    mf: usize,
+    pub(super) mf: usize,
     /// Shadow rays per sun: 1 traces to the disk's centre (rcontrib -dj 0);
     /// more sample the 0.533-degree disk (stratified), so a slat edge that
     /// cuts it gives the part seen. More than 1 traces on the CPU.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
-    disk: u32,
+    pub(super) disk: u32,
     /// Tracer backend: auto (GPU if present, else CPU), gpu or cpu.
     #[arg(long, default_value = "auto")]
-    backend: Choice,
-}
-
-/// Runs the command: one matrix job, then the matrix written.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let (scene, kind, params, backend) = match args.what {
-        What::Dc(a) => {
-            let kind = MatrixKind::Dc {
-                sensors: a.sensors,
-                mf: a.mf,
-            };
-            (a.scene, kind, params(&a.trace, a.ad), a.backend)
-        }
-        What::View(a) => {
-            let kind = MatrixKind::View {
-                senders: senders(&a.senders)?,
-                windows: windows(&a.window),
-            };
-            if let (Some(dir), Some(vf)) = (&a.images, &a.senders.view) {
-                let (x, y) = resolution(&a.senders.res)?;
-                let job = job(&a.scene, kind, params(&a.trace, a.ad), a.backend);
-                let t = traced("V", &job)?;
-                let n = matrices::column_images(&t.matrix, vf, x, y, dir)?;
-                eprintln!("daylight: {n} images in {}", dir.display());
-                return write(&a.scene, &t.matrix);
-            }
-            (a.scene, kind, params(&a.trace, a.ad), a.backend)
-        }
-        What::Daylight(a) => {
-            let kind = MatrixKind::Daylight {
-                windows: windows(&a.window),
-                mf: a.mf,
-            };
-            (a.scene, kind, params(&a.trace, a.c), a.backend)
-        }
-        What::Sun(a) => {
-            let kind = MatrixKind::Sun {
-                senders: senders(&a.senders)?,
-                mf: a.mf,
-                disk: a.disk,
-            };
-            // Cds traces direct sunlight only: no bounces, no samples.
-            let p = TraceParams {
-                bounces: 1,
-                samples: 1,
-                weight_limit: 1e-4,
-                seed: 1,
-                black: false,
-            };
-            (a.scene, kind, p, a.backend)
-        }
-    };
-    let what = match kind {
-        MatrixKind::Dc { .. } => "DC",
-        MatrixKind::View { .. } => "V",
-        MatrixKind::Daylight { .. } => "D",
-        MatrixKind::Sun { .. } => "Cds",
-    };
-    let t = traced(what, &job(&scene, kind, params, backend))?;
-    write(&scene, &t.matrix)
-}
-
-fn job(scene: &SceneArgs, kind: MatrixKind, params: TraceParams, backend: Choice) -> MatrixJob {
-    MatrixJob {
-        scene: SceneInput {
-            files: scene.scene.clone(),
-            allow_unsupported: scene.allow_unsupported,
-        },
-        kind,
-        params,
-        backend,
-    }
-}
-
-/// Traces `job`, printing its warnings, notices and one line of what it did.
-fn traced(what: &str, job: &MatrixJob) -> anyhow::Result<matrices::Traced> {
-    let t = matrices::trace(job)?;
-    for w in &t.warnings {
-        eprintln!("daylight: warning: {w}");
-    }
-    for n in &t.notices {
-        eprintln!("daylight: {n}");
-    }
-    let m = &t.matrix;
-    eprintln!(
-        "daylight: {what} on {} {} x {} from {} paths in {:.2} s ({:.2} M paths/s)",
-        t.engine,
-        m.rows(),
-        m.cols(),
-        t.paths,
-        t.seconds,
-        t.paths as f64 / t.seconds.max(1e-9) / 1e6,
-    );
-    Ok(t)
-}
-
-fn params(t: &TraceArgs, samples: u32) -> TraceParams {
-    TraceParams {
-        bounces: t.ab,
-        samples,
-        weight_limit: t.lw,
-        seed: t.seed,
-        black: t.black,
-    }
-}
-
-fn senders(s: &SendersArgs) -> anyhow::Result<Senders> {
-    if let Some(p) = &s.sensors {
-        return Ok(Senders::Sensors(p.clone()));
-    }
-    let Some(vf) = &s.view else {
-        bail!("give the senders: --sensors FILE or --view FILE");
-    };
-    let (xres, yres) = resolution(&s.res)?;
-    Ok(Senders::View {
-        file: vf.clone(),
-        xres,
-        yres,
-    })
-}
-
-fn windows(w: &WindowArgs) -> WindowSelect {
-    match &w.window {
-        Some(name) => WindowSelect::Material {
-            name: name.clone(),
-            up: [w.up[0], w.up[1], w.up[2]],
-        },
-        None => WindowSelect::EveryBsdf,
-    }
-}
-
-fn resolution(res: &str) -> anyhow::Result<(usize, usize)> {
-    res.split_once('x')
-        .and_then(|(x, y)| Some((x.parse::<usize>().ok()?, y.parse::<usize>().ok()?)))
-        .filter(|&(x, y)| x > 0 && y > 0)
-        .with_context(|| format!("--res {res:?}: expected XxY, e.g. 128x128"))
-}
-
-fn write(a: &SceneArgs, m: &daylight::matrix::Matrix) -> anyhow::Result<()> {
-    let format = Format::from_name(&a.format)
-        .ok_or_else(|| anyhow::anyhow!("unknown format {:?} (ascii, float or double)", a.format))?;
-    io::write(
-        &a.output,
-        m,
-        &Header::with_command(super::timestep::command_line()),
-        format,
-    )?;
-    eprintln!("daylight: wrote {}", a.output.display());
-    Ok(())
+    pub(super) backend: Choice,
 }
