@@ -2,10 +2,11 @@
 //! genklemsamp: stratified points on a window polygon, and for each patch
 //! of the Klems full basis a set of directions inside that patch.
 //!
-//! Klems full basis (DESIGN.md section 3): theta bounds 0, 5, 15, 25, 35,
-//! 45, 55, 65, 75, 90 degrees with 1, 8, 16, 20, 24, 24, 24, 16, 12 patches
-//! per ring (145); patch k of a ring is centred at phi = 2 pi k / n,
-//! phi measured from local +X toward local +Y.
+//! Klems full basis (DESIGN.md section 3; its one definition is
+//! `daylight_bsdf::klems`, re-exported here): theta bounds 0, 5, 15, 25,
+//! 35, 45, 55, 65, 75, 90 degrees with 1, 8, 16, 20, 24, 24, 24, 16, 12
+//! patches per ring (145); patch k of a ring is centred at phi = 2 pi k /
+//! n, phi measured from local +X toward local +Y.
 //!
 //! Local frame: +Z is the sampling side of the window (its polygon normal,
 //! or the opposite when [`Side::Back`]), +Y is the up vector made
@@ -19,12 +20,12 @@
 use crate::triangulate::triangulate;
 use std::f64::consts::PI;
 
-/// Theta bounds of the Klems full basis rings, degrees.
-pub const THETA_BOUNDS: [f64; 10] = [0.0, 5.0, 15.0, 25.0, 35.0, 45.0, 55.0, 65.0, 75.0, 90.0];
-/// Patches per ring of the Klems full basis.
-pub const PATCHES_PER_RING: [usize; 9] = [1, 8, 16, 20, 24, 24, 24, 16, 12];
-/// Patches in the Klems full basis.
-pub const FULL_BASIS_PATCHES: usize = 145;
+/// The Klems full basis, defined once in `daylight_bsdf::klems`: theta
+/// bounds of its rings (degrees), patches per ring, and patches in all.
+pub use daylight_bsdf::klems::{
+    FULL_PATCHES as FULL_BASIS_PATCHES, FULL_PATCHES_PER_RING as PATCHES_PER_RING,
+    FULL_THETA_BOUNDS as THETA_BOUNDS,
+};
 
 /// Which side of the polygon the directions leave from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -243,6 +244,18 @@ pub fn sample_window(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn patches_are_the_bsdf_crates_full_basis() {
+        let full = daylight_bsdf::KlemsBasis::full();
+        assert_eq!(full.len(), FULL_BASIS_PATCHES);
+        for i in 0..FULL_BASIS_PATCHES {
+            let (p, r) = (patch(i), full.ring_of(i).unwrap());
+            assert_eq!((p.n, p.k), (r.nphis, i - r.first));
+            assert_eq!(p.theta_lo, r.theta_lo.to_radians());
+            assert_eq!(p.theta_hi, r.theta_hi.to_radians());
+        }
+    }
 
     #[test]
     fn basis_is_full_klems() {

@@ -44,10 +44,32 @@ pub struct KlemsBasis {
     len: usize,
 }
 
+/// Theta bounds of the rings of the Klems full basis, degrees: the one
+/// definition of the basis that the window sampler
+/// (`daylight_accel::klems`), the tracers and the packed BSDFs share.
+pub const FULL_THETA_BOUNDS: [f64; FULL_RINGS + 1] =
+    [0.0, 5.0, 15.0, 25.0, 35.0, 45.0, 55.0, 65.0, 75.0, 90.0];
+/// Patches per ring of the Klems full basis.
+pub const FULL_PATCHES_PER_RING: [usize; FULL_RINGS] = [1, 8, 16, 20, 24, 24, 24, 16, 12];
+/// Rings of the Klems full basis.
+pub const FULL_RINGS: usize = 9;
+/// Patches of the Klems full basis.
+pub const FULL_PATCHES: usize = 145;
+
+const _: () = {
+    let mut n = 0;
+    let mut r = 0;
+    while r < FULL_RINGS {
+        n += FULL_PATCHES_PER_RING[r];
+        r += 1;
+    }
+    assert!(n == FULL_PATCHES);
+};
+
 const FULL: (&str, &[f64], &[usize]) = (
     "LBNL/Klems Full",
-    &[0., 5., 15., 25., 35., 45., 55., 65., 75., 90.],
-    &[1, 8, 16, 20, 24, 24, 24, 16, 12],
+    &FULL_THETA_BOUNDS,
+    &FULL_PATCHES_PER_RING,
 );
 const HALF: (&str, &[f64], &[usize]) = (
     "LBNL/Klems Half",

@@ -85,12 +85,14 @@ use crate::bsdf::{Bsdf, Distribution};
 use crate::flat::{eval_flat, FlatBsdf, GpuBsdfHeader};
 use crate::klems::KlemsBasis;
 
-/// Patches of the sampling basis on one side (the Klems full basis).
-pub const TABLE_PATCHES: usize = 145;
-/// Bins of the sampling table per row and rows: both sides.
+/// Patches of the sampling basis on one side (the Klems full basis;
+/// `PBSDF_PATCHES` in `shaders/bsdf_packed.wgsl`).
+pub const TABLE_PATCHES: usize = crate::klems::FULL_PATCHES;
+/// Bins of the sampling table per row and rows: both sides
+/// (`PBSDF_BINS`).
 pub const TABLE_BINS: usize = 2 * TABLE_PATCHES;
 /// Rings of the sampling basis.
-pub const TABLE_RINGS: usize = 9;
+pub const TABLE_RINGS: usize = crate::klems::FULL_RINGS;
 /// Words of the shared prefix: the sampling basis, 4 per ring.
 pub const PREFIX_WORDS: usize = 4 * TABLE_RINGS;
 /// Defensive fraction of records whose table is only an estimate.
