@@ -89,8 +89,8 @@ fn info(file: &PathBuf) -> anyhow::Result<()> {
     println!("data: {:?}", b.structure);
     for c in &b.components {
         let side = match c.kind.incident {
-            Side::Front => "front (+Z, room)",
-            Side::Back => "back (-Z, exterior)",
+            Side::Interior => "front (+Z, room)",
+            Side::Exterior => "back (-Z, exterior)",
         };
         let what = match &c.dist {
             Distribution::Klems(m) => format!(

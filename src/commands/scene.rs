@@ -2,7 +2,7 @@
 //! rays (views as vwrays does, sensors, floor grids, Klems window samples).
 
 use anyhow::{bail, Context};
-use daylight_accel::klems::{sample_window, Side};
+use daylight_accel::klems::{sample_window, NormalSide};
 use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
 use daylight_scene::sensors::{format_pts, grid_on_polygon, read_pts, GridSpec};
 use daylight_scene::view::View;
@@ -287,7 +287,11 @@ fn rays(r: Rays, out: &mut impl Write) -> anyhow::Result<()> {
             seed,
         } => {
             let s = load(&files)?;
-            let side = if back { Side::Back } else { Side::Front };
+            let side = if back {
+                NormalSide::Against
+            } else {
+                NormalSide::Along
+            };
             for w in sample_window(&polygon(&s, &name)?, side, up, samples, seed)? {
                 let [a, b, c] = w.origin;
                 let [d, e, f] = w.dir;

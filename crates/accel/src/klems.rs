@@ -9,7 +9,7 @@
 //! n, phi measured from local +X toward local +Y.
 //!
 //! Local frame: +Z is the sampling side of the window (its polygon normal,
-//! or the opposite when [`Side::Back`]), +Y is the up vector made
+//! or the opposite when [`NormalSide::Against`]), +Y is the up vector made
 //! perpendicular to Z (Radiance's `u=+Z`), +X = Y x Z. Directions within a
 //! patch are uniform in projected solid angle (cos^2 theta linear, phi
 //! linear), so a sample's weight is the patch's projected solid angle
@@ -27,13 +27,16 @@ pub use daylight_bsdf::klems::{
     FULL_THETA_BOUNDS as THETA_BOUNDS,
 };
 
-/// Which side of the polygon the directions leave from.
+/// Which side of the polygon the directions leave from, named after the
+/// polygon's normal (right-hand rule on its vertex order). Geometry only:
+/// which side is the room is the caller's to know (a BSDF's sides are
+/// `daylight_bsdf::Side`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Side {
-    /// Along the polygon's normal (right-hand rule on its vertex order).
-    Front,
+pub enum NormalSide {
+    /// Along the normal.
+    Along,
     /// Against it.
-    Back,
+    Against,
 }
 
 /// One sample: a point on the window and a direction leaving it.
@@ -146,7 +149,7 @@ pub enum SampleError {
 }
 
 /// The window's local frame (X, Y, Z) for a side and an up vector.
-pub fn frame(verts: &[V3], side: Side, up: V3) -> Result<[V3; 3], SampleError> {
+pub fn frame(verts: &[V3], side: NormalSide, up: V3) -> Result<[V3; 3], SampleError> {
     let mut n = [0.0; 3];
     for i in 0..verts.len() {
         let a = verts[i];
@@ -156,7 +159,7 @@ pub fn frame(verts: &[V3], side: Side, up: V3) -> Result<[V3; 3], SampleError> {
         n[2] += (a[0] - b[0]) * (a[1] + b[1]);
     }
     let mut z = unit(n).ok_or(SampleError::ZeroArea)?;
-    if side == Side::Back {
+    if side == NormalSide::Against {
         z = z.map(|c| -c);
     }
     let y = unit(sub(up, z.map(|c| c * dot(up, z)))).ok_or(SampleError::UpParallel)?;
@@ -171,7 +174,7 @@ pub fn frame(verts: &[V3], side: Side, up: V3) -> Result<[V3; 3], SampleError> {
 /// order, then sample order) on the window polygon `verts`.
 pub fn sample_window(
     verts: &[V3],
-    side: Side,
+    side: NormalSide,
     up: V3,
     per_patch: usize,
     seed: u64,
@@ -279,10 +282,10 @@ mod tests {
             [2.0, 0.0, 2.5],
             [0.0, 0.0, 2.5],
         ];
-        let [fx, fy, fz] = frame(&w, Side::Front, [0.0, 0.0, 1.0]).unwrap();
+        let [fx, fy, fz] = frame(&w, NormalSide::Along, [0.0, 0.0, 1.0]).unwrap();
         assert!((fz[1] + 1.0).abs() < 1e-12, "{fz:?}");
         assert!((fy[2] - 1.0).abs() < 1e-12);
-        let s = sample_window(&w, Side::Front, [0.0, 0.0, 1.0], 16, 7).unwrap();
+        let s = sample_window(&w, NormalSide::Along, [0.0, 0.0, 1.0], 16, 7).unwrap();
         assert_eq!(s.len(), 145 * 16);
         let mut cos2 = vec![0.0; 145];
         for x in &s {
@@ -311,16 +314,16 @@ mod tests {
         // Same seed, same samples; the back side mirrors the normal.
         assert_eq!(
             s,
-            sample_window(&w, Side::Front, [0.0, 0.0, 1.0], 16, 7).unwrap()
+            sample_window(&w, NormalSide::Along, [0.0, 0.0, 1.0], 16, 7).unwrap()
         );
-        let b = sample_window(&w, Side::Back, [0.0, 0.0, 1.0], 1, 7).unwrap();
+        let b = sample_window(&w, NormalSide::Against, [0.0, 0.0, 1.0], 1, 7).unwrap();
         assert!(b.iter().all(|x| x.dir[1] > 0.0));
         assert_eq!(
-            sample_window(&w[..2], Side::Front, [0.0, 0.0, 1.0], 1, 0),
+            sample_window(&w[..2], NormalSide::Along, [0.0, 0.0, 1.0], 1, 0),
             Err(SampleError::ZeroArea)
         );
         assert_eq!(
-            sample_window(&w, Side::Front, [0.0, 1.0, 0.0], 1, 0),
+            sample_window(&w, NormalSide::Along, [0.0, 1.0, 0.0], 1, 0),
             Err(SampleError::UpParallel)
         );
     }

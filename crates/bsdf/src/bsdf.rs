@@ -11,39 +11,15 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use crate::document::{DataBlock, DataStructure, Document, Scattering, Wavelength, WindowSide};
+use crate::document::{DataBlock, DataStructure, Document, Scattering, Wavelength};
 use crate::error::{BsdfError, ErrorKind};
 use crate::klems::{KlemsBasis, KlemsMatrix};
 use crate::tree::{square_to_disk, SliceCell, TensorTree};
 use rayon::prelude::*;
 
-/// A side of the BSDF in Radiance's convention: `Front` is +Z, the room
-/// (WINDOW's "Back"); `Back` is -Z, the exterior (WINDOW's "Front").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Side {
-    /// +Z, the interior side.
-    Front,
-    /// -Z, the exterior side.
-    Back,
-}
-
-impl Side {
-    fn sign(self) -> f64 {
-        match self {
-            Side::Front => 1.0,
-            Side::Back => -1.0,
-        }
-    }
-
-    /// The side a vector (pointing away from the surface) lies on.
-    pub fn of(v: [f64; 3]) -> Side {
-        if v[2] > 0.0 {
-            Side::Front
-        } else {
-            Side::Back
-        }
-    }
-}
+/// The side of a BSDF, interior or exterior (defined with the document,
+/// whose WINDOW convention names them oppositely to Radiance's).
+pub use crate::document::Side;
 
 /// Which scattering a component describes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -310,12 +286,9 @@ impl Bsdf {
                 continue;
             }
             for block in &wd.blocks {
-                // WINDOW's front is Radiance's back: "Transmission Front" is
-                // light arriving from the exterior, Radiance's -Z side.
-                let incident = match block.direction.side {
-                    WindowSide::Front => Side::Back,
-                    WindowSide::Back => Side::Front,
-                };
+                // "Transmission Front" is light arriving from the exterior,
+                // Radiance's -Z side (the document maps WINDOW's names).
+                let incident = block.direction.side;
                 let kind = ComponentKind {
                     scattering: block.direction.scattering,
                     incident,
@@ -429,22 +402,22 @@ impl Bsdf {
     fn select(&self, inc: [f64; 3], out: [f64; 3]) -> (Scattering, Side, Option<&Component>) {
         let (fi, fo) = (inc[2] > 0.0, out[2] > 0.0);
         if fi && fo {
-            let s = Side::Front;
+            let s = Side::Interior;
             (
                 Scattering::Reflection,
                 s,
                 self.component(Scattering::Reflection, s),
             )
         } else if !fi && !fo {
-            let s = Side::Back;
+            let s = Side::Exterior;
             (
                 Scattering::Reflection,
                 s,
                 self.component(Scattering::Reflection, s),
             )
         } else {
-            let s = if fi { Side::Front } else { Side::Back };
-            let other = if fi { Side::Back } else { Side::Front };
+            let s = if fi { Side::Interior } else { Side::Exterior };
+            let other = if fi { Side::Exterior } else { Side::Interior };
             let c = self
                 .component(Scattering::Transmission, s)
                 .or_else(|| self.component(Scattering::Transmission, other));
@@ -460,11 +433,7 @@ impl Bsdf {
                 .component(scattering, incident)
                 .map_or(0.0, |c| c.lambertian),
             Scattering::Transmission => {
-                let other = if incident == Side::Front {
-                    Side::Back
-                } else {
-                    Side::Front
-                };
+                let other = incident.other();
                 self.component(scattering, incident)
                     .or_else(|| self.component(scattering, other))
                     .map_or(0.0, |c| c.lambertian)
@@ -492,11 +461,7 @@ impl Bsdf {
             return 0.0;
         }
         let side = Side::of(inc);
-        let other = if side == Side::Front {
-            Side::Back
-        } else {
-            Side::Front
-        };
+        let other = side.other();
         let mut sum = 0.0;
         if sflags & (DIFFUSE | R) == DIFFUSE | R {
             sum += PI * self.lambertian(Scattering::Reflection, side);
@@ -574,11 +539,7 @@ impl Bsdf {
 
     fn nondiffuse_component(&self, inc: [f64; 3], sc: Scattering) -> Option<&Component> {
         let side = Side::of(inc);
-        let other = if side == Side::Front {
-            Side::Back
-        } else {
-            Side::Front
-        };
+        let other = side.other();
         match sc {
             Scattering::Reflection => self.component(sc, side),
             Scattering::Transmission => self
@@ -830,8 +791,8 @@ impl Bsdf {
     /// part alone over the full basis. Tensor trees are first converted with
     /// [`Bsdf::to_klems`] (8 x 8 incident points per patch); Radiance refuses them.
     pub fn transmission_matrix(&self) -> daylight_matrix::Matrix {
-        let tb = self.component(Scattering::Transmission, Side::Back);
-        let tf = self.component(Scattering::Transmission, Side::Front);
+        let tb = self.component(Scattering::Transmission, Side::Exterior);
+        let tf = self.component(Scattering::Transmission, Side::Interior);
         let any_tree = [tb, tf]
             .iter()
             .flatten()

@@ -129,14 +129,46 @@ pub enum Scattering {
     Reflection,
 }
 
-/// A side in WINDOW's convention, as written in `<WavelengthDataDirection>`:
-/// `Front` is the exterior. (Radiance's front, +Z, is WINDOW's back.)
+/// A side of a BSDF (of the fenestration it describes): the room or the
+/// outside. One enum for both conventions that name them, which name them
+/// oppositely: Radiance's front (+Z of the BSDF frame) is the interior and
+/// its back (-Z) the exterior; WINDOW's (and the XML's
+/// `<WavelengthDataDirection>`) "Front" is the exterior and "Back" the
+/// interior.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum WindowSide {
-    /// WINDOW front: the exterior side.
-    Front,
-    /// WINDOW back: the interior side.
-    Back,
+pub enum Side {
+    /// The room: +Z of the BSDF frame, Radiance's front, WINDOW's back.
+    Interior,
+    /// The outside: -Z, Radiance's back, WINDOW's front.
+    Exterior,
+}
+
+impl Side {
+    /// +1 for the interior (+Z), -1 for the exterior.
+    pub(crate) fn sign(self) -> f64 {
+        match self {
+            Side::Interior => 1.0,
+            Side::Exterior => -1.0,
+        }
+    }
+
+    /// The side a vector (BSDF frame, pointing away from the surface)
+    /// lies on: interior for z > 0.
+    pub fn of(v: [f64; 3]) -> Side {
+        if v[2] > 0.0 {
+            Side::Interior
+        } else {
+            Side::Exterior
+        }
+    }
+
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Interior => Side::Exterior,
+            Side::Exterior => Side::Interior,
+        }
+    }
 }
 
 /// `<WavelengthDataDirection>`, e.g. "Transmission Front".
@@ -144,8 +176,8 @@ pub enum WindowSide {
 pub struct DataDirection {
     /// Transmission or reflection.
     pub scattering: Scattering,
-    /// The incident side, in WINDOW's convention.
-    pub side: WindowSide,
+    /// The incident side ("Front" in the file is [`Side::Exterior`]).
+    pub side: Side,
 }
 
 impl DataDirection {
@@ -163,8 +195,9 @@ impl DataDirection {
             _ => return None,
         };
         let side = match b.as_str() {
-            "front" => WindowSide::Front,
-            "back" => WindowSide::Back,
+            // WINDOW's front is the exterior.
+            "front" => Side::Exterior,
+            "back" => Side::Interior,
             _ => return None,
         };
         Some(Self { scattering, side })

@@ -39,19 +39,22 @@ pub mod kind {
     pub const KLEMS: u32 = 5;
 }
 
-/// Component slots in [`GpuBsdfHeader::components`], Radiance's sides.
+/// Component slots in [`GpuBsdfHeader::components`], by incident
+/// [`Side`].
 pub mod slot {
-    /// Reflection, incident from the front (+Z, room side).
-    pub const REFLECT_FRONT: usize = 0;
-    /// Reflection, incident from the back (-Z, exterior).
-    pub const REFLECT_BACK: usize = 1;
-    /// Transmission, incident from the front (+Z).
-    pub const TRANSMIT_FRONT: usize = 2;
-    /// Transmission, incident from the back (-Z).
-    pub const TRANSMIT_BACK: usize = 3;
+    /// Reflection, incident from the interior (+Z, Radiance's front).
+    pub const REFLECT_INTERIOR: usize = 0;
+    /// Reflection, incident from the exterior (-Z, Radiance's back).
+    pub const REFLECT_EXTERIOR: usize = 1;
+    /// Transmission, incident from the interior (+Z).
+    pub const TRANSMIT_INTERIOR: usize = 2;
+    /// Transmission, incident from the exterior (-Z).
+    pub const TRANSMIT_EXTERIOR: usize = 3;
 }
 
-/// One component: 48 bytes, WGSL `GpuComponent`.
+/// One component: 48 bytes, read by word in `shaders/bsdf_packed.wgsl`
+/// (`PBSDF_COMPONENT_WORDS` words at the `PBSDF_C_*` offsets, `kind`
+/// first).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuComponent {
@@ -71,10 +74,10 @@ pub struct GpuComponent {
     pub ninc: u32,
     /// Lambertian BSDF value (1/sr) added to every lookup of this slot.
     pub lambertian: f32,
-    /// 1 when the data describes light incident from the front (+Z), 0 from
-    /// the back. A transmission slot filled by reciprocity holds the other
+    /// 1 when the data describes light incident from the interior (+Z), 0
+    /// from the exterior. A transmission slot filled by reciprocity holds the other
     /// side's data, and the pair is swapped before the lookup.
-    pub incident_front: u32,
+    pub incident_interior: u32,
     /// Padding to 48 bytes (always 0).
     pub pad: [u32; 3],
 }
@@ -202,18 +205,14 @@ impl FlatBsdf {
             rings: Vec::new(),
         };
         let slots = [
-            (Scattering::Reflection, Side::Front),
-            (Scattering::Reflection, Side::Back),
-            (Scattering::Transmission, Side::Front),
-            (Scattering::Transmission, Side::Back),
+            (Scattering::Reflection, Side::Interior),
+            (Scattering::Reflection, Side::Exterior),
+            (Scattering::Transmission, Side::Interior),
+            (Scattering::Transmission, Side::Exterior),
         ];
         let mut done: Vec<(*const Component, GpuComponent)> = Vec::new();
         for (k, (sc, side)) in slots.into_iter().enumerate() {
-            let other = if side == Side::Front {
-                Side::Back
-            } else {
-                Side::Front
-            };
+            let other = side.other();
             let comp = bsdf.component(sc, side).or_else(|| {
                 (sc == Scattering::Transmission)
                     .then(|| bsdf.component(sc, other))
@@ -222,7 +221,7 @@ impl FlatBsdf {
             let mut g = GpuComponent::zeroed();
             g.lambertian = bsdf.lambertian(sc, side) as f32;
             if let Some(c) = comp {
-                g.incident_front = (c.kind.incident == Side::Front) as u32;
+                g.incident_interior = (c.kind.incident == Side::Interior) as u32;
                 if let Some((_, prev)) = done.iter().find(|(p, _)| std::ptr::eq(*p, c)) {
                     g = GpuComponent {
                         lambertian: g.lambertian,
@@ -397,10 +396,10 @@ pub fn eval_flat(f: &FlatBsdf, inc: [f32; 3], out: [f32; 3]) -> f32 {
     let fi = inc[2] > 0.0;
     let fo = out[2] > 0.0;
     let s = match (fi, fo) {
-        (true, true) => slot::REFLECT_FRONT,
-        (false, false) => slot::REFLECT_BACK,
-        (true, false) => slot::TRANSMIT_FRONT,
-        (false, true) => slot::TRANSMIT_BACK,
+        (true, true) => slot::REFLECT_INTERIOR,
+        (false, false) => slot::REFLECT_EXTERIOR,
+        (true, false) => slot::TRANSMIT_INTERIOR,
+        (false, true) => slot::TRANSMIT_EXTERIOR,
     };
     let c = f.header.components[s];
     let mut value = c.lambertian;
@@ -410,7 +409,7 @@ pub fn eval_flat(f: &FlatBsdf, inc: [f32; 3], out: [f32; 3]) -> f32 {
     // Orient the pair: transmission data describes light arriving on its
     // own incident side; a slot filled by reciprocity swaps the vectors.
     let (mut i, mut o) = (inc, out);
-    if s >= slot::TRANSMIT_FRONT && (c.incident_front == 1) != fi {
+    if s >= slot::TRANSMIT_INTERIOR && (c.incident_interior == 1) != fi {
         std::mem::swap(&mut i, &mut o);
     }
     if c.kind == kind::KLEMS {

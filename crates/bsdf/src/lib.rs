@@ -10,7 +10,9 @@
 //!   room; its back (-Z) faces the exterior. This is the reverse of WINDOW 6,
 //!   whose "Front" is the exterior: WINDOW's "Transmission Front" (light from
 //!   outside) is Radiance's back-incident transmission, "Reflection Front" is
-//!   Radiance's back reflection, and so on ([`Side`], [`document::WindowSide`]).
+//!   Radiance's back reflection, and so on. One enum names the sides by
+//!   what they are, [`Side::Interior`] and [`Side::Exterior`], whichever
+//!   convention a source uses.
 //! - Both the incident and the outgoing vectors are unit vectors pointing
 //!   **away** from the surface (the incident one toward the light source).
 //!   Straight-through transmission of `in` is `-in`.

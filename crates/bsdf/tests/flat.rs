@@ -75,7 +75,7 @@ fn flat_layout_is_compact_and_consistent() {
     // the front-incident transmission slot and the back one share data
     let h = flat.header.components;
     assert_eq!(h[2].first, h[3].first);
-    assert_eq!((h[2].incident_front, h[3].incident_front), (1, 1));
+    assert_eq!((h[2].incident_interior, h[3].incident_interior), (1, 1));
     let bytes: &[u8] = bytemuck::bytes_of(&flat.header);
     assert_eq!(bytes.len(), 192);
 }

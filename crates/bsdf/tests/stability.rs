@@ -226,7 +226,8 @@ fn stability_near_specular_tree_keeps_its_peak_and_total() {
     assert!(bsdf.direct_hemi(inc, flags::R | flags::SPECULAR | flags::DIFFUSE) == 0.0);
     // the background went into the Lambertian part, the peak stays
     assert!(
-        (PI * bsdf.lambertian(Scattering::Transmission, daylight_bsdf::Side::Back) - PI * b).abs()
+        (PI * bsdf.lambertian(Scattering::Transmission, daylight_bsdf::Side::Exterior) - PI * b)
+            .abs()
             < 1e-6
     );
     assert!((bsdf.eval(inc, through) - v).abs() <= 1e-6 * v);
