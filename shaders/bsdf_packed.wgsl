@@ -34,6 +34,31 @@ const PBSDF_PATCHES: u32 = 145u;
 const PBSDF_BINS: u32 = 290u;
 const PBSDF_PI: f32 = 3.14159265358979;
 
+// Word offsets within a record (the Rust twins, whose field offsets a CPU
+// test compares with these: daylight_bsdf::packed::GpuRecord for the
+// head, daylight_bsdf::flat::GpuComponent for a component and
+// daylight_bsdf::flat::GpuRing for a Klems ring). The record starts with
+// the four components, PBSDF_COMPONENT_WORDS each, then the section
+// offsets; a component's kind is its word 0, a ring's theta_hi its word 0.
+const PBSDF_COMPONENT_WORDS: u32 = 12u;
+const PBSDF_C_FIRST: u32 = 1u;
+const PBSDF_C_INC_RING: u32 = 2u;
+const PBSDF_C_INC_NRINGS: u32 = 3u;
+const PBSDF_C_OUT_RING: u32 = 4u;
+const PBSDF_C_OUT_NRINGS: u32 = 5u;
+const PBSDF_C_NINC: u32 = 6u;
+const PBSDF_C_LAMBERTIAN: u32 = 7u;
+const PBSDF_C_INCIDENT_INTERIOR: u32 = 8u;
+const PBSDF_REC_NODES: u32 = 48u;
+const PBSDF_REC_VALUES: u32 = 49u;
+const PBSDF_REC_RINGS: u32 = 50u;
+const PBSDF_REC_TABLE: u32 = 51u;
+const PBSDF_REC_DEFENSIVE: u32 = 52u;
+const PBSDF_REC_SAMPLER: u32 = 53u;
+const PBSDF_RING_WORDS: u32 = 4u;
+const PBSDF_RING_NPHIS: u32 = 1u;
+const PBSDF_RING_FIRST: u32 = 2u;
+
 fn pbsdf_f32(i: u32) -> f32 {
     return bitcast<f32>(bsdf_words[i]);
 }
@@ -42,8 +67,8 @@ fn pbsdf_f32(i: u32) -> f32 {
 
 // A tree lookup in the record at `base`; `root` counts nodes.
 fn pbsdf_tree_lookup(base: u32, root: u32, ndim: u32, pos: vec4<f32>) -> f32 {
-    let nodes = base + bsdf_words[base + 48u];
-    let values = base + bsdf_words[base + 49u];
+    let nodes = base + bsdf_words[base + PBSDF_REC_NODES];
+    let values = base + bsdf_words[base + PBSDF_REC_VALUES];
     var p = pos;
     var node = vec2<u32>(bsdf_words[nodes + 2u * root], bsdf_words[nodes + 2u * root + 1u]);
     var depth = 0u;
@@ -80,21 +105,21 @@ fn pbsdf_klems_patch(base: u32, ring0: u32, nrings: u32, v: vec3<f32>) -> u32 {
     if (!(v.z >= 0.0)) {
         return PBSDF_NONE;
     }
-    let rings = base + bsdf_words[base + 50u];
+    let rings = base + bsdf_words[base + PBSDF_REC_RINGS];
     let pol = degrees(acos(min(v.z, 1.0)));
     var azi = degrees(atan2(v.y, v.x));
     if (azi < 0.0) {
         azi = azi + 360.0;
     }
     for (var r = 0u; r < nrings; r = r + 1u) {
-        let at = rings + 4u * (ring0 + r);
-        let nphis = bsdf_words[at + 1u];
+        let at = rings + PBSDF_RING_WORDS * (ring0 + r);
+        let nphis = bsdf_words[at + PBSDF_RING_NPHIS];
         if (pol < pbsdf_f32(at)) {
             var k = u32(azi / 360.0 * f32(nphis) + 0.5);
             if (k >= nphis) {
                 k = 0u;
             }
-            return bsdf_words[at + 2u] + k;
+            return bsdf_words[at + PBSDF_RING_FIRST] + k;
         }
     }
     return PBSDF_NONE;
@@ -115,26 +140,26 @@ fn pbsdf_eval(base: u32, inc: vec3<f32>, out: vec3<f32>) -> f32 {
     } else {
         s = 3u;
     }
-    let c = base + 12u * s;
+    let c = base + PBSDF_COMPONENT_WORDS * s;
     let kind = bsdf_words[c];
-    let first = bsdf_words[c + 1u];
-    var value = pbsdf_f32(c + 7u);
+    let first = bsdf_words[c + PBSDF_C_FIRST];
+    var value = pbsdf_f32(c + PBSDF_C_LAMBERTIAN);
     if (kind == PBSDF_KIND_NONE) {
         return value;
     }
     // a transmission slot filled by reciprocity swaps the pair
     var i = inc;
     var o = out;
-    if (s >= 2u && (bsdf_words[c + 8u] == 1u) != fi) {
+    if (s >= 2u && (bsdf_words[c + PBSDF_C_INCIDENT_INTERIOR] == 1u) != fi) {
         i = out;
         o = inc;
     }
     if (kind == PBSDF_KIND_KLEMS) {
-        let ii = pbsdf_klems_patch(base, bsdf_words[c + 2u], bsdf_words[c + 3u], vec3<f32>(-i.x, -i.y, abs(i.z)));
-        let oo = pbsdf_klems_patch(base, bsdf_words[c + 4u], bsdf_words[c + 5u], vec3<f32>(o.x, o.y, abs(o.z)));
+        let ii = pbsdf_klems_patch(base, bsdf_words[c + PBSDF_C_INC_RING], bsdf_words[c + PBSDF_C_INC_NRINGS], vec3<f32>(-i.x, -i.y, abs(i.z)));
+        let oo = pbsdf_klems_patch(base, bsdf_words[c + PBSDF_C_OUT_RING], bsdf_words[c + PBSDF_C_OUT_NRINGS], vec3<f32>(o.x, o.y, abs(o.z)));
         if (ii != PBSDF_NONE && oo != PBSDF_NONE) {
-            let values = base + bsdf_words[base + 49u];
-            value = value + pbsdf_f32(values + first + oo * bsdf_words[c + 6u] + ii);
+            let values = base + bsdf_words[base + PBSDF_REC_VALUES];
+            value = value + pbsdf_f32(values + first + oo * bsdf_words[c + PBSDF_C_NINC] + ii);
         }
         return value;
     }
@@ -167,7 +192,7 @@ fn pbsdf_tree_value(base: u32, kind: u32, root: u32, i: vec3<f32>, o: vec3<f32>)
 // f(light, view) |cos light| / pdf(light): the record's table sampler or,
 // for tensor trees, their own slices.
 fn pbsdf_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
-    if (bsdf_words[base + 53u] == 1u) {
+    if (bsdf_words[base + PBSDF_REC_SAMPLER] == 1u) {
         return pbsdf_tree_sample(base, view, u);
     }
     return pbsdf_table_sample(base, view, u);
@@ -255,11 +280,11 @@ fn pbsdf_table_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
     if (vb == PBSDF_NONE) {
         return s;
     }
-    let row = base + bsdf_words[base + 51u] + vb * PBSDF_BINS;
+    let row = base + bsdf_words[base + PBSDF_REC_TABLE] + vb * PBSDF_BINS;
     let has = pbsdf_f32(row + PBSDF_BINS - 1u) > 0.0;
     var eps = 1.0;
     if (has) {
-        eps = pbsdf_f32(base + 52u);
+        eps = pbsdf_f32(base + PBSDF_REC_DEFENSIVE);
     }
     var light: vec3<f32>;
     if (u.x < eps) {
@@ -370,8 +395,8 @@ fn pbsdf_slice(base: u32, kind: u32, root: u32, fixed: vec4<f32>, reverse: bool,
         f0 = 0u;
     }
     let f1 = f0 + 1u;
-    let nodes = base + bsdf_words[base + 48u];
-    let values = base + bsdf_words[base + 49u];
+    let nodes = base + bsdf_words[base + PBSDF_REC_NODES];
+    let values = base + bsdf_words[base + PBSDF_REC_VALUES];
     var st_node: array<u32, PBSDF_STACK>;
     var st_p: array<vec4<f32>, PBSDF_STACK>;
     var st_c: array<vec3<f32>, PBSDF_STACK>; // free corner x, y and width
@@ -478,12 +503,12 @@ fn pbsdf_strategy(base: u32, slot: u32, view: vec3<f32>, key: u32) -> PbsdfSlice
     none.corner = vec2<f32>(0.0);
     none.size = 0.0;
     none.ok = true;
-    let c = base + 12u * slot;
+    let c = base + PBSDF_COMPONENT_WORDS * slot;
     let kind = bsdf_words[c];
     if (kind != PBSDF_KIND_TREE3 && kind != 4u) {
         return none;
     }
-    let reverse = slot >= 2u && (bsdf_words[c + 8u] == 1u) != (view.z > 0.0);
+    let reverse = slot >= 2u && (bsdf_words[c + PBSDF_C_INCIDENT_INTERIOR] == 1u) != (view.z > 0.0);
     var fixed: vec4<f32>;
     if (kind == PBSDF_KIND_TREE3) {
         let r = (0.5 - 1e-6) - 0.5 * sqrt(view.x * view.x + view.y * view.y);
@@ -498,7 +523,7 @@ fn pbsdf_strategy(base: u32, slot: u32, view: vec3<f32>, key: u32) -> PbsdfSlice
         let q = disk_to_square(-view.x, -view.y);
         fixed = vec4<f32>(q.x, q.y, 0.0, 0.0);
     }
-    return pbsdf_slice(base, kind, bsdf_words[c + 1u], fixed, reverse, key);
+    return pbsdf_slice(base, kind, bsdf_words[c + PBSDF_C_FIRST], fixed, reverse, key);
 }
 
 // Tensor trees: the CPU's Sampler::sample and Sampler::pdf for inc = view.
@@ -536,8 +561,8 @@ fn pbsdf_tree_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
     if (!rt.ok || !tt.ok) {
         return s;
     }
-    let lr = pbsdf_f32(base + 12u * rs + 7u);
-    let lt = pbsdf_f32(base + 12u * ts + 7u);
+    let lr = pbsdf_f32(base + PBSDF_COMPONENT_WORDS * rs + PBSDF_C_LAMBERTIAN);
+    let lt = pbsdf_f32(base + PBSDF_COMPONENT_WORDS * ts + PBSDF_C_LAMBERTIAN);
     let w = vec4<f32>(rt.total, tt.total, lr, lt);
     let total = (w.x + w.y) + (w.z + w.w);
     if (!(total > 0.0)) {
@@ -571,8 +596,8 @@ fn pbsdf_tree_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
             out_side = -side;
         }
         var corner = cell.corner;
-        let c = base + 12u * select(rs, ts, pick == 1u);
-        let reverse = pick == 1u && (bsdf_words[c + 8u] == 1u) != front;
+        let c = base + PBSDF_COMPONENT_WORDS * select(rs, ts, pick == 1u);
+        let reverse = pick == 1u && (bsdf_words[c + PBSDF_C_INCIDENT_INTERIOR] == 1u) != front;
         if (reverse) {
             // Free incident coordinates of (-x, -y): point-symmetric.
             corner = vec2<f32>(1.0) - corner - vec2<f32>(cell.size);
@@ -595,19 +620,19 @@ fn pbsdf_tree_sample(base: u32, view: vec3<f32>, u: vec4<f32>) -> PbsdfSample {
     var p = 0.0;
     if (same) {
         if (rt.total > 0.0) {
-            let c = base + 12u * rs;
-            p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + 1u], view, light);
+            let c = base + PBSDF_COMPONENT_WORDS * rs;
+            p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + PBSDF_C_FIRST], view, light);
         }
         if (lr > 0.0) {
             p = p + lr;
         }
     } else {
         if (tt.total > 0.0) {
-            let c = base + 12u * ts;
-            if ((bsdf_words[c + 8u] == 1u) != front) {
-                p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + 1u], light, view);
+            let c = base + PBSDF_COMPONENT_WORDS * ts;
+            if ((bsdf_words[c + PBSDF_C_INCIDENT_INTERIOR] == 1u) != front) {
+                p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + PBSDF_C_FIRST], light, view);
             } else {
-                p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + 1u], view, light);
+                p = p + pbsdf_tree_value(base, bsdf_words[c], bsdf_words[c + PBSDF_C_FIRST], view, light);
             }
         }
         if (lt > 0.0) {

@@ -1,8 +1,8 @@
 // pcg.wgsl: the PCG hash (Jarzynski and Olano 2020), a bijection of u32,
-// shared by the tracer's random numbers (trace_paths.wgsl) and the packed
-// BSDFs' slice reservoir (bsdf_packed.wgsl). WGSL has no includes: it is
-// prepended to both at load time (daylight_gpu::shaders::TRACE_PATHS,
-// daylight_bsdf::flat::SHADER_SOURCE).
+// shared by the tracer's random numbers (trace_sampling.wgsl) and the packed
+// BSDFs' slice reservoir (bsdf_packed.wgsl). WGSL has no includes: the
+// loader (daylight_shaders::load) puts it before the files whose
+// `// requires:` header names it.
 
 fn pcg_hash(v: u32) -> u32 {
     let state = v * 747796405u + 2891336453u;

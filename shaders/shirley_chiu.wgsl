@@ -2,9 +2,8 @@
 // unit square, the tensor-tree coordinates (Radiance's SDdisk2square and
 // SDsquare2disk), shared by the BSDF evaluation kernel (bsdf_eval.wgsl)
 // and the tracer's packed BSDFs (bsdf_packed.wgsl).
-// WGSL has no includes: it is prepended to both at load time
-// (daylight_bsdf::flat::SHADER_SOURCE, daylight_gpu::shaders::TRACE_PATHS),
-// so its names carry the SC_ prefix to stay clear of theirs.
+// WGSL has no includes: the loader (daylight_shaders::load) puts it before
+// the files whose `// requires:` header names it, so its names carry the SC_ prefix to stay clear of theirs.
 //
 // CPU twin of disk_to_square: daylight_bsdf::flat::disk_to_square_f,
 // statement for statement (the evaluation test compares the two bit for

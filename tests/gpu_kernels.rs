@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use daylight::gpu::{Binding, GpuContext, Kernel};
-use daylight_accel::gpu::{GpuHit, GpuRay, BVH_TRAVERSE_WGSL, WORKGROUP_SIZE};
+use daylight_accel::gpu::{GpuHit, GpuRay, SHADER, WORKGROUP_SIZE};
 use daylight_accel::{mesh_scene, Accel, Quality, Ray, Tessellation};
 use daylight_scene::{parse_files, ParseOptions};
 
@@ -48,7 +48,7 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
     let flat = accel.flatten().unwrap();
     let rays = rays(20_000);
     let gpu_rays: Vec<GpuRay> = rays.iter().map(GpuRay::from_ray).collect();
-    let kernel = Kernel::new(&ctx, "bvh_traverse.wgsl", BVH_TRAVERSE_WGSL, "closest_hit").unwrap();
+    let kernel = Kernel::load(&ctx, SHADER, "closest_hit").unwrap();
     let groups = (rays.len() as u32).div_ceil(WORKGROUP_SIZE);
     let out = kernel
         .run(
@@ -95,12 +95,12 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
 
 #[test]
 fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
-    use daylight_bsdf::flat::{eval_flat, GpuParams, GpuQuery, SHADER_SOURCE, WORKGROUP_SIZE};
+    use daylight_bsdf::flat::{eval_flat, GpuParams, GpuQuery, SHADER, WORKGROUP_SIZE};
     use daylight_bsdf::packed::{pack, PackedBsdf};
     let Some(ctx) = GpuContext::for_tests() else {
         return;
     };
-    let kernel = Kernel::new(&ctx, "bsdf_eval.wgsl", SHADER_SOURCE, "eval_main").unwrap();
+    let kernel = Kernel::load(&ctx, SHADER, "eval_main").unwrap();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/bsdf/tests/fixtures");
     let mut files = 0;
     for name in [

@@ -2,7 +2,9 @@
 //! and a CPU emulation of that shader over the same buffers.
 //!
 //! Layout (all little-endian, `#[repr(C)]`, `bytemuck::Pod`, sizes checked
-//! at compile time; the WGSL structs state the same layout):
+//! at compile time; the WGSL structs `Node`, `Tri`, `Ray` and `Hit` state
+//! the same layout, and a CPU test compares each with its twin through
+//! naga's layouter):
 //!
 //! - [`GpuNode`], 32 bytes: a BVH2 node. `count == 0`: an inner node whose
 //!   two children are `nodes[first]` and `nodes[first + 1]`. `count > 0`: a
@@ -25,22 +27,25 @@
 use crate::bvh::{Accel, Hit, Ray};
 use bytemuck::{Pod, Zeroable};
 
-/// The WGSL source of the traversal kernel.
-pub const BVH_TRAVERSE_WGSL: &str = include_str!("../../../shaders/bvh_traverse.wgsl");
+/// The traversal kernel's file under `shaders/`: load it with
+/// `daylight_shaders::load` (it requires no other file).
+pub const SHADER: &str = "bvh_traverse.wgsl";
 
-/// Traversal stack entries in the shader (and the emulation).
+/// Traversal stack entries in the shader (`STACK_SIZE` in
+/// `shaders/bvh_traverse.wgsl`) and the emulation.
 pub const STACK_SIZE: usize = 64;
 
-/// The `triangle` value of a miss.
+/// The `triangle` value of a miss (`MISS` in the shader).
 pub const MISS: u32 = u32::MAX;
 
 /// Workgroup size of both entry points.
 pub const WORKGROUP_SIZE: u32 = 64;
 
-/// "No hit" distance inside the traversal (WGSL has no infinity).
+/// "No hit" distance inside the traversal (WGSL has no infinity; `FAR` in
+/// the shader).
 const FAR: f32 = f32::MAX;
 
-/// A BVH2 node.
+/// A BVH2 node, the twin of `Node` in `shaders/bvh_traverse.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuNode {
@@ -54,7 +59,8 @@ pub struct GpuNode {
     pub first: u32,
 }
 
-/// A triangle in leaf order.
+/// A triangle in leaf order, the twin of `Tri` in
+/// `shaders/bvh_traverse.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuTriangle {
@@ -72,7 +78,7 @@ pub struct GpuTriangle {
     pub primitive: u32,
 }
 
-/// A ray.
+/// A ray, the twin of `Ray` in `shaders/bvh_traverse.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuRay {
@@ -86,7 +92,7 @@ pub struct GpuRay {
     pub tmax: f32,
 }
 
-/// A hit (or a miss).
+/// A hit (or a miss), the twin of `Hit` in `shaders/bvh_traverse.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuHit {
@@ -356,6 +362,55 @@ pub fn emulate(flat: &FlatBvh, ray: &GpuRay, any: bool) -> GpuHit {
         GpuHit {
             t: tmax,
             triangle: flat.triangles[best as usize].id,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use daylight_shaders::layout::{assert_twins, Wgsl};
+    use daylight_shaders::rust_layout;
+
+    /// The structs and constants shared with `shaders/bvh_traverse.wgsl`,
+    /// as naga lays them out; no GPU needed.
+    #[test]
+    fn layouts_and_constants_match_the_wgsl() {
+        let w = Wgsl::load(SHADER);
+        let node = rust_layout!(GpuNode {
+            min,
+            count,
+            max,
+            first
+        });
+        assert_twins(&w.layout("Node"), &node);
+        let tri = rust_layout!(GpuTriangle {
+            v0,
+            id,
+            v1,
+            material,
+            v2,
+            primitive,
+        });
+        assert_twins(&w.layout("Tri"), &tri);
+        let ray = rust_layout!(GpuRay {
+            origin,
+            tmin,
+            dir,
+            tmax
+        });
+        assert_twins(&w.layout("Ray"), &ray);
+        assert_twins(&w.layout("Hit"), &rust_layout!(GpuHit { t, triangle }));
+        assert_eq!(w.u32("MISS"), MISS);
+        assert_eq!(w.u32("STACK_SIZE") as usize, STACK_SIZE);
+        assert_eq!(w.f32("FAR"), FAR);
+        assert_eq!(w.f32("F32_EPSILON"), f32::EPSILON);
+        assert_eq!(w.f32("EDGE_TOLERANCE"), crate::bvh::EDGE_TOLERANCE);
+        for entry in ["closest_hit", "any_hit"] {
+            assert_eq!(w.workgroup_size(entry), Some([WORKGROUP_SIZE, 1, 1]));
+        }
+        for (var, binding) in [("nodes", 0), ("triangles", 1), ("rays", 2), ("hits", 3)] {
+            assert_eq!(w.binding(var), Some((0, binding)), "{var}");
         }
     }
 }

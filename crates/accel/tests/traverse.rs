@@ -2,7 +2,7 @@
 //! flat-buffer emulation of the WGSL kernel against obvhs (hit for hit),
 //! and the WGSL itself validated by naga.
 
-use daylight_accel::gpu::{emulate, GpuNode, GpuRay, BVH_TRAVERSE_WGSL, MISS};
+use daylight_accel::gpu::{emulate, GpuNode, GpuRay, MISS, SHADER};
 use daylight_accel::{Accel, Mesh, Quality, Ray, Triangle};
 
 /// Deterministic hash to [0, 1).
@@ -152,15 +152,17 @@ fn flat_layout_is_consistent() {
 
 #[test]
 fn wgsl_validates_with_naga() {
-    let module = naga::front::wgsl::parse_str(BVH_TRAVERSE_WGSL).unwrap_or_else(|e| {
-        panic!("{}", e.emit_to_string(BVH_TRAVERSE_WGSL));
+    let shader = daylight_shaders::load(SHADER).unwrap();
+    let src = shader.source();
+    let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| {
+        panic!("{}", e.emit_to_string(src));
     });
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
     )
     .validate(&module)
-    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(BVH_TRAVERSE_WGSL)));
+    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
     let _ = info;
     let names: Vec<&str> = module
         .entry_points

@@ -27,7 +27,8 @@ use crate::document::Scattering;
 use crate::klems::KlemsBasis;
 use crate::tree::Node;
 
-/// Component kinds in [`GpuComponent::kind`].
+/// Component kinds in [`GpuComponent::kind`] (`PBSDF_KIND_*` in
+/// `shaders/bsdf_packed.wgsl`).
 pub mod kind {
     /// No data (Lambertian part only, possibly zero).
     pub const NONE: u32 = 0;
@@ -82,7 +83,8 @@ pub struct GpuComponent {
     pub pad: [u32; 3],
 }
 
-/// The header: 4 components, 192 bytes, WGSL `GpuBsdfHeader`.
+/// The header: 4 components, 192 bytes, the first words of a record in
+/// `shaders/bsdf_packed.wgsl`.
 /// A slot with `kind == NONE` for transmission falls back on the other
 /// transmission slot (reciprocity), as in [`Bsdf::eval`]; the builder
 /// already copies it there, so the shader never has to.
@@ -93,7 +95,7 @@ pub struct GpuBsdfHeader {
     pub components: [GpuComponent; 4],
 }
 
-/// A tree node: 8 bytes, WGSL `vec2<u32>`.
+/// A tree node: 8 bytes, a `vec2<u32>` in `shaders/bsdf_packed.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuNode {
@@ -103,10 +105,13 @@ pub struct GpuNode {
     pub first: u32,
 }
 
-/// [`GpuNode::log2`] of a branch.
+/// [`GpuNode::log2`] of a branch (`PBSDF_BRANCH` in
+/// `shaders/bsdf_packed.wgsl`).
 pub const BRANCH: u32 = 0xffff_ffff;
 
-/// A Klems ring: 16 bytes, WGSL `GpuRing`.
+/// A Klems ring: 16 bytes, read by word in `shaders/bsdf_packed.wgsl`
+/// (`PBSDF_RING_WORDS` words at the `PBSDF_RING_*` offsets, `theta_hi`
+/// first).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuRing {
@@ -120,7 +125,8 @@ pub struct GpuRing {
     pub pad: u32,
 }
 
-/// A query for the compute entry point: 32 bytes, WGSL `GpuQuery`.
+/// A query for the compute entry point: 32 bytes, the twin of `GpuQuery`
+/// in `shaders/bsdf_eval.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuQuery {
@@ -130,7 +136,8 @@ pub struct GpuQuery {
     pub out: [f32; 4],
 }
 
-/// Dispatch parameters: 16 bytes, WGSL `GpuParams` (uniform).
+/// Dispatch parameters: 16 bytes, the twin of `GpuParams` in
+/// `shaders/bsdf_eval.wgsl` (uniform).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
@@ -150,7 +157,7 @@ const _: () = assert!(std::mem::size_of::<GpuRing>() == 16);
 const _: () = assert!(std::mem::size_of::<GpuQuery>() == 32);
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 16);
 
-/// Workgroup size of `eval_main` in the shader.
+/// Workgroup size of `eval_main` in `shaders/bsdf_eval.wgsl`.
 pub const WORKGROUP_SIZE: u32 = 64;
 
 /// Bindings of `shaders/bsdf_eval.wgsl`, all in group 0 (the ones between
@@ -167,20 +174,13 @@ pub mod binding {
     pub const WORDS: u32 = 10;
 }
 
-/// The WGSL source of the evaluation shader: `shaders/bsdf_eval.wgsl`
-/// after the Shirley-Chiu map, the PCG hash and the packed evaluation it
-/// calls, the tracer's own (`shaders/shirley_chiu.wgsl`, `shaders/pcg.wgsl`,
-/// `shaders/bsdf_packed.wgsl`;
-/// WGSL has no includes).
-pub const SHADER_SOURCE: &str = concat!(
-    include_str!("../../../shaders/shirley_chiu.wgsl"),
-    "\n",
-    include_str!("../../../shaders/pcg.wgsl"),
-    "\n",
-    include_str!("../../../shaders/bsdf_packed.wgsl"),
-    "\n",
-    include_str!("../../../shaders/bsdf_eval.wgsl")
-);
+/// The evaluation shader's file under `shaders/`, entry point
+/// `eval_main`: load it with `daylight_shaders::load`, which puts the
+/// Shirley-Chiu map, the PCG hash and the packed evaluation it calls
+/// before it (the tracer's own: `shaders/shirley_chiu.wgsl`,
+/// `shaders/pcg.wgsl`, `shaders/bsdf_packed.wgsl`), as its
+/// `// requires:` header says.
+pub const SHADER: &str = "bsdf_eval.wgsl";
 
 /// The flat buffers of one BSDF.
 #[derive(Debug, Clone, PartialEq)]

@@ -103,7 +103,8 @@ pub const DEFENSIVE: f32 = 0.1;
 /// under a second.
 const ESTIMATE_POINTS: usize = 2;
 
-/// The head of a record, 224 bytes; WGSL `PbsdfRecord` reads it by word.
+/// The head of a record, 224 bytes, read by word in
+/// `shaders/bsdf_packed.wgsl` (after the header, the `PBSDF_REC_*` offsets).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuRecord {
@@ -457,4 +458,85 @@ pub fn pack(records: &[&PackedBsdf], limit: u64) -> Result<(Vec<u32>, Vec<u32>),
         words.extend_from_slice(&p);
     }
     Ok((words, offsets))
+}
+
+#[cfg(test)]
+mod tests {
+    //! The layouts and constants shared with `shaders/bsdf_packed.wgsl` and
+    //! `shaders/bsdf_eval.wgsl`, as naga lays them out; no GPU needed.
+
+    use super::*;
+    use crate::flat::{self, binding, kind, GpuComponent, GpuParams, GpuQuery, GpuRing};
+    use daylight_shaders::layout::{assert_twins, Wgsl};
+    use daylight_shaders::rust_layout;
+    use std::mem::{offset_of, size_of};
+
+    fn words(bytes: usize) -> u32 {
+        assert_eq!(bytes % 4, 0);
+        (bytes / 4) as u32
+    }
+
+    #[test]
+    fn record_words_and_constants_match_the_wgsl() {
+        let w = Wgsl::load("bsdf_packed.wgsl");
+        assert_eq!(
+            w.u32("PBSDF_COMPONENT_WORDS"),
+            words(size_of::<GpuComponent>())
+        );
+        assert_eq!(offset_of!(GpuComponent, kind), 0);
+        for (name, at) in [
+            ("PBSDF_C_FIRST", offset_of!(GpuComponent, first)),
+            ("PBSDF_C_INC_RING", offset_of!(GpuComponent, inc_ring)),
+            ("PBSDF_C_INC_NRINGS", offset_of!(GpuComponent, inc_nrings)),
+            ("PBSDF_C_OUT_RING", offset_of!(GpuComponent, out_ring)),
+            ("PBSDF_C_OUT_NRINGS", offset_of!(GpuComponent, out_nrings)),
+            ("PBSDF_C_NINC", offset_of!(GpuComponent, ninc)),
+            ("PBSDF_C_LAMBERTIAN", offset_of!(GpuComponent, lambertian)),
+            (
+                "PBSDF_C_INCIDENT_INTERIOR",
+                offset_of!(GpuComponent, incident_interior),
+            ),
+            ("PBSDF_REC_NODES", offset_of!(GpuRecord, nodes)),
+            ("PBSDF_REC_VALUES", offset_of!(GpuRecord, values)),
+            ("PBSDF_REC_RINGS", offset_of!(GpuRecord, rings)),
+            ("PBSDF_REC_TABLE", offset_of!(GpuRecord, table)),
+            ("PBSDF_REC_DEFENSIVE", offset_of!(GpuRecord, defensive)),
+            ("PBSDF_REC_SAMPLER", offset_of!(GpuRecord, sampler)),
+            ("PBSDF_RING_NPHIS", offset_of!(GpuRing, nphis)),
+            ("PBSDF_RING_FIRST", offset_of!(GpuRing, first)),
+        ] {
+            assert_eq!(w.u32(name), words(at), "{name}");
+        }
+        assert_eq!(offset_of!(GpuRecord, header), 0);
+        assert_eq!(offset_of!(GpuRing, theta_hi), 0);
+        assert_eq!(w.u32("PBSDF_RING_WORDS"), words(size_of::<GpuRing>()));
+        assert_eq!(w.u32("PBSDF_KIND_NONE"), kind::NONE);
+        assert_eq!(w.u32("PBSDF_KIND_TREE3"), kind::TREE3);
+        assert_eq!(w.u32("PBSDF_KIND_KLEMS"), kind::KLEMS);
+        assert_eq!(w.u32("PBSDF_BRANCH"), flat::BRANCH);
+        assert_eq!(w.u32("PBSDF_PATCHES") as usize, TABLE_PATCHES);
+        assert_eq!(w.u32("PBSDF_BINS") as usize, TABLE_BINS);
+        assert_eq!(PREFIX_WORDS, 4 * TABLE_RINGS);
+        // The slice walk's stack holds 3 entries per branch level and one
+        // more.
+        assert!(3 * MAX_TREE_DEPTH < w.u32("PBSDF_STACK") as usize);
+        assert_eq!(w.binding("bsdf_words"), Some((0, binding::WORDS)));
+    }
+
+    #[test]
+    fn the_evaluation_kernel_matches_the_wgsl() {
+        let w = Wgsl::load(flat::SHADER);
+        let query = rust_layout!(GpuQuery { inc, out });
+        assert_twins(&w.layout("GpuQuery"), &query);
+        let params = rust_layout!(GpuParams { count, base, pad });
+        assert_twins(&w.layout("GpuParams"), &params);
+        assert_eq!(
+            w.workgroup_size("eval_main"),
+            Some([flat::WORKGROUP_SIZE, 1, 1])
+        );
+        assert_eq!(w.binding("params"), Some((0, binding::PARAMS)));
+        assert_eq!(w.binding("queries"), Some((0, binding::QUERIES)));
+        assert_eq!(w.binding("results"), Some((0, binding::RESULTS)));
+        assert_eq!(w.binding("bsdf_words"), Some((0, binding::WORDS)));
+    }
 }

@@ -2,7 +2,7 @@
 //! twin) against the f64 tree walk, and the WGSL validated with naga.
 
 use crate::common::*;
-use daylight_bsdf::flat::{eval_flat, FlatBsdf, SHADER_SOURCE};
+use daylight_bsdf::flat::{eval_flat, FlatBsdf, SHADER};
 use daylight_bsdf::{direction_from_degrees, Bsdf};
 
 fn f32v(v: [f64; 3]) -> [f32; 3] {
@@ -82,7 +82,8 @@ fn flat_layout_is_compact_and_consistent() {
 
 #[test]
 fn shader_parses_and_validates_with_naga() {
-    let module = naga::front::wgsl::parse_str(SHADER_SOURCE).expect("wgsl parses");
+    let shader = daylight_shaders::load(SHADER).expect("the shader and its requirements");
+    let module = naga::front::wgsl::parse_str(shader.source()).expect("wgsl parses");
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),

@@ -12,9 +12,12 @@ use daylight_matrix::Matrix;
 
 use crate::context::{GpuContext, GpuError};
 use crate::kernel::{Binding, Kernel};
-use crate::shaders;
 
-/// Uniforms of the kernel (16 bytes, as `Params` in the WGSL).
+/// The kernel's file under `shaders/`.
+const SHADER: &str = "glare_reduce.wgsl";
+
+/// Uniforms of the kernel (16 bytes), the twin of `Params` in
+/// `shaders/glare_reduce.wgsl` (a test compares the two layouts).
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Params {
@@ -41,12 +44,7 @@ pub type HourSums = [f32; 4];
 impl GlareReduce {
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: &GpuContext) -> Result<GlareReduce, GpuError> {
-        let kernel = Kernel::new(
-            ctx,
-            shaders::GLARE_REDUCE.file,
-            shaders::GLARE_REDUCE.source,
-            "main",
-        )?;
+        let kernel = Kernel::load(ctx, SHADER, "main")?;
         let max_binding = ctx
             .limits
             .max_storage_buffer_binding_size
@@ -77,7 +75,7 @@ impl GlareReduce {
         threshold: f32,
     ) -> Result<Vec<HourSums>, GpuError> {
         let bad = |m: String| GpuError::Runtime {
-            context: shaders::GLARE_REDUCE.file.into(),
+            context: SHADER.into(),
             message: m,
         };
         if view.cols() != sky.rows() || view.ncomp() != 3 || sky.ncomp() != 3 {
@@ -138,5 +136,24 @@ impl GlareReduce {
             t0 = t1;
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use daylight_shaders::layout::{assert_twins, Wgsl};
+    use daylight_shaders::rust_layout;
+
+    #[test]
+    fn params_match_the_wgsl() {
+        let w = Wgsl::load(SHADER);
+        let rust = rust_layout!(Params {
+            pixels,
+            patches,
+            hours,
+            threshold
+        });
+        assert_twins(&w.layout("Params"), &rust);
     }
 }

@@ -50,6 +50,19 @@ impl Kernel {
         })
     }
 
+    /// Compiles `entry` of the shader `file` of `shaders/` as the loader
+    /// assembles it ([`daylight_shaders::load`]: the file after everything
+    /// its `// requires:` headers name), labelled by the file name. A file
+    /// that is not embedded or whose headers do not resolve is a
+    /// [`GpuError::Runtime`] naming it.
+    pub fn load(ctx: &GpuContext, file: &str, entry: &str) -> Result<Kernel, GpuError> {
+        let shader = daylight_shaders::load(file).map_err(|e| GpuError::Runtime {
+            context: file.to_string(),
+            message: e.to_string(),
+        })?;
+        Kernel::new(ctx, shader.label(), shader.source(), entry)
+    }
+
     /// Uploads `data` once as a read-only storage buffer for
     /// [`Binding::Resident`] in later runs of this (or any) kernel on the
     /// same device.
@@ -301,5 +314,9 @@ mod tests {
             .err()
             .expect("fails");
         assert!(e.to_string().contains("broken.wgsl"), "{e}");
+        let e = Kernel::load(&ctx, "nothing.wgsl", "main")
+            .err()
+            .expect("fails");
+        assert!(e.to_string().contains("nothing.wgsl"), "{e}");
     }
 }

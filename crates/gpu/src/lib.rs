@@ -25,8 +25,11 @@ mod context;
 pub mod glare;
 pub mod kernel;
 mod product;
-pub mod shaders;
 
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Binding, DeviceBuffer, Kernel};
 pub use product::GpuBackend;
+
+/// The WGSL sources and their loader ([`shaders::load`]), re-exported
+/// from `daylight-shaders` for kernels built on this crate.
+pub use daylight_shaders as shaders;

@@ -11,7 +11,11 @@ use daylight_matrix::{Backend, Matrix, MatrixError};
 use crate::context::{GpuContext, GpuError};
 use crate::shaders;
 
-/// Uniform parameters of `matmul.wgsl`; the WGSL `Params` mirrors it.
+/// The kernel's file under `shaders/`.
+const SHADER: &str = "matmul.wgsl";
+
+/// Uniform parameters of `shaders/matmul.wgsl`; the WGSL `Params` mirrors
+/// it (a test compares the two layouts).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct Params {
@@ -29,6 +33,10 @@ const _: () = assert!(std::mem::size_of::<Params>() == 16);
 /// Invocations per workgroup along the hours (the WGSL `@workgroup_size`).
 const WORKGROUP: u32 = 64;
 
+/// Terms summed in order before the tree of block sums (`BLOCK` in
+/// `shaders/matmul.wgsl`).
+const BLOCK: usize = 16;
+
 /// The GPU product backend: one compute pipeline, created once.
 pub struct GpuBackend {
     ctx: GpuContext,
@@ -43,7 +51,6 @@ impl GpuBackend {
     /// the products, 15 additions within a block of 16, and the levels of
     /// the tree of block sums.
     pub fn relative_error_bound(inner: usize) -> f64 {
-        const BLOCK: usize = 16; // BLOCK in shaders/matmul.wgsl
         let blocks = inner.div_ceil(BLOCK).max(1);
         let levels = blocks.next_power_of_two().trailing_zeros() as usize;
         (BLOCK + levels + 1) as f64 / (1u64 << 24) as f64
@@ -51,23 +58,27 @@ impl GpuBackend {
 
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: GpuContext) -> Result<GpuBackend, GpuError> {
+        let shader = shaders::load(SHADER).map_err(|e| GpuError::Runtime {
+            context: SHADER.into(),
+            message: e.to_string(),
+        })?;
         let module = ctx
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(shaders::MATMUL.file),
-                source: wgpu::ShaderSource::Wgsl(shaders::MATMUL.source.into()),
+                label: Some(shader.label()),
+                source: wgpu::ShaderSource::Wgsl(shader.source().into()),
             });
         let pipeline = ctx
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(shaders::MATMUL.file),
+                label: Some(shader.label()),
                 layout: None,
                 module: &module,
                 entry_point: Some("main"),
                 compilation_options: Default::default(),
                 cache: None,
             });
-        ctx.wait(shaders::MATMUL.file)?;
+        ctx.wait(SHADER)?;
         let budget = ctx
             .limits
             .max_storage_buffer_binding_size
@@ -301,5 +312,26 @@ impl Backend for GpuBackend {
             (Err(_), Some(e)) => Err(e),
             (Err(e), None) => Err(MatrixError::backend(e.to_string())),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use daylight_shaders::layout::{assert_twins, Wgsl};
+    use daylight_shaders::rust_layout;
+
+    #[test]
+    fn params_and_constants_match_the_wgsl() {
+        let w = Wgsl::load(SHADER);
+        let rust = rust_layout!(Params {
+            rows,
+            inner,
+            cols,
+            ncomp
+        });
+        assert_twins(&w.layout("Params"), &rust);
+        assert_eq!(w.u32("BLOCK") as usize, BLOCK);
+        assert_eq!(w.workgroup_size("main"), Some([WORKGROUP, 1, 1]));
     }
 }

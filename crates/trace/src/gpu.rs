@@ -1,6 +1,10 @@
-//! The tracer on the GPU: `shaders/trace_paths.wgsl` run through
-//! [`daylight_gpu::Kernel`], the twin of [`TraceScene::trace`] with the
-//! same inputs and the same output [`Matrix`].
+//! The tracer on the GPU: `shaders/trace_paths.wgsl` (and
+//! `shaders/trace_sun.wgsl` for the sun coefficients, both on the layout
+//! of `shaders/trace_layout.wgsl`) run through [`daylight_gpu::Kernel`],
+//! the twin of [`TraceScene::trace`] with the same inputs and the same
+//! output [`Matrix`]. The structs and constants shared with the WGSL are
+//! this module's `Gpu*` types and bin constants; a CPU-only test compares
+//! them with the WGSL through naga's layouter.
 //!
 //! What runs where:
 //! - The host flattens the BVH (`daylight_accel::gpu`), and gives every
@@ -85,7 +89,6 @@ use std::sync::Arc;
 
 use daylight_accel::gpu::{GpuNode, GpuTriangle, TooDeep};
 use daylight_bsdf::packed::{self, PackedBsdf, TooLarge};
-use daylight_gpu::shaders::TRACE_PATHS;
 use daylight_gpu::{Binding, GpuContext, GpuError, Kernel};
 use daylight_matrix::Matrix;
 use daylight_sky::ReinhartSky;
@@ -114,8 +117,15 @@ pub fn samples_per_item(samples: u32, bins: usize) -> u32 {
 /// Most paths in one dispatch.
 pub const PATHS_PER_DISPATCH: u64 = 1 << 20;
 
-/// Lanes per workgroup (the WGSL `@workgroup_size`).
+/// Lanes per workgroup (the `@workgroup_size` of `trace_paths` and
+/// `sun_coefficients`).
 const WORKGROUP: u32 = 64;
+
+/// The path kernel's file under `shaders/` (entry point `trace_paths`).
+const PATHS_SHADER: &str = "trace_paths.wgsl";
+/// The sun coefficients' file under `shaders/` (entry point
+/// `sun_coefficients`).
+const SUN_SHADER: &str = "trace_sun.wgsl";
 
 /// Largest output of one dispatch, in bytes: wgpu's default (and
 /// lavapipe's) storage binding limit.
@@ -124,14 +134,17 @@ const DEFAULT_BUDGET: u64 = 128 << 20;
 /// Most workgroups along one dispatch dimension (wgpu's default limit).
 const MAX_GROUPS: u64 = 65535;
 
-/// A bin value meaning "no receiver" (the WGSL `NO_BIN`).
+/// A bin value meaning "no receiver" (`NO_BIN` in
+/// `shaders/trace_layout.wgsl`).
 const NO_BIN: u32 = u32::MAX;
-/// A shade bin: the triangle is passed straight through (the WGSL `PASS`).
+/// A shade bin: the triangle is passed straight through (`PASS` in
+/// `shaders/trace_layout.wgsl`).
 const PASS: u32 = u32::MAX - 1;
-/// A shade bin flag: a window receiver, index in the low bits (`WINDOW`).
+/// A shade bin flag: a window receiver, index in the low bits (`WINDOW`
+/// in `shaders/trace_layout.wgsl`).
 const WINDOW: u32 = 1 << 31;
 
-/// Uniform parameters; the WGSL `Params` mirrors it.
+/// Uniform parameters, the twin of `Params` in `shaders/trace_layout.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 struct GpuParams {
@@ -169,7 +182,8 @@ struct GpuParams {
     pad: u32,
 }
 
-/// What a hit on one original triangle needs; the WGSL `Shade`.
+/// What a hit on one original triangle needs, the twin of `Shade` in
+/// `shaders/trace_layout.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuShade {
@@ -183,7 +197,8 @@ pub struct GpuShade {
     pub pad: [u32; 3],
 }
 
-/// A tracer material; the WGSL `Material` (its comment lists the kinds).
+/// A tracer material, the twin of `Material` in
+/// `shaders/trace_layout.wgsl` (its comment lists the kinds).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct GpuMaterial {
@@ -204,7 +219,8 @@ pub struct GpuMaterial {
     pub data: u32,
 }
 
-/// An entry of the work buffer, the WGSL `Item`: the first `items`
+/// An entry of the work buffer, the twin of `Item` in
+/// `shaders/trace_layout.wgsl`: the first `items`
 /// entries are work items (one per workgroup), the rest the dispatch's
 /// senders.
 #[repr(C)]
@@ -285,13 +301,8 @@ pub struct GpuTracer {
 impl GpuTracer {
     /// Compiles the kernel on `ctx`'s device.
     pub fn new(ctx: &GpuContext) -> Result<GpuTracer, GpuTraceError> {
-        let kernel = Kernel::new(ctx, TRACE_PATHS.file, TRACE_PATHS.source, "trace_paths")?;
-        let sun_kernel = Kernel::new(
-            ctx,
-            TRACE_PATHS.file,
-            TRACE_PATHS.source,
-            "sun_coefficients",
-        )?;
+        let kernel = Kernel::load(ctx, PATHS_SHADER, "trace_paths")?;
+        let sun_kernel = Kernel::load(ctx, SUN_SHADER, "sun_coefficients")?;
         Ok(GpuTracer {
             kernel,
             sun_kernel,
@@ -795,7 +806,7 @@ fn bsdf_buffer(
     Ok(words)
 }
 
-/// The shader's Klems and window tables (trace_paths.wgsl states the
+/// The shader's Klems and window tables (trace_receivers.wgsl states the
 /// layout): ring cosines with first patch and count, each patch's lower
 /// phi boundary as (cos, sin), then each window's frame rows and first bin.
 fn window_table(rec: &Receivers) -> Vec<[f32; 4]> {
@@ -885,7 +896,7 @@ pub fn gpu_material(m: &Material) -> GpuMaterial {
     }
 }
 
-/// The shader's Reinhart tables (trace_paths.wgsl states the layout):
+/// The shader's Reinhart tables (trace_receivers.wgsl states the layout):
 /// band lower-altitude sines with first patch and count, then each patch's
 /// lower azimuth boundary as (sin, cos), all from f64.
 fn sky_table(sky: &ReinhartSky) -> Vec<[f32; 4]> {
@@ -947,5 +958,99 @@ mod tests {
         assert_eq!(kinds, [0, 1, 2, 3, 4, 5, 6]);
         // BSDF materials (kind 7) are covered by tests/gpu.rs: building
         // one needs a loaded file.
+    }
+
+    /// The structs and constants this module shares with
+    /// `shaders/trace_layout.wgsl`, as naga lays them out, in both modules
+    /// that include it; no GPU needed.
+    #[test]
+    fn layouts_and_constants_match_the_wgsl() {
+        use daylight_shaders::layout::{assert_twins, Wgsl};
+        use daylight_shaders::rust_layout;
+        let params = rust_layout!(GpuParams {
+            seed_lo,
+            seed_hi,
+            samples,
+            bins,
+            bounces,
+            sky_n,
+            black,
+            weight_limit,
+            nu,
+            nv,
+            items,
+            geometry,
+            rows,
+            klems_base,
+            window_base,
+            pad,
+        });
+        let shade = rust_layout!(GpuShade {
+            normal,
+            material,
+            bin,
+            pad
+        });
+        let material = rust_layout!(GpuMaterial {
+            c0,
+            kind,
+            c1,
+            p0,
+            c2,
+            data
+        });
+        let item = rust_layout!(GpuItem {
+            origin,
+            kind,
+            dir,
+            sender,
+            first,
+            count,
+            senders,
+            pad,
+        });
+        for (file, entry) in [
+            (PATHS_SHADER, "trace_paths"),
+            (SUN_SHADER, "sun_coefficients"),
+        ] {
+            let w = Wgsl::load(file);
+            assert_twins(&w.layout("Params"), &params);
+            assert_twins(&w.layout("Shade"), &shade);
+            assert_twins(&w.layout("Material"), &material);
+            assert_twins(&w.layout("Item"), &item);
+            assert_eq!(w.u32("NO_BIN"), NO_BIN);
+            assert_eq!(w.u32("PASS"), PASS);
+            assert_eq!(w.u32("WINDOW"), WINDOW);
+            assert_eq!(w.u32("MAX_DEPTH"), crate::tracer::MAX_DEPTH);
+            assert_eq!(w.f32("RAY_EPSILON"), crate::tracer::RAY_EPSILON);
+            assert_eq!(
+                w.u32("KLEMS_RINGS") as usize,
+                daylight_bsdf::klems::FULL_RINGS
+            );
+            assert_eq!(
+                w.u32("KLEMS_PATCHES") as usize,
+                daylight_bsdf::klems::FULL_PATCHES
+            );
+            assert_eq!(w.workgroup_size(entry), Some([WORKGROUP, 1, 1]));
+            // The binding numbers `run_paths` and `sun_coefficients` pass.
+            for (var, binding) in [
+                ("nodes", 0),
+                ("triangles", 1),
+                ("params", 4),
+                ("shades", 5),
+                ("materials", 6),
+                ("items", 7),
+                ("sky", 8),
+                ("sums", 9),
+            ] {
+                assert_eq!(w.binding(var), Some((0, binding)), "{file} {var}");
+            }
+        }
+        // The packed BSDFs' binding, after the tracer's ten.
+        let w = Wgsl::load(PATHS_SHADER);
+        assert_eq!(
+            w.binding("bsdf_words"),
+            Some((0, daylight_bsdf::flat::binding::WORDS))
+        );
     }
 }

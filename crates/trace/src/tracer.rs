@@ -240,9 +240,11 @@ impl Clip {
 }
 
 /// Paths end after this many scattering events of any kind, a guard
-/// against mirror cavities (Radiance's `-lr`).
+/// against mirror cavities (Radiance's `-lr`); the GPU's is `MAX_DEPTH` in
+/// `shaders/trace_layout.wgsl`.
 pub(crate) const MAX_DEPTH: u32 = 256;
-/// Distance a new ray starts from the surface it leaves (scene units).
+/// Distance a new ray starts from the surface it leaves (scene units); the
+/// GPU's is `RAY_EPSILON` in `shaders/trace_layout.wgsl`.
 pub(crate) const RAY_EPSILON: f32 = 1e-4;
 
 impl TraceScene {
