@@ -27,7 +27,8 @@ use crate::document::Scattering;
 use crate::klems::KlemsBasis;
 use crate::tree::Node;
 
-/// Component kinds in [`GpuComponent::kind`].
+/// Component kinds in [`GpuComponent::kind`] (`PBSDF_KIND_*` in
+/// `shaders/bsdf_packed.wgsl`).
 pub mod kind {
     /// No data (Lambertian part only, possibly zero).
     pub const NONE: u32 = 0;
@@ -39,19 +40,22 @@ pub mod kind {
     pub const KLEMS: u32 = 5;
 }
 
-/// Component slots in [`GpuBsdfHeader::components`], Radiance's sides.
+/// Component slots in [`GpuBsdfHeader::components`], by incident
+/// [`Side`].
 pub mod slot {
-    /// Reflection, incident from the front (+Z, room side).
-    pub const REFLECT_FRONT: usize = 0;
-    /// Reflection, incident from the back (-Z, exterior).
-    pub const REFLECT_BACK: usize = 1;
-    /// Transmission, incident from the front (+Z).
-    pub const TRANSMIT_FRONT: usize = 2;
-    /// Transmission, incident from the back (-Z).
-    pub const TRANSMIT_BACK: usize = 3;
+    /// Reflection, incident from the interior (+Z, Radiance's front).
+    pub const REFLECT_INTERIOR: usize = 0;
+    /// Reflection, incident from the exterior (-Z, Radiance's back).
+    pub const REFLECT_EXTERIOR: usize = 1;
+    /// Transmission, incident from the interior (+Z).
+    pub const TRANSMIT_INTERIOR: usize = 2;
+    /// Transmission, incident from the exterior (-Z).
+    pub const TRANSMIT_EXTERIOR: usize = 3;
 }
 
-/// One component: 48 bytes, WGSL `GpuComponent`.
+/// One component: 48 bytes, read by word in `shaders/bsdf_packed.wgsl`
+/// (`PBSDF_COMPONENT_WORDS` words at the `PBSDF_C_*` offsets, `kind`
+/// first).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuComponent {
@@ -71,15 +75,16 @@ pub struct GpuComponent {
     pub ninc: u32,
     /// Lambertian BSDF value (1/sr) added to every lookup of this slot.
     pub lambertian: f32,
-    /// 1 when the data describes light incident from the front (+Z), 0 from
-    /// the back. A transmission slot filled by reciprocity holds the other
+    /// 1 when the data describes light incident from the interior (+Z), 0
+    /// from the exterior. A transmission slot filled by reciprocity holds the other
     /// side's data, and the pair is swapped before the lookup.
-    pub incident_front: u32,
+    pub incident_interior: u32,
     /// Padding to 48 bytes (always 0).
     pub pad: [u32; 3],
 }
 
-/// The header: 4 components, 192 bytes, WGSL `GpuBsdfHeader`.
+/// The header: 4 components, 192 bytes, the first words of a record in
+/// `shaders/bsdf_packed.wgsl`.
 /// A slot with `kind == NONE` for transmission falls back on the other
 /// transmission slot (reciprocity), as in [`Bsdf::eval`]; the builder
 /// already copies it there, so the shader never has to.
@@ -90,7 +95,7 @@ pub struct GpuBsdfHeader {
     pub components: [GpuComponent; 4],
 }
 
-/// A tree node: 8 bytes, WGSL `vec2<u32>`.
+/// A tree node: 8 bytes, a `vec2<u32>` in `shaders/bsdf_packed.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuNode {
@@ -100,10 +105,13 @@ pub struct GpuNode {
     pub first: u32,
 }
 
-/// [`GpuNode::log2`] of a branch.
+/// [`GpuNode::log2`] of a branch (`PBSDF_BRANCH` in
+/// `shaders/bsdf_packed.wgsl`).
 pub const BRANCH: u32 = 0xffff_ffff;
 
-/// A Klems ring: 16 bytes, WGSL `GpuRing`.
+/// A Klems ring: 16 bytes, read by word in `shaders/bsdf_packed.wgsl`
+/// (`PBSDF_RING_WORDS` words at the `PBSDF_RING_*` offsets, `theta_hi`
+/// first).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuRing {
@@ -117,7 +125,8 @@ pub struct GpuRing {
     pub pad: u32,
 }
 
-/// A query for the compute entry point: 32 bytes, WGSL `GpuQuery`.
+/// A query for the compute entry point: 32 bytes, the twin of `GpuQuery`
+/// in `shaders/bsdf_eval.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuQuery {
@@ -127,7 +136,8 @@ pub struct GpuQuery {
     pub out: [f32; 4],
 }
 
-/// Dispatch parameters: 16 bytes, WGSL `GpuParams` (uniform).
+/// Dispatch parameters: 16 bytes, the twin of `GpuParams` in
+/// `shaders/bsdf_eval.wgsl` (uniform).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct GpuParams {
@@ -147,7 +157,7 @@ const _: () = assert!(std::mem::size_of::<GpuRing>() == 16);
 const _: () = assert!(std::mem::size_of::<GpuQuery>() == 32);
 const _: () = assert!(std::mem::size_of::<GpuParams>() == 16);
 
-/// Workgroup size of `eval_main` in the shader.
+/// Workgroup size of `eval_main` in `shaders/bsdf_eval.wgsl`.
 pub const WORKGROUP_SIZE: u32 = 64;
 
 /// Bindings of `shaders/bsdf_eval.wgsl`, all in group 0 (the ones between
@@ -164,20 +174,13 @@ pub mod binding {
     pub const WORDS: u32 = 10;
 }
 
-/// The WGSL source of the evaluation shader: `shaders/bsdf_eval.wgsl`
-/// after the Shirley-Chiu map, the PCG hash and the packed evaluation it
-/// calls, the tracer's own (`shaders/shirley_chiu.wgsl`, `shaders/pcg.wgsl`,
-/// `shaders/bsdf_packed.wgsl`;
-/// WGSL has no includes).
-pub const SHADER_SOURCE: &str = concat!(
-    include_str!("../../../shaders/shirley_chiu.wgsl"),
-    "\n",
-    include_str!("../../../shaders/pcg.wgsl"),
-    "\n",
-    include_str!("../../../shaders/bsdf_packed.wgsl"),
-    "\n",
-    include_str!("../../../shaders/bsdf_eval.wgsl")
-);
+/// The evaluation shader's file under `shaders/`, entry point
+/// `eval_main`: load it with `daylight_shaders::load`, which puts the
+/// Shirley-Chiu map, the PCG hash and the packed evaluation it calls
+/// before it (the tracer's own: `shaders/shirley_chiu.wgsl`,
+/// `shaders/pcg.wgsl`, `shaders/bsdf_packed.wgsl`), as its
+/// `// requires:` header says.
+pub const SHADER: &str = "bsdf_eval.wgsl";
 
 /// The flat buffers of one BSDF.
 #[derive(Debug, Clone, PartialEq)]
@@ -202,18 +205,14 @@ impl FlatBsdf {
             rings: Vec::new(),
         };
         let slots = [
-            (Scattering::Reflection, Side::Front),
-            (Scattering::Reflection, Side::Back),
-            (Scattering::Transmission, Side::Front),
-            (Scattering::Transmission, Side::Back),
+            (Scattering::Reflection, Side::Interior),
+            (Scattering::Reflection, Side::Exterior),
+            (Scattering::Transmission, Side::Interior),
+            (Scattering::Transmission, Side::Exterior),
         ];
         let mut done: Vec<(*const Component, GpuComponent)> = Vec::new();
         for (k, (sc, side)) in slots.into_iter().enumerate() {
-            let other = if side == Side::Front {
-                Side::Back
-            } else {
-                Side::Front
-            };
+            let other = side.other();
             let comp = bsdf.component(sc, side).or_else(|| {
                 (sc == Scattering::Transmission)
                     .then(|| bsdf.component(sc, other))
@@ -222,7 +221,7 @@ impl FlatBsdf {
             let mut g = GpuComponent::zeroed();
             g.lambertian = bsdf.lambertian(sc, side) as f32;
             if let Some(c) = comp {
-                g.incident_front = (c.kind.incident == Side::Front) as u32;
+                g.incident_interior = (c.kind.incident == Side::Interior) as u32;
                 if let Some((_, prev)) = done.iter().find(|(p, _)| std::ptr::eq(*p, c)) {
                     g = GpuComponent {
                         lambertian: g.lambertian,
@@ -397,10 +396,10 @@ pub fn eval_flat(f: &FlatBsdf, inc: [f32; 3], out: [f32; 3]) -> f32 {
     let fi = inc[2] > 0.0;
     let fo = out[2] > 0.0;
     let s = match (fi, fo) {
-        (true, true) => slot::REFLECT_FRONT,
-        (false, false) => slot::REFLECT_BACK,
-        (true, false) => slot::TRANSMIT_FRONT,
-        (false, true) => slot::TRANSMIT_BACK,
+        (true, true) => slot::REFLECT_INTERIOR,
+        (false, false) => slot::REFLECT_EXTERIOR,
+        (true, false) => slot::TRANSMIT_INTERIOR,
+        (false, true) => slot::TRANSMIT_EXTERIOR,
     };
     let c = f.header.components[s];
     let mut value = c.lambertian;
@@ -410,7 +409,7 @@ pub fn eval_flat(f: &FlatBsdf, inc: [f32; 3], out: [f32; 3]) -> f32 {
     // Orient the pair: transmission data describes light arriving on its
     // own incident side; a slot filled by reciprocity swaps the vectors.
     let (mut i, mut o) = (inc, out);
-    if s >= slot::TRANSMIT_FRONT && (c.incident_front == 1) != fi {
+    if s >= slot::TRANSMIT_INTERIOR && (c.incident_interior == 1) != fi {
         std::mem::swap(&mut i, &mut o);
     }
     if c.kind == kind::KLEMS {

@@ -2,7 +2,7 @@
 //! twin) against the f64 tree walk, and the WGSL validated with naga.
 
 use crate::common::*;
-use daylight_bsdf::flat::{eval_flat, FlatBsdf, SHADER_SOURCE};
+use daylight_bsdf::flat::{eval_flat, FlatBsdf, SHADER};
 use daylight_bsdf::{direction_from_degrees, Bsdf};
 
 fn f32v(v: [f64; 3]) -> [f32; 3] {
@@ -75,14 +75,15 @@ fn flat_layout_is_compact_and_consistent() {
     // the front-incident transmission slot and the back one share data
     let h = flat.header.components;
     assert_eq!(h[2].first, h[3].first);
-    assert_eq!((h[2].incident_front, h[3].incident_front), (1, 1));
+    assert_eq!((h[2].incident_interior, h[3].incident_interior), (1, 1));
     let bytes: &[u8] = bytemuck::bytes_of(&flat.header);
     assert_eq!(bytes.len(), 192);
 }
 
 #[test]
 fn shader_parses_and_validates_with_naga() {
-    let module = naga::front::wgsl::parse_str(SHADER_SOURCE).expect("wgsl parses");
+    let shader = daylight_shaders::load(SHADER).expect("the shader and its requirements");
+    let module = naga::front::wgsl::parse_str(shader.source()).expect("wgsl parses");
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::all(),
