@@ -1,0 +1,4 @@
+//! Integration tests of daylight-matrix: one binary, one module per area.
+
+// Property tests of the products: associativity, chains, chain order (`property_*`).
+mod property;
