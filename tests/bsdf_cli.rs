@@ -1,13 +1,8 @@
 //! `daylight bsdf info | klems | eval` run as a user would.
 
-use std::path::PathBuf;
 use std::process::Command;
 
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/bsdf/tests/fixtures")
-        .join(name)
-}
+use daylight_testkit::{fixture, Fixtures::Bsdf};
 
 fn daylight(args: &[&str]) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_daylight"))
@@ -23,7 +18,7 @@ fn daylight(args: &[&str]) -> (bool, String, String) {
 
 #[test]
 fn eval_prints_the_straight_through_value() {
-    let f = fixture("blinds_20deg_t45_tensortree4.xml");
+    let f = fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml");
     let (ok, out, err) = daylight(&[
         "bsdf",
         "eval",
@@ -45,7 +40,7 @@ fn eval_prints_the_straight_through_value() {
 fn klems_writes_t_that_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let t = dir.path().join("T.mtx");
-    let f = fixture("blinds30.xml");
+    let f = fixture(Bsdf, "blinds30.xml");
     let (ok, _, err) = daylight(&[
         "bsdf",
         "klems",
@@ -56,7 +51,7 @@ fn klems_writes_t_that_reads_back() {
     assert!(ok, "{err}");
     let (m, _) = daylight_matrix::io::read(&t).unwrap();
     assert_eq!((m.rows(), m.cols()), (145, 145));
-    let (want, _) = daylight_matrix::io::read(fixture("blinds30.T.mtx")).unwrap();
+    let (want, _) = daylight_matrix::io::read(fixture(Bsdf, "blinds30.T.mtx")).unwrap();
     // as rmtxop -ff within 1e-6 relative
     for (a, b) in m.data().iter().zip(want.data()) {
         assert!((a - b).abs() <= 1e-6 * b.abs(), "{a} vs {b}");
@@ -65,7 +60,11 @@ fn klems_writes_t_that_reads_back() {
 
 #[test]
 fn info_reports_totals_and_warns_when_non_physical() {
-    let (ok, out, err) = daylight(&["bsdf", "info", fixture("blinds30.xml").to_str().unwrap()]);
+    let (ok, out, err) = daylight(&[
+        "bsdf",
+        "info",
+        fixture(Bsdf, "blinds30.xml").to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     assert!(
         out.contains("normal incidence from the front: R 0.2368  T 0.3665"),
@@ -75,7 +74,9 @@ fn info_reports_totals_and_warns_when_non_physical() {
     let (ok, out, _) = daylight(&[
         "bsdf",
         "info",
-        fixture("simple_klems_spot_trans.xml").to_str().unwrap(),
+        fixture(Bsdf, "simple_klems_spot_trans.xml")
+            .to_str()
+            .unwrap(),
     ]);
     assert!(ok);
     assert!(out.contains("warning: non-physical"), "{out}");

@@ -3,10 +3,12 @@
 
 use daylight::matrix::{io, Backend, CpuBackend, Matrix};
 
-use crate::harness::fixture;
+use daylight_testkit::{fixture, Fixtures::Workspace};
 
 fn load(name: &str) -> Matrix {
-    io::read(fixture(&format!("radiance/{name}"))).unwrap().0
+    io::read(fixture(Workspace, &format!("radiance/{name}")))
+        .unwrap()
+        .0
 }
 
 /// Largest |a - b| relative to the largest |b| of the same row.
@@ -29,7 +31,7 @@ fn max_row_relative_error(a: &Matrix, b: &Matrix) -> f64 {
 
 #[test]
 fn rcontrib_output_loads_with_its_header() {
-    let (m, h) = io::read(fixture("radiance/rfmirror.mtx")).unwrap();
+    let (m, h) = io::read(fixture(Workspace, "radiance/rfmirror.mtx")).unwrap();
     assert_eq!((m.rows(), m.cols(), m.ncomp()), (145, 146, 3));
     assert!(
         h.lines.iter().any(|l| l.starts_with("rcontrib ")),

@@ -2,9 +2,7 @@
 //! against their CPU references: BVH traversal (shaders/bvh_traverse.wgsl)
 //! against obvhs's traversal.
 
-use std::path::Path;
-
-use daylight::gpu::{Binding, GpuContext, Kernel};
+use daylight::gpu::{Binding, Kernel};
 use daylight_accel::gpu::{GpuHit, GpuRay, BVH_TRAVERSE_WGSL, WORKGROUP_SIZE};
 use daylight_accel::{mesh_scene, Accel, Quality, Ray, Tessellation};
 use daylight_scene::{parse_files, ParseOptions};
@@ -36,10 +34,10 @@ fn rays(n: usize) -> Vec<Ray> {
 
 #[test]
 fn bvh_traversal_on_the_gpu_equals_the_cpu() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
-    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room/room.rad");
+    let room = daylight_testkit::demo_room().join("room.rad");
     let scene = parse_files(&[room], &ParseOptions::default()).unwrap();
     let accel = Accel::build(
         &mesh_scene(&scene, &Tessellation::default()),
@@ -97,11 +95,11 @@ fn bvh_traversal_on_the_gpu_equals_the_cpu() {
 fn bsdf_evaluation_on_the_gpu_equals_the_cpu() {
     use daylight_bsdf::flat::{eval_flat, GpuParams, GpuQuery, SHADER_SOURCE, WORKGROUP_SIZE};
     use daylight_bsdf::packed::{pack, PackedBsdf};
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let kernel = Kernel::new(&ctx, "bsdf_eval.wgsl", SHADER_SOURCE, "eval_main").unwrap();
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/bsdf/tests/fixtures");
+    let dir = daylight_testkit::Fixtures::Bsdf.dir();
     let mut files = 0;
     for name in [
         "blinds30.xml",

@@ -1,14 +1,8 @@
-//! A tiny harness: fixtures by name, and the built binary run in a temp dir.
+//! A tiny harness: the built binary run in a temp dir, and its outputs
+//! read (fixtures and the example projects: daylight-testkit).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
-
-/// A fixture under tests/fixtures.
-pub fn fixture(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(rel)
-}
 
 /// Runs `daylight args...` in `dir`.
 pub fn daylight(dir: &Path, args: &[&str]) -> Output {

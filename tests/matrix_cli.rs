@@ -1,28 +1,15 @@
 //! `daylight matrix view --view ... --images DIR`: one image per Klems
 //! patch, as rfluxmtx writes per-bin pictures, that add up to the matrix.
 
-use std::path::Path;
-
 use daylight::matrix::io;
+use daylight_testkit::{copy_office, Weather};
 
 use crate::harness::{daylight, stderr};
 
 #[test]
 fn a_view_matrix_writes_one_image_per_patch_that_sum_to_its_rows() {
     let dir = tempfile::tempdir().unwrap();
-    let office = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office");
-    for f in [
-        "office.rad",
-        "materials.mat",
-        "room.rad",
-        "desks.rad",
-        "exterior.rad",
-        "window_blinds_bsdf.rad",
-        "blinds30.xml",
-        "occupant.vf",
-    ] {
-        std::fs::copy(office.join(f), dir.path().join(f)).unwrap();
-    }
+    copy_office(dir.path(), Weather::None);
     let out = daylight(
         dir.path(),
         &[
@@ -76,25 +63,7 @@ fn a_view_matrix_writes_one_image_per_patch_that_sum_to_its_rows() {
 #[test]
 fn annual_glare_takes_the_three_phase_operands() {
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let office = root.join("scenes/office");
-    for f in [
-        "office.rad",
-        "materials.mat",
-        "room.rad",
-        "desks.rad",
-        "exterior.rad",
-        "window_blinds_bsdf.rad",
-        "blinds30.xml",
-        "occupant.vf",
-    ] {
-        std::fs::copy(office.join(f), dir.path().join(f)).unwrap();
-    }
-    std::fs::copy(
-        root.join("scenes/demo-room/test.wea"),
-        dir.path().join("test.wea"),
-    )
-    .unwrap();
+    copy_office(dir.path(), Weather::Test);
     let scene = ["office.rad", "window_blinds_bsdf.rad"];
     let run = |args: &[&str]| {
         let out = daylight(dir.path(), args);

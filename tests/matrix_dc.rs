@@ -5,12 +5,10 @@
 
 use std::path::Path;
 
-use daylight::gpu::GpuContext;
 use daylight::matrix::io;
-use daylight_scene::sensors::read_pts;
-use daylight_scene::ParseOptions;
 use daylight_sky::ReinhartSky;
-use daylight_trace::{load_scene, GpuTracer, Receivers, Sender, TraceParams};
+use daylight_testkit::{demo_room, demo_room_scene};
+use daylight_trace::{GpuTracer, Receivers, Sender, TraceParams};
 
 use crate::harness::{daylight, stderr};
 
@@ -23,7 +21,7 @@ const PARAMS: TraceParams = TraceParams {
 };
 
 fn dc_args(dir: &Path, backend: &str) -> (Vec<String>, std::path::PathBuf) {
-    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let room = demo_room();
     let out = dir.join(format!("dc-{backend}.mtx"));
     let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
     let args = [
@@ -55,16 +53,7 @@ fn run_dc(dir: &Path, backend: &str) -> (daylight::matrix::Matrix, String) {
 }
 
 fn library_inputs() -> (daylight_trace::TraceScene, Vec<Sender>, Receivers) {
-    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
-    let (_, t) = load_scene(&[room.join("room.rad")], &ParseOptions::default()).unwrap();
-    let senders = read_pts(&room.join("sensors.pts"))
-        .unwrap()
-        .iter()
-        .map(|s| Sender::Sensor {
-            origin: s.pos,
-            normal: s.dir,
-        })
-        .collect();
+    let (_, t, senders) = demo_room_scene();
     (t, senders, Receivers::sky(ReinhartSky::new(1).unwrap()))
 }
 
@@ -75,7 +64,7 @@ fn each_backend_writes_its_library_trace() {
     let (cpu, err) = run_dc(dir.path(), "cpu");
     assert!(err.contains("on cpu"), "{err}");
     assert_eq!(cpu.data(), t.trace(&senders, &rec, &PARAMS).data());
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let (gpu, err) = run_dc(dir.path(), "gpu");
@@ -140,11 +129,11 @@ fn auto_without_an_adapter_traces_on_the_cpu_with_a_notice() {
 
 #[test]
 fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();
-    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let room = demo_room();
     let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
     let mut got = Vec::new();
     for backend in ["cpu", "gpu"] {
@@ -174,7 +163,7 @@ fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
 #[test]
 fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
     let dir = tempfile::tempdir().unwrap();
-    let room = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let room = demo_room();
     let (pts, rad) = (room.join("sensors.pts"), room.join("room.rad"));
     let out = dir.path().join("cds-disk.mtx");
     let run = |backend: &str| {

@@ -2,7 +2,9 @@
 //! evalglare's test image, metrics of a small CSV against hand counts, the
 //! pictures and the report.
 
-use crate::harness::{daylight, fixture, stderr};
+use daylight_testkit::{fixture, Fixtures::Workspace};
+
+use crate::harness::{daylight, stderr};
 
 /// The value after `name` in a `names: values` line.
 fn value(out: &str, prefix: &str, name: &str) -> f64 {
@@ -20,7 +22,7 @@ fn value(out: &str, prefix: &str, name: &str) -> f64 {
 #[test]
 fn glare_prints_evalglare_values_of_the_test_image() {
     let dir = tempfile::tempdir().unwrap();
-    let img = fixture("glare/testimage.hdr");
+    let img = fixture(Workspace, "glare/testimage.hdr");
     let args = [
         "glare", "-d", "-b", "2500", "-B", "0.4", "-L", "400", "500", "0.6", "1.2",
     ];

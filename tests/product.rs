@@ -2,7 +2,7 @@
 //! product (1e-6), GPU against CPU (1e-5 of each row's largest value).
 //! GPU cases skip without an adapter unless DAYLIGHT_REQUIRE_GPU=1.
 
-use daylight::gpu::{GpuBackend, GpuContext};
+use daylight::gpu::GpuBackend;
 use daylight::matrix::product::multiply_naive_f64;
 use daylight::matrix::{Backend, CpuBackend, Matrix};
 
@@ -92,7 +92,7 @@ fn cpu_equals_naive_f64() {
 
 #[test]
 fn gpu_equals_cpu() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     eprintln!("GPU adapter: {}", ctx.adapter_name());
@@ -120,7 +120,7 @@ fn gpu_equals_cpu() {
 
 #[test]
 fn gpu_streams_bands_to_the_sink_in_order() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let gpu = GpuBackend::new(ctx).unwrap().with_budget(32 * 1024);
@@ -147,7 +147,7 @@ fn gpu_streams_bands_to_the_sink_in_order() {
 
 #[test]
 fn gpu_rejects_what_no_buffer_can_hold() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let gpu = GpuBackend::new(ctx).unwrap().with_budget(1024);

@@ -15,15 +15,11 @@
 //! run serves every test: five-phase with the view, then three-phase in the
 //! same folder, which finds V and D in the cache.
 
-use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use daylight::matrix::{io, Matrix};
-use daylight::project::Observer;
 use daylight::Project;
-
-struct Quiet;
-impl Observer for Quiet {}
+use daylight_testkit::{copy_office, office, Quiet, Weather};
 
 /// Hours kept in the reference files (make_five_phase.sh's EVERY).
 const EVERY: usize = 7;
@@ -41,10 +37,6 @@ struct Runs {
     view_five: Vec<f64>,
     /// The same, three-phase.
     view_three: Vec<f64>,
-}
-
-fn office() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office")
 }
 
 fn mean_luminance(paths: &[String]) -> Vec<f64> {
@@ -68,21 +60,7 @@ fn runs() -> &'static Runs {
     static RUNS: OnceLock<Runs> = OnceLock::new();
     RUNS.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        let src = office();
-        for f in [
-            "office.rad",
-            "materials.mat",
-            "room.rad",
-            "desks.rad",
-            "exterior.rad",
-            "window_blinds_bsdf.rad",
-            "blinds30.xml",
-            "sensors.pts",
-            "occupant.vf",
-            "oakland.epw",
-        ] {
-            std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
-        }
+        copy_office(dir.path(), Weather::Year);
         let hours: Vec<String> = VIEW_HOURS.iter().map(|h| format!("{h:?}")).collect();
         let config = |method: &str| {
             format!(

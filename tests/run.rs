@@ -4,20 +4,14 @@
 use std::path::Path;
 
 use daylight::matrix::io;
-use daylight::project::Observer;
 use daylight::Project;
+use daylight_testkit::{copy_demo_room, copy_office, fixture, Fixtures, Quiet, Weather};
 
 use crate::harness::{daylight, files_in, stderr};
 
-struct Quiet;
-impl Observer for Quiet {}
-
 /// A copy of the demo room in `dir`, with the three-day test weather.
 fn demo(dir: &Path, simulation: &str) -> std::path::PathBuf {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
-    for f in ["room.rad", "sensors.pts", "test.wea"] {
-        std::fs::copy(src.join(f), dir.join(f)).unwrap();
-    }
+    copy_demo_room(dir, Weather::Test);
     let cfg = dir.join("daylight.toml");
     std::fs::write(
         &cfg,
@@ -43,9 +37,7 @@ fn two_phase_agrees_with_radiance() {
     let (ours, _) = io::read(dir.path().join("results/desk.ill.mtx")).unwrap();
     // Radiance: rcontrib (-ab 4 -ad 65536) . gendaymtx, via dctimestep
     // (scenes/demo-room/make_dc.sh): sensors x steps; ours is steps x sensors.
-    let (theirs, _) =
-        io::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room/radiance_ill.mtx"))
-            .unwrap();
+    let (theirs, _) = io::read(daylight_testkit::demo_room().join("radiance_ill.mtx")).unwrap();
     assert_eq!((ours.rows(), ours.cols()), (theirs.cols(), theirs.rows()));
     let (mut num, mut den) = (0f64, 0f64);
     for s in 0..theirs.rows() {
@@ -134,24 +126,9 @@ fn broken_configs_name_the_problem_and_write_nothing() {
 /// A copy of the office (blinds as a Klems BSDF) in `dir`, with the
 /// three-day test weather and `extra` appended to the config.
 fn office(dir: &Path, extra: &str) -> std::path::PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let src = root.join("scenes/office");
-    for f in [
-        "office.rad",
-        "materials.mat",
-        "room.rad",
-        "desks.rad",
-        "exterior.rad",
-        "window_blinds_bsdf.rad",
-        "blinds30.xml",
-        "sensors.pts",
-        "occupant.vf",
-    ] {
-        std::fs::copy(src.join(f), dir.join(f)).unwrap();
-    }
-    std::fs::copy(root.join("scenes/demo-room/test.wea"), dir.join("test.wea")).unwrap();
+    copy_office(dir, Weather::Test);
     std::fs::copy(
-        root.join("tests/fixtures/bsdf/simple_klems_through_trans.xml"),
+        fixture(Fixtures::Bsdf, "simple_klems_through_trans.xml"),
         dir.join("clear.xml"),
     )
     .unwrap();
@@ -357,9 +334,8 @@ fn sun_bsdf_klems_changes_only_what_a_tensor_tree_resolves() {
     // conversion: for a Klems file that is the file itself (the same
     // result), for a tensor tree the sun's direction loses its resolution.
     let dir = tempfile::tempdir().unwrap();
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     std::fs::copy(
-        root.join("crates/bsdf/tests/fixtures/simple_tensor_d2_trans.xml"),
+        fixture(Fixtures::Bsdf, "simple_tensor_d2_trans.xml"),
         dir.path().join("tree.xml"),
     )
     .unwrap();
@@ -562,7 +538,7 @@ fn an_interrupted_run_resumes_from_its_cache() {
 
 #[test]
 fn the_gpu_tracer_runs_the_pipeline_and_agrees_with_the_cpu() {
-    if daylight::gpu::GpuContext::for_tests().is_none() {
+    if daylight_testkit::gpu_or_skip().is_none() {
         return;
     }
     let total = |tracer: &str| {

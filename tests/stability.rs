@@ -5,7 +5,7 @@
 //! inside geometry, and NaN in scene and sensor files reported with their
 //! file and line.
 
-use daylight::gpu::{GpuBackend, GpuContext};
+use daylight::gpu::GpuBackend;
 use daylight::matrix::{Backend, Matrix};
 
 /// A deterministic xorshift stream of uniform numbers in [0, 1).
@@ -80,7 +80,7 @@ fn stability_gpu_product_error_bound_is_stated() {
 
 #[test]
 fn stability_gpu_product_of_long_sums_spanning_1e_3_to_1e8() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let gpu = GpuBackend::new(ctx).unwrap();
@@ -141,13 +141,13 @@ mod gpu_property {
 
     use std::sync::OnceLock;
 
-    use daylight::gpu::{GpuBackend, GpuContext};
+    use daylight::gpu::GpuBackend;
     use daylight::matrix::{Backend, Matrix};
     use proptest::prelude::*;
 
     fn gpu() -> Option<&'static GpuBackend> {
         static GPU: OnceLock<Option<GpuBackend>> = OnceLock::new();
-        GPU.get_or_init(|| GpuContext::for_tests().map(|c| GpuBackend::new(c).unwrap()))
+        GPU.get_or_init(|| daylight_testkit::gpu_or_skip().map(|c| GpuBackend::new(c).unwrap()))
             .as_ref()
     }
 
@@ -216,19 +216,15 @@ mod scenes {
     use std::path::Path;
 
     use daylight::matrix::Matrix;
-    use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
+    use daylight_accel::{mesh_scene, Tessellation};
     use daylight_scene::{parse_str, ParseOptions};
     use daylight_sky::ReinhartSky;
     use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
 
+    /// The scene of `text` and its number of triangles.
     fn scene(text: &str) -> (usize, TraceScene) {
-        let s = parse_str(text, Path::new("stability.rad"), &ParseOptions::default()).unwrap();
-        let mesh = mesh_scene(&s, &Tessellation::default());
-        let accel = Accel::build(&mesh, Quality::Medium);
-        (
-            mesh.triangles.len(),
-            TraceScene::new(&s, &mesh, accel).unwrap(),
-        )
+        let (s, t) = daylight_testkit::scene_from_text(text);
+        (mesh_scene(&s, &Tessellation::default()).triangles.len(), t)
     }
 
     fn trace(t: &TraceScene, senders: &[Sender], samples: u32) -> Matrix {

@@ -7,7 +7,7 @@ use std::path::Path;
 use daylight_study::{Ladder, Options, Products, Rung, Settings, Tracer};
 
 fn demo_config(dir: &Path) -> std::path::PathBuf {
-    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
+    let scene = daylight_testkit::demo_room();
     let text = format!(
         "[site]\nweather = {:?}\n[scene]\nfiles = [{:?}]\n[[sensors]]\nname = \"desk\"\nfile = {:?}\n",
         scene.join("test.wea"),
@@ -159,7 +159,7 @@ fn study_tiny_ladder_on_the_demo_room() {
 fn study_rungs_run_on_the_gpu_tracer_too() {
     // The same rungs traced by the GPU tracer: the same expectation, other
     // random streams, so errors of the same size as the CPU tracer's.
-    if daylight::gpu::GpuContext::for_tests().is_none() {
+    if daylight_testkit::gpu_or_skip().is_none() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();

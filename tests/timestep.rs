@@ -1,9 +1,12 @@
 //! `daylight timestep` against the real dctimestep, and its failures.
 
-use crate::harness::{data_tokens, daylight, files_in, fixture, stderr};
+use daylight_testkit::fixture;
+use daylight_testkit::Fixtures::{Bsdf, Workspace};
+
+use crate::harness::{data_tokens, daylight, files_in, stderr};
 
 fn fx(name: &str) -> String {
-    fixture(&format!("radiance/{name}"))
+    fixture(Workspace, &format!("radiance/{name}"))
         .to_string_lossy()
         .into_owned()
 }
@@ -23,7 +26,8 @@ fn two_phase_matches_dctimestep_token_for_token() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let ours = String::from_utf8(out.stdout).unwrap();
-    let theirs = std::fs::read_to_string(fixture("radiance/dc_sky.dctimestep.mtx")).unwrap();
+    let theirs =
+        std::fs::read_to_string(fixture(Workspace, "radiance/dc_sky.dctimestep.mtx")).unwrap();
     assert!(
         ours.starts_with("#?RADIANCE\ndaylight timestep "),
         "{ours:.80}"
@@ -53,7 +57,8 @@ fn three_phase_matches_dctimestep() {
     assert!(out.status.success(), "{}", stderr(&out));
     let (ours, h) = daylight::matrix::io::read(dir.path().join("res.mtx")).unwrap();
     assert!(h.lines[0].starts_with("daylight timestep"));
-    let (theirs, _) = daylight::matrix::io::read(fixture("radiance/vtds.dctimestep.mtx")).unwrap();
+    let (theirs, _) =
+        daylight::matrix::io::read(fixture(Workspace, "radiance/vtds.dctimestep.mtx")).unwrap();
     // Our association ((V.T.D).S) differs from dctimestep's V.(T.(D.S)):
     // equal to rounding of the 7-digit ascii reference.
     for (a, b) in ours.data().iter().zip(theirs.data()) {
@@ -64,7 +69,7 @@ fn three_phase_matches_dctimestep() {
 #[test]
 fn a_window_xml_file_can_stand_for_t() {
     let dir = tempfile::tempdir().unwrap();
-    let xml = fixture("bsdf/blinds30.xml").to_string_lossy().into_owned();
+    let xml = fixture(Bsdf, "blinds30.xml").to_string_lossy().into_owned();
     let args = [
         "timestep",
         &fx("v145.mtx"),
@@ -77,8 +82,9 @@ fn a_window_xml_file_can_stand_for_t() {
     let out = daylight(dir.path(), &args);
     assert!(out.status.success(), "{}", stderr(&out));
     let ours = data_tokens(&String::from_utf8(out.stdout).unwrap());
-    let theirs =
-        data_tokens(&std::fs::read_to_string(fixture("radiance/vtds_xml.dctimestep.mtx")).unwrap());
+    let theirs = data_tokens(
+        &std::fs::read_to_string(fixture(Workspace, "radiance/vtds_xml.dctimestep.mtx")).unwrap(),
+    );
     assert_eq!(ours.len(), theirs.len());
     for (a, b) in ours.iter().zip(&theirs) {
         let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
@@ -105,8 +111,9 @@ fn hour_selection_takes_a_column_range() {
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let ours = data_tokens(&String::from_utf8(out.stdout).unwrap());
-    let theirs =
-        data_tokens(&std::fs::read_to_string(fixture("radiance/dc_sky.dctimestep.mtx")).unwrap());
+    let theirs = data_tokens(
+        &std::fs::read_to_string(fixture(Workspace, "radiance/dc_sky.dctimestep.mtx")).unwrap(),
+    );
     assert_eq!(ours.len(), 6 * 5 * 3);
     for r in 0..6 {
         assert_eq!(
@@ -121,7 +128,7 @@ fn hour_selection_takes_a_column_range() {
 fn broken_inputs_fail_with_file_and_cause_and_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path();
-    let good = std::fs::read_to_string(fixture("radiance/dc.mtx")).unwrap();
+    let good = std::fs::read_to_string(fixture(Workspace, "radiance/dc.mtx")).unwrap();
     let (head, body) = good.split_once("\n\n").unwrap();
     let cases: Vec<(&str, String, &str)> = vec![
         (

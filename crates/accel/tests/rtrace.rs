@@ -95,7 +95,7 @@ fn run_case(line: &str, root: &Path, dir: &Path) -> Stats {
     for (i, t) in mesh.triangles.iter().enumerate() {
         by_prim[t.primitive as usize].push(i);
     }
-    let golden = std::fs::read_to_string(dir.join(format!("{name}.txt"))).unwrap();
+    let golden = daylight_testkit::read_text(dir.join(format!("{name}.txt")));
     let mut st = Stats::default();
     let mut shown = 0;
     for (i, g) in golden.lines().enumerate() {
@@ -162,9 +162,8 @@ fn run_case(line: &str, root: &Path, dir: &Path) -> Stats {
 
 #[test]
 fn first_hits_match_rtrace() {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let root = manifest.join("../..");
-    let dir = manifest.join("tests/fixtures/rtrace");
+    let root = daylight_testkit::root();
+    let dir = daylight_testkit::fixture(daylight_testkit::Fixtures::Accel, "rtrace");
     let cases = std::fs::read_to_string(dir.join("cases.txt")).unwrap();
     let mut total = Stats::default();
     for line in cases

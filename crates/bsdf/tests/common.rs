@@ -1,16 +1,10 @@
 //! Fixture paths and readers shared by the test modules.
 
-use std::path::PathBuf;
-
-pub fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(name)
-}
+pub use daylight_testkit::{fixture, Fixtures::Bsdf};
 
 /// Every shipped XML file name (without .xml).
 pub fn all_xml() -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(fixture(""))
+    let mut v: Vec<String> = std::fs::read_dir(Bsdf.dir())
         .unwrap()
         .filter_map(|e| {
             let n = e.unwrap().file_name().into_string().unwrap();
@@ -22,9 +16,9 @@ pub fn all_xml() -> Vec<String> {
 }
 
 /// Rows of whitespace-separated numbers, skipping # comments.
+/// (Large tables are kept as NAME.gz: `read_text` reads either.)
 pub fn read_table(name: &str) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(fixture(name))
-        .unwrap()
+    daylight_testkit::read_text(fixture(Bsdf, name))
         .lines()
         .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
         .map(|l| l.split_whitespace().map(|t| t.parse().unwrap()).collect())

@@ -12,7 +12,7 @@ fn f32v(v: [f64; 3]) -> [f32; 3] {
 #[test]
 fn flat_evaluation_equals_tree_walk_on_every_file() {
     for name in all_xml() {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         let flat = FlatBsdf::new(&bsdf);
         let rows = read_table(&format!("{name}.query.txt"));
         let mut boundary = 0;
@@ -60,7 +60,7 @@ fn flat_evaluation_equals_tree_walk_on_every_file() {
 
 #[test]
 fn flat_layout_is_compact_and_consistent() {
-    let bsdf = Bsdf::load(fixture("blinds_20deg_t45_tensortree4.xml")).unwrap();
+    let bsdf = Bsdf::load(fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml")).unwrap();
     let flat = FlatBsdf::new(&bsdf);
     let (nodes, values): (usize, usize) = bsdf
         .components

@@ -11,8 +11,9 @@ fn transmission_matrix_matches_rmtxop_within_1e6() {
         "simple_klems_through_trans",
         "sawtooth_klems_genBSDF",
     ] {
-        let ours = klems_transmission_matrix(fixture(&format!("{name}.xml"))).unwrap();
-        let (theirs, _) = daylight_matrix::io::read(fixture(&format!("{name}.T.mtx"))).unwrap();
+        let ours = klems_transmission_matrix(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
+        let (theirs, _) =
+            daylight_matrix::io::read(fixture(Bsdf, &format!("{name}.T.mtx"))).unwrap();
         assert_eq!(
             (ours.rows(), ours.cols()),
             (theirs.rows(), theirs.cols()),
@@ -71,7 +72,7 @@ fn direction_and_patch_round_trip_including_edges() {
 fn straight_through_file_gives_identity_t() {
     // simple_klems_through_trans is diagonal: straight through keeps its
     // index, so T is diagonal with values in (0, 1]
-    let t = klems_transmission_matrix(fixture("simple_klems_through_trans.xml")).unwrap();
+    let t = klems_transmission_matrix(fixture(Bsdf, "simple_klems_through_trans.xml")).unwrap();
     for r in 0..145 {
         for c in 0..145 {
             let v = t.element(r, c)[1] as f64;

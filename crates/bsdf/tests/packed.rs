@@ -49,7 +49,7 @@ fn reference_mean(b: &Bsdf, view: [f64; 3], n: u64) -> (f64, f64) {
 
 #[test]
 fn packed_weights_estimate_what_the_reference_sampler_does() {
-    let blinds = Bsdf::load(fixture("blinds30.xml")).unwrap();
+    let blinds = Bsdf::load(fixture(Bsdf, "blinds30.xml")).unwrap();
     // The half basis: an estimated table, with its defensive part.
     let half = blinds.to_klems(&daylight_bsdf::KlemsBasis::half(), 2);
     let cases = [
@@ -57,7 +57,7 @@ fn packed_weights_estimate_what_the_reference_sampler_does() {
         ("blinds30 in the half basis", half),
         (
             "sawtooth_klems_genBSDF",
-            Bsdf::load(fixture("sawtooth_klems_genBSDF.xml")).unwrap(),
+            Bsdf::load(fixture(Bsdf, "sawtooth_klems_genBSDF.xml")).unwrap(),
         ),
     ];
     for (name, b) in cases {
@@ -83,7 +83,7 @@ fn packed_weights_estimate_what_the_reference_sampler_does() {
 fn an_exact_klems_table_gives_one_weight_per_view_patch() {
     // blinds30 is in the full Klems basis: no defensive part, and within a
     // view patch every sample weighs the row's total.
-    let b = Bsdf::load(fixture("blinds30.xml")).unwrap();
+    let b = Bsdf::load(fixture(Bsdf, "blinds30.xml")).unwrap();
     let p = PackedBsdf::new(&b).unwrap();
     assert_eq!(p.defensive, 0.0);
     for view in [
@@ -108,14 +108,15 @@ fn an_exact_klems_table_gives_one_weight_per_view_patch() {
         );
     }
     // A tensor tree needs no table: it is sampled from its own slices.
-    let t = PackedBsdf::new(&Bsdf::load(fixture("simple_tensor_d3_t3_refl.xml")).unwrap()).unwrap();
+    let t = PackedBsdf::new(&Bsdf::load(fixture(Bsdf, "simple_tensor_d3_t3_refl.xml")).unwrap())
+        .unwrap();
     assert!(t.trees && t.table.is_empty());
     assert_eq!(t.sample([0.0, 0.0, 1.0], [0.5; 4]), None);
 }
 
 #[test]
 fn the_packed_buffer_is_size_checked() {
-    let b = Bsdf::load(fixture("blinds30.xml")).unwrap();
+    let b = Bsdf::load(fixture(Bsdf, "blinds30.xml")).unwrap();
     let p = PackedBsdf::new(&b).unwrap();
     let words = p.words().unwrap();
     assert!(words.len() > RECORD_WORDS + TABLE_BINS * TABLE_BINS);

@@ -9,7 +9,7 @@ fn every_shipped_file_parses() {
     let names = all_xml();
     assert_eq!(names.len(), 19);
     for name in names {
-        let b = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let b = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         assert!(!b.components.is_empty(), "{name}");
         let layer = &b.document.layers[0];
         assert!(layer.material.thickness.is_some(), "{name}");
@@ -28,7 +28,7 @@ fn every_shipped_file_parses() {
 
 #[test]
 fn material_units_convert() {
-    let b = Bsdf::load(fixture("testBSDF_tensortree_t3.xml")).unwrap();
+    let b = Bsdf::load(fixture(Bsdf, "testBSDF_tensortree_t3.xml")).unwrap();
     let m = &b.document.layers[0].material;
     assert_eq!(m.name.as_deref(), Some("Bogus"));
     assert!((m.thickness.as_ref().unwrap().meters().unwrap() - 0.0254).abs() < 1e-12);
@@ -39,11 +39,11 @@ fn load_str(name: &str, s: &str) -> Result<Bsdf, BsdfError> {
 }
 
 fn small_klems() -> String {
-    std::fs::read_to_string(fixture("simple_klems_spot_trans.xml")).unwrap()
+    std::fs::read_to_string(fixture(Bsdf, "simple_klems_spot_trans.xml")).unwrap()
 }
 
 fn small_tree() -> String {
-    std::fs::read_to_string(fixture("testBSDF_tensortree_t3.xml")).unwrap()
+    std::fs::read_to_string(fixture(Bsdf, "testBSDF_tensortree_t3.xml")).unwrap()
 }
 
 /// Asserts the error names the file, the element and an offset inside the
@@ -106,7 +106,7 @@ fn unknown_basis_and_bad_counts_fail() {
     let e = expect_err("basis.xml", &bad, "ColumnAngleBasis");
     assert!(matches!(e.kind, ErrorKind::UnknownBasis(_)));
     // a restated built-in basis whose ring counts do not add up
-    let s = std::fs::read_to_string(fixture("blinds30.xml")).unwrap();
+    let s = std::fs::read_to_string(fixture(Bsdf, "blinds30.xml")).unwrap();
     let bad = s.replacen("<nPhis>8</nPhis>", "<nPhis>9</nPhis>", 1);
     let e = expect_err("counts.xml", &bad, "AngleBasis");
     assert!(matches!(e.kind, ErrorKind::BadBasis(_)), "{e}");

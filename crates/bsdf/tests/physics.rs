@@ -25,7 +25,7 @@ fn reflectance_plus_transmittance_at_most_one_or_reported() {
     // trees are not physical (constant BSDFs up to grazing angles)
     let mut non_physical = Vec::new();
     for name in all_xml() {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         let (t, _) = max_total(&bsdf);
         if t > 1.0 + 1e-3 {
             non_physical.push(name);
@@ -43,7 +43,7 @@ pub const KNOWN_NON_PHYSICAL: &[&str] = &["simple_klems_spot_trans", "testBSDF_t
 
 #[test]
 fn clear_transmission_peak_is_found_in_the_blinds_tree() {
-    let bsdf = Bsdf::load(fixture("blinds_20deg_t45_tensortree4.xml")).unwrap();
+    let bsdf = Bsdf::load(fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml")).unwrap();
     let inc = [0.0, 0.0, 1.0];
     let peak = bsdf
         .peak(inc, Scattering::Transmission)
@@ -57,7 +57,7 @@ fn clear_transmission_peak_is_found_in_the_blinds_tree() {
         peak.weight
     );
     // a diffuse tree has no peak
-    let flat = Bsdf::load(fixture("simple_tensor_trans.xml")).unwrap();
+    let flat = Bsdf::load(fixture(Bsdf, "simple_tensor_trans.xml")).unwrap();
     assert!(flat.peak(inc, Scattering::Transmission).is_none());
     assert!(flat
         .peak(direction_from_degrees(40.0, 20.0), Scattering::Transmission)
@@ -66,13 +66,15 @@ fn clear_transmission_peak_is_found_in_the_blinds_tree() {
 
 #[test]
 fn tensor_to_klems_agrees_with_bsdf2klems() {
-    let bsdf = Bsdf::load(fixture("blinds_20deg_t45_tensortree4.xml")).unwrap();
+    let bsdf = Bsdf::load(fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml")).unwrap();
     // 4 x 4 incident points (transmission_matrix uses 8 x 8; 4 keeps the
     // debug-build test short)
     let t = bsdf.to_klems(&KlemsBasis::full(), 4).transmission_matrix();
-    let (theirs, _) =
-        daylight_matrix::io::read(fixture("blinds_20deg_t45_tensortree4.bsdf2klems.T.mtx"))
-            .unwrap();
+    let (theirs, _) = daylight_matrix::io::read(fixture(
+        Bsdf,
+        "blinds_20deg_t45_tensortree4.bsdf2klems.T.mtx",
+    ))
+    .unwrap();
     assert_eq!((t.rows(), t.cols()), (145, 145));
     // bsdf2klems samples at random: compare column sums (hemispherical
     // transmittance per incident patch)

@@ -44,7 +44,7 @@ fn files() -> &'static [(String, Bsdf, f64)] {
         all_xml()
             .into_iter()
             .map(|n| {
-                let b = Bsdf::load(fixture(&format!("{n}.xml"))).unwrap();
+                let b = Bsdf::load(fixture(Bsdf, &format!("{n}.xml"))).unwrap();
                 let m = value_bound(&b);
                 (n, b, m)
             })

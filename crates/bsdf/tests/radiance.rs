@@ -39,7 +39,7 @@ fn query_matches_pyradiance_on_10000_pairs_per_file() {
     let mut report = Vec::new();
     let mut ties = 0;
     for name in all_xml() {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         let rows = read_table(&format!("{name}.query.txt"));
         assert_eq!(rows.len(), 10_000, "{name}");
         for (k, r) in rows.iter().enumerate() {
@@ -97,7 +97,7 @@ fn direct_hemi_matches_pyradiance() {
     let mut report = Vec::new();
     let (mut n, mut ties) = (0, 0);
     for name in all_xml() {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         for r in read_table(&format!("{name}.hemi.txt")) {
             n += 1;
             let hemi = |t: f64, p: f64| bsdf.direct_hemi(direction_from_degrees(t, p), r[2] as u32);
@@ -136,7 +136,7 @@ fn direct_hemi_equals_integral_of_eval() {
         "simple_tensor_d2_refl",
         "testBSDF_tensortree_t3",
     ] {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         for (t, p) in [(0.0, 0.0), (30.0, 45.0), (60.0, 90.0), (150.0, 137.0)] {
             let inc = direction_from_degrees(t, p);
             for (flag, sign) in [

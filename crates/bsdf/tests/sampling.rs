@@ -34,7 +34,7 @@ fn expected(bsdf: &Bsdf, inc: [f64; 3], n: usize) -> Vec<f64> {
 }
 
 fn chi_square(name: &str, theta: f64, phi: f64) {
-    let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+    let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
     let inc = direction_from_degrees(theta, phi);
     let b = KlemsBasis::full();
     let n = 40_000;
@@ -106,7 +106,7 @@ fn pdf_integrates_to_one() {
         ("blinds30", 30.0, 10.0),
         ("simple_tensor_d2_trans", 10.0, 80.0),
     ] {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         let inc = direction_from_degrees(t, p);
         let sampler = bsdf.sampler(inc);
         let n = 1024;
@@ -129,7 +129,7 @@ fn pdf_integrates_to_one() {
 
 #[test]
 fn sampling_degenerate_inputs() {
-    let bsdf = Bsdf::load(fixture("simple_tensor_trans.xml")).unwrap();
+    let bsdf = Bsdf::load(fixture(Bsdf, "simple_tensor_trans.xml")).unwrap();
     // only back-side transmission data: a front-incident sample transmits
     let s = bsdf.sample([0.0, 0.0, 1.0], [0.5, 0.5, 0.5]).unwrap();
     assert!(s.dir[2] < 0.0);

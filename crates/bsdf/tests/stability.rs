@@ -63,7 +63,7 @@ fn stability_grazing_incidence_on_every_shipped_bsdf() {
         outs.push([r * phi.cos(), r * phi.sin(), z]);
     }
     for name in &names {
-        let bsdf = Bsdf::load(fixture(&format!("{name}.xml"))).unwrap();
+        let bsdf = Bsdf::load(fixture(Bsdf, &format!("{name}.xml"))).unwrap();
         let m = value_bound(&bsdf);
         assert!(m.is_finite() && m > 0.0, "{name}: bound {m}");
         for inc in grazing() {
@@ -272,7 +272,7 @@ fn stability_near_specular_tree_keeps_its_peak_and_total() {
 
 /// `file` with its first `ScatteringData` value replaced by `bad`.
 fn with_bad_value(file: &str, bad: &str) -> (String, u64) {
-    let text = std::fs::read_to_string(fixture(file)).unwrap();
+    let text = std::fs::read_to_string(fixture(Bsdf, file)).unwrap();
     let start = text.find("<ScatteringData>").unwrap() + "<ScatteringData>".len();
     let rest = &text[start..];
     let skip = rest.find(|c: char| c.is_ascii_digit()).unwrap();

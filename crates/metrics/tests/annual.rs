@@ -4,12 +4,13 @@
 //! the GPU; and on a real rcontrib view matrix of the demo room against
 //! evalglare on dctimestep's pictures (tests/fixtures/glare/make_view_fixture.sh).
 
-use daylight_gpu::{GpuBackend, GpuContext};
+use daylight_gpu::GpuBackend;
 use daylight_matrix::{Backend, CpuBackend, Matrix};
 use daylight_metrics::annual::{annual_glare, AnnualOptions};
 use daylight_metrics::glare::{evaluate, Geometry, GlareOptions};
 use daylight_metrics::hdr::luminance;
 use daylight_scene::view::View;
+use daylight_testkit::{fixture, Fixtures::Workspace};
 
 const W: usize = 32;
 const PATCHES: usize = 6;
@@ -99,7 +100,7 @@ fn annual_glare_on_the_cpu_equals_pictures_one_by_one() {
 
 #[test]
 fn annual_glare_on_the_gpu_equals_the_cpu() {
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let gpu = GpuBackend::new(ctx).unwrap();
@@ -110,7 +111,7 @@ fn annual_glare_on_the_gpu_equals_the_cpu() {
 #[test]
 fn glare_reduce_kernel_on_the_gpu_equals_its_cpu_twin() {
     use daylight_metrics::annual::{pixel_weights, CpuReducer, HourReducer};
-    let Some(ctx) = GpuContext::for_tests() else {
+    let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let k = daylight_gpu::glare::GlareReduce::new(&ctx).unwrap();
@@ -149,7 +150,7 @@ fn screened_annual_glare_equals_the_full_path() {
         assert_eq!(a.sources, b.sources);
     }
     assert_eq!(full.evaluated, cpu.evaluated);
-    if let Some(ctx) = GpuContext::for_tests() {
+    if let Some(ctx) = daylight_testkit::gpu_or_skip() {
         let k = daylight_gpu::glare::GlareReduce::new(&ctx).unwrap();
         let gpu_backend = GpuBackend::new(ctx).unwrap();
         let gpu = annual_glare_screened(&gpu_backend, &k, &vm, &s, &g, &opts).unwrap();
@@ -161,10 +162,10 @@ fn screened_annual_glare_equals_the_full_path() {
 
 #[test]
 fn annual_glare_of_an_rcontrib_view_matrix_matches_evalglare_on_dctimestep_pictures() {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let fx = root.join("tests/fixtures/glare");
+    let fx = fixture(Workspace, "glare");
     let (vm, _) = daylight_matrix::io::read(fx.join("demo_view24.mtx")).unwrap();
-    let (sky, _) = daylight_matrix::io::read(root.join("scenes/demo-room/test.smx")).unwrap();
+    // gendaymtx -m 1 of the three-day test weather
+    let (sky, _) = daylight_matrix::io::read(fixture(Workspace, "radiance/sky.smx")).unwrap();
     let view = View::from_file(&fx.join("demo-room-view.vf")).unwrap();
     let g = Geometry::new(&view, 24, 24).unwrap();
     let mut opts = AnnualOptions::default();

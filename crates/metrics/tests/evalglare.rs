@@ -2,16 +2,9 @@
 //! image, and renderings of the example office (tests/fixtures/glare, with
 //! the script that made them and evalglare's outputs).
 
-use std::path::PathBuf;
-
 use daylight_metrics::glare::{evaluate_image, GlareOptions, Zones};
 use daylight_metrics::hdr::HdrImage;
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/fixtures/glare")
-        .join(name)
-}
+use daylight_testkit::{fixture, Fixtures::Workspace};
 
 fn close(what: &str, ours: f64, theirs: f64, rel: f64) {
     let err = (ours - theirs).abs() / theirs.abs().max(1e-12);
@@ -24,7 +17,7 @@ fn close(what: &str, ours: f64, theirs: f64, rel: f64) {
 
 #[test]
 fn evalglare_test_image_band_line_and_dgp() {
-    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     let opts = GlareOptions {
         threshold: 2500.0,
         band: Some(0.4),
@@ -99,7 +92,7 @@ fn evalglare_test_image_band_line_and_dgp() {
 
 #[test]
 fn evalglare_test_image_fixed_threshold_and_default() {
-    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     // `evalglare -d -b 2500 testimage.hdr`: one source.
     let opts = GlareOptions {
         threshold: 2500.0,
@@ -138,7 +131,7 @@ fn a_picture_without_view_is_an_error() {
 
 #[test]
 fn office_renderings_match_evalglare_dgp_within_0_01() {
-    let text = std::fs::read_to_string(fixture("office_evalglare.txt")).unwrap();
+    let text = std::fs::read_to_string(fixture(Workspace, "glare/office_evalglare.txt")).unwrap();
     let mut n = 0;
     let mut worst: f64 = 0.0;
     for line in text.lines() {
@@ -146,7 +139,7 @@ fn office_renderings_match_evalglare_dgp_within_0_01() {
         // dgp av_lum E_v lum_backg E_v_dir dgi ugr vcp cgi lum_sources omega_sources ...
         let w: Vec<&str> = line.split_whitespace().collect();
         let v: Vec<f64> = w[5..].iter().map(|s| s.parse().unwrap()).collect();
-        let img = HdrImage::read(fixture(&format!("{}.hdr", w[0]))).unwrap();
+        let img = HdrImage::read(fixture(Workspace, &format!("glare/{}.hdr", w[0]))).unwrap();
         // evalglare 3.06 prints DGP without the low-light correction.
         let opts = GlareOptions {
             low_light_correction: false,
@@ -184,7 +177,7 @@ fn office_renderings_match_evalglare_dgp_within_0_01() {
 
 #[test]
 fn evalglare_test_image_threshold_as_a_factor_and_task_zone() {
-    let img = HdrImage::read(fixture("testimage.hdr")).unwrap();
+    let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     // `evalglare -d -b 5 testimage.hdr`: 5 x the average luminance.
     let opts = GlareOptions {
         threshold: 5.0,

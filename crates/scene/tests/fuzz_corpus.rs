@@ -28,7 +28,7 @@ fn check(text: &str, opts: &ParseOptions) {
 
 #[test]
 fn corpus_never_panics() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/corpus/parse");
+    let dir = daylight_testkit::root().join("fuzz/corpus/parse");
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().path())

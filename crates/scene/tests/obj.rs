@@ -1,12 +1,13 @@
 //! OBJ meshes through tobj, with the OBJ-material to Radiance-modifier map.
 
 use daylight_scene::obj::load_obj;
+use daylight_testkit::{fixture, Fixtures};
 use std::collections::HashMap;
 use std::path::Path;
 
 #[test]
 fn obj_faces_become_polygons_with_mapped_modifiers() {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/obj/quad.obj");
+    let p = fixture(Fixtures::Scene, "obj/quad.obj");
     let map: HashMap<String, String> = [("glass".to_string(), "clear_glass".to_string())].into();
     let prims = load_obj(&p, &map, "default_mat").unwrap();
     assert_eq!(prims.len(), 2);

@@ -4,13 +4,8 @@
 //! reported with file:line.
 
 use daylight_scene::{check_files, parse_files, ParseOptions, Primitive};
+use daylight_testkit::{fixture, Fixtures};
 use std::path::{Path, PathBuf};
-
-fn fixture(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/fixtures")
-        .join(p)
-}
 
 fn opts() -> ParseOptions {
     ParseOptions::default()
@@ -48,8 +43,8 @@ fn xform_genbox_genprism_match_radiance() {
         allow_unsupported: true,
         ..Default::default()
     };
-    let ours = parse_files(&[fixture("xform/main.rad")], &allow).unwrap();
-    let golden = parse_files(&[fixture("xform/golden.rad")], &allow).unwrap();
+    let ours = parse_files(&[fixture(Fixtures::Scene, "xform/main.rad")], &allow).unwrap();
+    let golden = parse_files(&[fixture(Fixtures::Scene, "xform/golden.rad")], &allow).unwrap();
     assert!(ours.primitives.len() > 100);
     assert_same(&ours.primitives, &golden.primitives, 1e-9);
     // Nested include resolved relative to sub/, and recorded.
@@ -78,7 +73,7 @@ fn rfluxmtx_scene_parses_in_oconv_order() {
     ];
     let files: Vec<PathBuf> = names
         .iter()
-        .map(|n| fixture(&format!("rfluxmtx_scene/{n}")))
+        .map(|n| fixture(Fixtures::Scene, &format!("rfluxmtx_scene/{n}")))
         .collect();
     let s = parse_files(&files, &opts()).unwrap();
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
@@ -107,7 +102,10 @@ fn rfluxmtx_scene_parses_in_oconv_order() {
     let m = s.material_of(mi).unwrap();
     assert_eq!(s.primitives[m].name, "wall_mirror");
     assert_eq!(s.primitives[m].strings, ["pink_mirror_mat"]);
-    let alone = parse_files(&[fixture("rfluxmtx_scene/closed_end.rad")], &opts());
+    let alone = parse_files(
+        &[fixture(Fixtures::Scene, "rfluxmtx_scene/closed_end.rad")],
+        &opts(),
+    );
     assert!(alone.is_err(), "closed_end alone needs basic.mat first");
 }
 
@@ -115,16 +113,16 @@ fn rfluxmtx_scene_parses_in_oconv_order() {
 fn closed_end_matches_xform_expansion() {
     let ours = parse_files(
         &[
-            fixture("rfluxmtx_scene/basic.mat"),
-            fixture("rfluxmtx_scene/closed_end.rad"),
+            fixture(Fixtures::Scene, "rfluxmtx_scene/basic.mat"),
+            fixture(Fixtures::Scene, "rfluxmtx_scene/closed_end.rad"),
         ],
         &opts(),
     )
     .unwrap();
     let golden = parse_files(
         &[
-            fixture("rfluxmtx_scene/basic.mat"),
-            fixture("expanded/closed_end.rad"),
+            fixture(Fixtures::Scene, "rfluxmtx_scene/basic.mat"),
+            fixture(Fixtures::Scene, "expanded/closed_end.rad"),
         ],
         &opts(),
     )
@@ -134,15 +132,19 @@ fn closed_end_matches_xform_expansion() {
 
 #[test]
 fn sawtooth_matches_xform_expansion() {
-    let ours = parse_files(&[fixture("bsdf/sawtooth.rad")], &opts()).unwrap();
-    let golden = parse_files(&[fixture("expanded/sawtooth.rad")], &opts()).unwrap();
+    let ours = parse_files(&[fixture(Fixtures::Scene, "bsdf/sawtooth.rad")], &opts()).unwrap();
+    let golden = parse_files(
+        &[fixture(Fixtures::Scene, "expanded/sawtooth.rad")],
+        &opts(),
+    )
+    .unwrap();
     assert!(ours.primitives.len() > 50);
     assert_same(&ours.primitives, &golden.primitives, 1e-9);
 }
 
 #[test]
 fn malformed_corpus_reports_file_and_line() {
-    let dir = fixture("malformed");
+    let dir = fixture(Fixtures::Scene, "malformed");
     let table = std::fs::read_to_string(dir.join("expected.txt")).unwrap();
     let mut n = 0;
     for line in table
@@ -187,7 +189,7 @@ fn malformed_corpus_reports_file_and_line() {
 
 #[test]
 fn unsupported_becomes_warning_when_allowed() {
-    let dir = fixture("malformed");
+    let dir = fixture(Fixtures::Scene, "malformed");
     let allow = ParseOptions {
         allow_unsupported: true,
         ..Default::default()

@@ -3,11 +3,12 @@
 //! fisheye pixels, origins and directions within 1e-6.
 
 use daylight_scene::view::View;
+use daylight_testkit::{fixture, Fixtures};
 use std::path::Path;
 
 #[test]
 fn view_rays_match_vwrays() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/views");
+    let dir = fixture(Fixtures::Scene, "views");
     let text = std::fs::read_to_string(dir.join("golden.txt")).unwrap();
     let mut lines = text.lines().peekable();
     let mut views = 0;

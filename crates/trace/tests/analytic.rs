@@ -3,20 +3,11 @@
 //! closed white room (energy is conserved).
 
 use std::f64::consts::PI;
-use std::path::Path;
 
-use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
-use daylight_scene::{parse_str, ParseOptions};
+use daylight_accel::Tessellation;
 use daylight_sky::ReinhartSky;
+use daylight_testkit::scene_from_text as scene;
 use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
-
-fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
-    let s = parse_str(text, Path::new("test.rad"), &ParseOptions::default()).unwrap();
-    let mesh = mesh_scene(&s, &Tessellation::default());
-    let accel = Accel::build(&mesh, Quality::Medium);
-    let t = TraceScene::new(&s, &mesh, accel).unwrap();
-    (s, t)
-}
 
 const UP: Sender = Sender::Sensor {
     origin: [0.0, 0.0, 0.0],

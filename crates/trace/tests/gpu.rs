@@ -20,26 +20,17 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use daylight_accel::klems;
-use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
-use daylight_gpu::GpuContext;
 use daylight_matrix::Matrix;
-use daylight_scene::{parse_str, sensors::read_pts, ParseOptions};
 use daylight_sky::ReinhartSky;
+use daylight_testkit::Fixtures::Bsdf;
+use daylight_testkit::{demo_room_scene, fixture, office_scene, scene_from_text as scene};
 use daylight_trace::{
-    load_scene, window_of_material, CpuTracer, GpuTracer, Receivers, Sender, TraceBackend,
-    TraceParams, TraceScene, Window,
+    window_of_material, CpuTracer, GpuTracer, Receivers, Sender, TraceBackend, TraceParams,
+    TraceScene, Window,
 };
 
-fn scene(text: &str) -> (daylight_scene::Scene, TraceScene) {
-    let s = parse_str(text, Path::new("test.rad"), &ParseOptions::default()).unwrap();
-    let mesh = mesh_scene(&s, &Tessellation::default());
-    let accel = Accel::build(&mesh, Quality::Medium);
-    let t = TraceScene::new(&s, &mesh, accel).unwrap();
-    (s, t)
-}
-
 fn gpu() -> Option<GpuTracer> {
-    GpuContext::for_tests().map(|ctx| GpuTracer::new(&ctx).expect("kernel compiles"))
+    daylight_testkit::gpu_or_skip().map(|ctx| GpuTracer::new(&ctx).expect("kernel compiles"))
 }
 
 /// The CPU, and the GPU when an adapter exists.
@@ -348,20 +339,6 @@ fn worst_z(
     worst
 }
 
-fn demo_room() -> (TraceScene, Vec<Sender>) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
-    let (_, t) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
-    let senders = read_pts(&dir.join("sensors.pts"))
-        .unwrap()
-        .iter()
-        .map(|s| Sender::Sensor {
-            origin: s.pos,
-            normal: s.dir,
-        })
-        .collect();
-    (t, senders)
-}
-
 /// Runs the agreement test: CPU and GPU replicates within K standard errors.
 fn agree(
     t: &TraceScene,
@@ -388,7 +365,7 @@ fn agree(
 
 #[test]
 fn gpu_and_cpu_agree_on_a_dc_of_the_demo_room() {
-    let (t, senders) = demo_room();
+    let (_, t, senders) = demo_room_scene();
     let sky = ReinhartSky::new(1).unwrap();
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
@@ -401,7 +378,7 @@ fn gpu_and_cpu_agree_on_a_dc_of_the_demo_room() {
 
 #[test]
 fn gpu_and_cpu_agree_with_the_black_override() {
-    let (t, senders) = demo_room();
+    let (_, t, senders) = demo_room_scene();
     let sky = ReinhartSky::new(2).unwrap();
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
@@ -524,7 +501,7 @@ fn pixels_sharing_a_workgroup_give_the_bits_they_give_alone() {
     for r in 7..100 {
         assert_eq!(all.row(r), tail.row(r - 7), "pixel {r}");
     }
-    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+    let small = GpuTracer::new(&daylight_testkit::gpu_or_skip().unwrap())
         .unwrap()
         .with_limits((3 * rec.bins() * 3 * 4 * 2 + 4) as u64, 1);
     let (chunked, st) = small.trace_counted(&t, 0, &px, &rec, &p).unwrap();
@@ -540,7 +517,7 @@ fn the_agreement_test_detects_a_bias() {
     let Some(g) = gpu() else {
         return;
     };
-    let (t, senders) = demo_room();
+    let (_, t, senders) = demo_room_scene();
     let sky = ReinhartSky::new(1).unwrap();
     let rec = Receivers::sky(sky.clone());
     let p = TraceParams {
@@ -562,7 +539,7 @@ fn a_seed_repeats_exactly_and_chunking_does_not_change_the_result() {
     let Some(g) = gpu() else {
         return;
     };
-    let (t, senders) = demo_room();
+    let (_, t, senders) = demo_room_scene();
     let rec = Receivers::sky(ReinhartSky::new(1).unwrap());
     let p = TraceParams {
         bounces: 2,
@@ -582,7 +559,7 @@ fn a_seed_repeats_exactly_and_chunking_does_not_change_the_result() {
     assert_eq!(a.row(1), d.row(0));
     // One work item per dispatch (paths per dispatch 1), and a 2-row
     // output budget: same bits.
-    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+    let small = GpuTracer::new(&daylight_testkit::gpu_or_skip().unwrap())
         .unwrap()
         .with_limits(2 * (rec.bins() * 3 * 4 * 2 + 4) as u64, 1);
     let (e, st) = small.trace_counted(&t, 5, senders, &rec, &p).unwrap();
@@ -614,7 +591,7 @@ fn empty_inputs_give_empty_or_zero_matrices() {
         .unwrap();
     assert_eq!((m.rows(), m.cols()), (1, 0));
     // A budget below one output row is an error, not a wrong matrix.
-    let tiny = GpuTracer::new(&GpuContext::for_tests().unwrap())
+    let tiny = GpuTracer::new(&daylight_testkit::gpu_or_skip().unwrap())
         .unwrap()
         .with_limits(64, 1);
     let e = tiny
@@ -645,8 +622,7 @@ fn empty_inputs_give_empty_or_zero_matrices() {
 
 /// The demo room's window (its glass polygon) as a V receiver.
 fn demo_window() -> (TraceScene, Vec<Sender>, Receivers) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
-    let (s, t) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
+    let (s, t, senders) = demo_room_scene();
     // The glass polygon faces out (-Y); its window group faces the room,
     // as a V receiver must: the same polygon with its vertices reversed.
     let (i, p) = s
@@ -660,7 +636,6 @@ fn demo_window() -> (TraceScene, Vec<Sender>, Receivers) {
     let w = Window::new("window", &[(i as u32, p.name.clone(), v)], [0.0, 0.0, 1.0]).unwrap();
     assert_eq!(w.frame()[2], [0.0, 1.0, 0.0]);
     let (rec, _) = Receivers::none().with_window(w);
-    let (_, senders) = demo_room();
     (t, senders, rec)
 }
 
@@ -794,12 +769,7 @@ fn passing_surfaces_are_transparent_and_bsdf_surfaces_scatter_or_receive_on_the_
     assert!((open - PI).abs() < 1e-4 * PI, "{open}");
     // A BSDF surface scatters the paths (it used to be refused); as a
     // window receiver it collects them.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
-    let (s, t) = load_scene(
-        &[dir.join("window_blinds_bsdf.rad")],
-        &ParseOptions::default(),
-    )
-    .unwrap();
+    let (s, t) = office_scene(&["window_blinds_bsdf.rad"]);
     let sensor = Sender::Sensor {
         origin: [1.0, 1.0, 1.5],
         normal: [0.0, -1.0, 0.0],
@@ -821,7 +791,7 @@ fn gpu_sun_coefficients_equal_the_cpus() {
     // mirror, metal): sensors and view rays, the 5185 MF:6 suns.
     let sky = ReinhartSky::new(6).unwrap();
     let suns: Vec<[f64; 3]> = (1..sky.len()).map(|p| sky.direction(p)).collect();
-    let (demo, mut senders) = demo_room();
+    let (_, demo, mut senders) = demo_room_scene();
     senders.extend(pixels(20).iter().map(|s| match *s {
         Sender::Ray { dir, .. } => Sender::Ray {
             origin: [2.0, 2.5, 1.2],
@@ -850,7 +820,7 @@ fn gpu_sun_coefficients_equal_the_cpus() {
         assert!((sc - sg).abs() <= 1e-3 * sc, "{name}: sums {sc} vs {sg}");
     }
     // Chunked over senders: the same numbers.
-    let small = GpuTracer::new(&GpuContext::for_tests().unwrap())
+    let small = GpuTracer::new(&daylight_testkit::gpu_or_skip().unwrap())
         .unwrap()
         .with_limits((suns.len() * 12 * 5) as u64, 1 << 20);
     assert_eq!(
@@ -886,8 +856,7 @@ fn gpu_and_cpu_agree_on_daylight_matrices() {
     // patches, compared summed by ring.
     let sky = ReinhartSky::new(1).unwrap();
     let (demo, _, _) = demo_window();
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/demo-room");
-    let (ds, _) = load_scene(&[dir.join("room.rad")], &ParseOptions::default()).unwrap();
+    let (ds, _, _) = demo_room_scene();
     let demo_w = window_of_material(&ds, "glass_mat", [0.0, 0.0, 1.0])
         .unwrap()
         .unwrap();
@@ -945,9 +914,7 @@ fn view_rays_onto_a_wall_ceiling_edge_let_no_sun_into_a_closed_room() {
     // that land exactly on the edge where the east wall meets the ceiling
     // (x = 6, z = 3) used to start their shadow rays on that edge and skip
     // the wall: those pixels saw the whole sky's suns.
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
-    let files = [dir.join("office.rad"), dir.join("window_blinds_bsdf.rad")];
-    let (_, t) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let (_, t) = office_scene(&["office.rad", "window_blinds_bsdf.rad"]);
     let eye = [3.0, 4.0, 1.2];
     let senders: Vec<Sender> = [0.1, 1.76, 4.0, 6.5, 7.9]
         .iter()
@@ -981,14 +948,6 @@ fn view_rays_onto_a_wall_ceiling_edge_let_no_sun_into_a_closed_room() {
 
 // ---- BSDF materials scattering paths (Klems, tensor trees t3 and t4) ----
 
-fn fixture(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../bsdf/tests/fixtures")
-        .join(name)
-        .display()
-        .to_string()
-}
-
 /// A 3 x 3 x 2.5 room of grey walls whose wall y = 0 has an opening
 /// (x 0.5 .. 2.5, z 0.5 .. 2) filled by a pane of `pane` (a material
 /// definition named `pane_mat`) facing into the room (+Y, Radiance's front
@@ -1020,7 +979,7 @@ fn bsdf_pane(path: &str) -> String {
 /// coordinate, so a 2 x 2 x 2 grid with values in the used half is written
 /// into `dir` from one of them.
 fn t3_transmitting(dir: &Path) -> String {
-    let text = std::fs::read_to_string(fixture("simple_tensor_spot_t3_trans.xml")).unwrap();
+    let text = std::fs::read_to_string(fixture(Bsdf, "simple_tensor_spot_t3_trans.xml")).unwrap();
     let text = text.replace(
         "{ 0 0 0 0 0 0 0 0.254647909 }",
         "{ 0.3 0.1 0.05 0.2 0 0 0 0 }",
@@ -1083,7 +1042,10 @@ fn gpu_and_cpu_agree_on_a_v_matrix_through_a_klems_bsdf_pane() {
     // the way); the open room would give far more.
     let glow = "void glow wglow 0 0 4 1 1 1 0
 wglow polygon win 0 0 12  .5 -.05 .5  .5 -.05 2  2.5 -.05 2  2.5 -.05 .5";
-    let (s, t) = scene(&bsdf_room(&bsdf_pane(&fixture("blinds30.xml")), glow));
+    let (s, t) = scene(&bsdf_room(
+        &bsdf_pane(&fixture(Bsdf, "blinds30.xml").display().to_string()),
+        glow,
+    ));
     let w = window_of_material(&s, "wglow", [0.0, 0.0, 1.0])
         .unwrap()
         .unwrap();
@@ -1100,8 +1062,11 @@ wglow polygon win 0 0 12  .5 -.05 .5  .5 -.05 2  2.5 -.05 2  2.5 -.05 .5";
     };
     // The same room with the pane ignored (invisible, the primitives
     // numbered as before): the agreement test tells it apart by far.
-    let open = bsdf_room(&bsdf_pane(&fixture("blinds30.xml")), glow)
-        .replace("pane_mat polygon pane", "void polygon pane");
+    let open = bsdf_room(
+        &bsdf_pane(&fixture(Bsdf, "blinds30.xml").display().to_string()),
+        glow,
+    )
+    .replace("pane_mat polygon pane", "void polygon pane");
     let (_, t_open) = scene(&open);
     let open = replicates(&gpu_tracer(), &t_open, &room_sensors(), &rec, &p, 2001);
     let (z, what) = worst_z(&cpu, &open, &ring_groups(), 1.0);
@@ -1129,7 +1094,9 @@ fn gpu_and_cpu_agree_on_a_dc_through_tensor_tree_panes() {
     // and an isotropic one (t3, transmission).
     let tmp = tempfile::tempdir().unwrap();
     for file in [
-        fixture("blinds_20deg_t45_tensortree4.xml"),
+        fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml")
+            .display()
+            .to_string(),
         t3_transmitting(tmp.path()),
     ] {
         let (_, t) = scene(&bsdf_room(&bsdf_pane(&file), ""));
@@ -1160,7 +1127,7 @@ fn under_the_black_override_a_bsdf_passes_only_its_transmission() {
         let text = format!(
             "void BSDF pane_mat 6 0 {} 0 1 0 . 0 0
 pane_mat polygon pane 0 0 12  -20 -20 1  -20 20 1  20 20 1  20 -20 1",
-            fixture(file)
+            fixture(Bsdf, file).display()
         );
         let (_, t) = scene(&text);
         let sensors = [

@@ -7,13 +7,13 @@
 //! annual illuminance must stay within 2% relative RMSE of Radiance's
 //! chain at the high preset's samples (V: 65536 paths per sensor).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use daylight_matrix::product::{Backend, CpuBackend};
 use daylight_matrix::{io, Matrix};
-use daylight_scene::ParseOptions;
 use daylight_sky::{sky_matrix, weather, ReinhartSky, SkyOptions};
-use daylight_trace::{bsdf_windows, load_scene, Receivers, Sender, TraceParams, TraceScene};
+use daylight_testkit::{office_scene, sensors as sensors_of, weather_year};
+use daylight_trace::{bsdf_windows, Receivers, Sender, TraceParams, TraceScene};
 
 fn rmse(a: &Matrix, b: &Matrix) -> f64 {
     let (a, b) = (a.to_photometric().unwrap(), b.to_photometric().unwrap());
@@ -27,16 +27,8 @@ fn rmse(a: &Matrix, b: &Matrix) -> f64 {
 
 #[test]
 fn view_and_daylight_matrices_agree_with_rfluxmtx() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let office = root.join("scenes/office");
-    let (scene, tracer) = load_scene(
-        &[
-            office.join("office.rad"),
-            office.join("window_blinds_bsdf.rad"),
-        ],
-        &ParseOptions::default(),
-    )
-    .unwrap();
+    let office = daylight_testkit::office();
+    let (scene, tracer) = office_scene(&["office.rad", "window_blinds_bsdf.rad"]);
     let window = bsdf_windows(&scene).unwrap().remove(0);
     let sensors = sensors_of(&office.join("sensors.pts"));
     let (rec, _) = Receivers::none().with_window(window.clone());
@@ -63,7 +55,7 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
     let (v_rad, _) = io::read(office.join("reference/v.mtx")).unwrap();
     let (d_rad, _) = io::read(office.join("reference/d.mtx")).unwrap();
     let t = daylight_bsdf::klems_transmission_matrix(office.join("blinds30.xml")).unwrap();
-    let w = weather::read(root.join("scenes/demo-room/oakland.epw")).unwrap();
+    let w = weather::read(weather_year()).unwrap();
     let s = sky_matrix(&w, &SkyOptions::default())
         .unwrap()
         .into_matrix();
@@ -85,7 +77,7 @@ fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
     // The two-phase office: the blinds as geometry (45 slats), 192 desk
     // sensors, ground + MF:1 bins, -ab 4 -lw 1e-6; Radiance at -ad 524288
     // (its noise about 0.65%), ours at 2^18 paths per sensor.
-    let (root, office, tracer, sensors) = two_phase_office();
+    let (office, tracer, sensors) = two_phase_office();
     assert_eq!(sensors.len(), 192);
     let dc = tracer.trace(
         &sensors,
@@ -98,7 +90,7 @@ fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
         },
     );
     let (dc_rad, _) = io::read(office.join("reference/dc192.mtx")).unwrap();
-    let w = weather::read(root.join("scenes/demo-room/oakland.epw")).unwrap();
+    let w = weather::read(weather_year()).unwrap();
     let s = sky_matrix(&w, &SkyOptions::default())
         .unwrap()
         .into_matrix();
@@ -121,7 +113,7 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     // 8192 jittered shadow rays per sun (-dj 1), ours 1024 stratified over
     // the disk. Where a slat edge cuts a disk only the disk's samples see
     // how much shows: one ray to the centre is far off (checked below).
-    let (root, office, tracer, sensors) = two_phase_office();
+    let (office, tracer, sensors) = two_phase_office();
     let sky = ReinhartSky::new(1).unwrap();
     let suns: Vec<[f64; 3]> = (0..sky.len())
         .map(|p| if p == 0 { [0.0; 3] } else { sky.direction(p) })
@@ -137,7 +129,7 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
                 .copy_from_slice(rad.element(r, c));
         }
     }
-    let w = weather::read(root.join("scenes/demo-room/oakland.epw")).unwrap();
+    let w = weather::read(weather_year()).unwrap();
     let ssun = sky_matrix(
         &w,
         &SkyOptions::default().sun_only().five_phase(0.533).unwrap(),
@@ -159,31 +151,11 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     assert!(centre > 0.1, "one ray per sun centre: {centre:.4}");
 }
 
-/// The sensors of a points file, as irradiance senders.
-fn sensors_of(path: &Path) -> Vec<Sender> {
-    daylight_scene::sensors::read_pts(path)
-        .unwrap()
-        .iter()
-        .map(|s| Sender::Sensor {
-            origin: s.pos,
-            normal: s.dir,
-        })
-        .collect()
-}
-
-/// The workspace root, the office folder, the two-phase office (the
-/// blinds as geometry) and the 192 desk sensors of reference/grid192.pts.
-fn two_phase_office() -> (PathBuf, PathBuf, TraceScene, Vec<Sender>) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let office = root.join("scenes/office");
-    let (_, tracer) = load_scene(
-        &[
-            office.join("office.rad"),
-            office.join("window_blinds_geometry.rad"),
-        ],
-        &ParseOptions::default(),
-    )
-    .unwrap();
+/// The office folder, the two-phase office (the blinds as geometry) and
+/// the 192 desk sensors of reference/grid192.pts.
+fn two_phase_office() -> (PathBuf, TraceScene, Vec<Sender>) {
+    let office = daylight_testkit::office();
+    let (_, tracer) = office_scene(&["office.rad", "window_blinds_geometry.rad"]);
     let sensors = sensors_of(&office.join("reference/grid192.pts"));
-    (root, office, tracer, sensors)
+    (office, tracer, sensors)
 }

@@ -16,19 +16,22 @@
 //! few sky patches it mirrors into (e.g. 77 and 101) are up to 1.6 times
 //! Radiance's, all below radcompare's 1e-4 relative floor.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use daylight_matrix::{io, Matrix};
 use daylight_scene::{parse_files, ParseOptions};
 use daylight_sky::ReinhartSky;
+use daylight_testkit::{fixture, Fixtures};
 use daylight_trace::{load_scene, Receivers, TraceParams, Window};
 
+/// The scene's folder.
 fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../scene/tests/fixtures/rfluxmtx_scene")
+    fixture(Fixtures::Scene, "rfluxmtx_scene")
 }
 
+/// Radiance's D matrix of the mirror.
 fn golden() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fixtures/radiance/rfmirror.mtx")
+    fixture(Fixtures::Workspace, "radiance/rfmirror.mtx")
 }
 
 /// radcompare's comparison of two real numbers (radcompare.c real_check):

@@ -4,25 +4,16 @@
 //! so they must agree within Monte Carlo noise.
 
 use std::f64::consts::PI;
-use std::path::Path;
 
 use daylight_accel::klems;
-use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
 use daylight_matrix::product::{Backend, CpuBackend};
-use daylight_scene::{parse_str, ParseOptions, Scene};
+use daylight_scene::{ParseOptions, Scene};
 use daylight_sky::ReinhartSky;
+use daylight_testkit::{fixture, office, office_scene, scene_from_text as scene, Fixtures};
 use daylight_trace::{
     load_scene, sun_solid_angle, Receivers, Sender, TraceParams, TraceScene, Window,
     SUN_DIAMETER_DEG,
 };
-
-fn scene(text: &str) -> (Scene, TraceScene) {
-    let s = parse_str(text, Path::new("test.rad"), &ParseOptions::default()).unwrap();
-    let mesh = mesh_scene(&s, &Tessellation::default());
-    let accel = Accel::build(&mesh, Quality::Medium);
-    let t = TraceScene::new(&s, &mesh, accel).unwrap();
-    (s, t)
-}
 
 /// The window group of every polygon whose name starts with `prefix`.
 fn window(scene: &Scene, prefix: &str) -> Window {
@@ -203,13 +194,8 @@ fn the_sun_on_an_open_plane_and_behind_glass() {
 /// the window's BSDF from the sky.
 #[test]
 fn black_room_three_phase_equals_tracing_through_the_bsdf() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
-    let files = [
-        dir.join("materials.mat"),
-        dir.join("room.rad"),
-        dir.join("window_blinds_bsdf.rad"),
-    ];
-    let (s, t) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let dir = office();
+    let (s, t) = office_scene(&["materials.mat", "room.rad", "window_blinds_bsdf.rad"]);
     let w = window(&s, "window_bsdf");
     let sensors: Vec<Sender> = [[1.0, 1.0], [3.0, 2.0], [5.0, 4.0], [2.0, 6.0]]
         .iter()
@@ -288,13 +274,7 @@ fn black_room_three_phase_equals_tracing_through_the_bsdf() {
 /// Office sensors and suns for the per-patch sun tests: the south window
 /// with its blinds (or `window_file` instead), and the occupant's desk.
 fn office_sun_case(window_file: &str) -> (Scene, TraceScene, Vec<Sender>, Vec<[f64; 3]>) {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
-    let files = [
-        dir.join("materials.mat"),
-        dir.join("room.rad"),
-        dir.join(window_file),
-    ];
-    let (s, t) = load_scene(&files, &ParseOptions::default()).unwrap();
+    let (s, t) = office_scene(&["materials.mat", "room.rad", window_file]);
     let sensors: Vec<Sender> = [[1.0, 1.0], [3.0, 2.0], [5.0, 4.0]]
         .iter()
         .map(|&[x, y]| Sender::Sensor {
@@ -361,7 +341,7 @@ fn rel_rms(a: &daylight_matrix::Matrix, refs: &[daylight_matrix::Matrix], suns: 
 fn sun_coefficients_kept_per_patch_agree_with_tracing_through_the_klems_bsdf() {
     let (s, t, sensors, suns) = office_sun_case("window_blinds_bsdf.rad");
     let w = window(&s, "window_bsdf");
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let dir = office();
     let blinds = daylight_bsdf::Bsdf::load(dir.join("blinds30.xml")).unwrap();
     let p = TraceParams {
         samples: 2048,
@@ -420,7 +400,7 @@ fn sampling_each_window_patch_beats_sampling_the_hemisphere() {
     // per-patch error is measured 8x smaller (1.7% against 13.4%).
     let (s, t, sensors, suns) = office_sun_case("window_blinds_bsdf.rad");
     let w = window(&s, "window_bsdf");
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let dir = office();
     let blinds = daylight_bsdf::Bsdf::load(dir.join("blinds30.xml")).unwrap();
     let reference: Vec<_> = (100..108)
         .map(|seed| resolved(&t, &w, &sensors, &suns, &blinds, 8192, seed))
@@ -453,11 +433,10 @@ fn per_patch_sun_coefficients_take_another_bsdf_without_tracing_again() {
     // direct sun changes with the BSDF.
     let (s, t, sensors, suns) = office_sun_case("window_blinds_bsdf.rad");
     let w = window(&s, "window_bsdf");
-    let clear_xml = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/fixtures/bsdf/simple_klems_through_trans.xml");
+    let clear_xml = fixture(Fixtures::Bsdf, "simple_klems_through_trans.xml");
     let clear = daylight_bsdf::Bsdf::load(&clear_xml).unwrap();
     let swapped_cds = resolved(&t, &w, &sensors, &suns, &clear, 2048, 1);
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/office");
+    let dir = office();
     let text = std::fs::read_to_string(dir.join("window_blinds_bsdf.rad"))
         .unwrap()
         .replace("blinds30.xml", clear_xml.to_str().unwrap());

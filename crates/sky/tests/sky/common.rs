@@ -1,16 +1,14 @@
 //! Fixtures and comparison helpers.
 
 use daylight_sky::{format::push_g3, SkyMatrix, Weather};
+pub use daylight_testkit::{fixture, read_text, Fixtures::Sky};
 
-pub const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/fixtures");
 pub const EPW: &str = "USA_CA_Oakland.Intl.AP.724930_TMY3.epw";
 
-pub fn fixture(name: &str) -> String {
-    format!("{FIXTURES}/{name}")
-}
-
 pub fn read_weather(name: &str) -> Weather {
-    daylight_sky::weather::read(fixture(name)).expect("fixture weather")
+    // (a large one is kept as NAME.gz: unpacked into a temporary file)
+    daylight_sky::weather::read(daylight_testkit::unpacked(fixture(Sky, name)))
+        .expect("fixture weather")
 }
 
 /// The data part of a gendaymtx ascii file: rows of elements of 3 tokens.
@@ -114,8 +112,7 @@ pub fn compare_columns(m: &SkyMatrix, reference: &str, cols: &[usize]) -> Agreem
 }
 
 pub fn read_cols(name: &str) -> Vec<usize> {
-    std::fs::read_to_string(fixture(name))
-        .unwrap()
+    read_text(fixture(Sky, name))
         .lines()
         .map(|l| l.trim().parse().unwrap())
         .collect()

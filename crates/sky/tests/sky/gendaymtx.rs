@@ -22,7 +22,7 @@ fn data_of(m: &daylight_sky::SkyMatrix) -> String {
 }
 
 fn reference_data(name: &str) -> String {
-    let t = std::fs::read_to_string(fixture(name)).unwrap();
+    let t = read_text(fixture(Sky, name));
     t.split_once("\n\n").unwrap().1.to_string()
 }
 
@@ -50,7 +50,7 @@ fn header_matches_gendaymtx() {
     let cmd = "gendaymtx -r 90 -m 1 -g .3 .2 .1 -c .9 .9 1.2 test.wea";
     let out = write_matrix(Vec::new(), &m, Some(cmd), OutputFormat::Ascii).unwrap();
     let out = String::from_utf8(out).unwrap();
-    let golden = std::fs::read_to_string(fixture("test.smx")).unwrap();
+    let golden = read_text(fixture(Sky, "test.smx"));
     let head = |s: &str| s.split_once("\n\n").unwrap().0.to_string();
     assert_eq!(head(&out), head(&golden));
 }
@@ -60,7 +60,7 @@ fn check_selected(weather: &str, name: &str, o: &SkyOptions, max_off: usize) {
     let m = sky_matrix(&w, o).unwrap();
     assert_clean(&m);
     let cols = read_cols(&format!("{name}.cols"));
-    let reference = std::fs::read_to_string(fixture(&format!("{name}.smx"))).unwrap();
+    let reference = read_text(fixture(Sky, &format!("{name}.smx")));
     let ncols: usize = reference
         .lines()
         .find_map(|l| l.strip_prefix("NCOLS="))
@@ -126,7 +126,7 @@ fn check_sun(weather: &str, name: &str) {
     let w = read_weather(weather);
     let o = opts(6).sun_only().five_phase(0.533).unwrap();
     let sun = sun_compact(&w, &o).unwrap();
-    let reference = std::fs::read_to_string(fixture(&format!("{name}.sun"))).unwrap();
+    let reference = read_text(fixture(Sky, &format!("{name}.sun")));
     // the fixture runs patch by patch; the compact form hour by hour
     let mut lines: Vec<&str> = reference.lines().collect();
     lines.sort_by_key(|l| {

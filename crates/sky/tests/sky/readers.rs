@@ -101,7 +101,7 @@ fn file_errors_carry_the_path() {
 
 #[test]
 fn epw_errors_and_missing_values() {
-    let text = std::fs::read_to_string(fixture(EPW)).unwrap();
+    let text = std::fs::read_to_string(fixture(Sky, EPW)).unwrap();
     let mut lines: Vec<String> = text.lines().take(8 + 48).map(String::from).collect();
     // line 20: DNI missing (9999) -> 0 with a warning; line 21: dew point missing
     let mut f: Vec<String> = lines[19].split(',').map(String::from).collect();

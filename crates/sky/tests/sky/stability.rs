@@ -10,7 +10,7 @@ use std::f64::consts::PI;
 use daylight_sky::solar::{jdate, radiance_position, Site};
 use daylight_sky::{perez, sky_matrix, sun_compact, weather, SkyOptions, Weather};
 
-use crate::common::assert_clean;
+use crate::common::{assert_clean, fixture, Sky};
 use crate::hard_cases::wea;
 
 /// Patch centre directions of MF:n from DESIGN.md section 3 (row 0, the
@@ -431,7 +431,7 @@ fn stability_non_finite_weather_is_reported_with_its_line() {
 
 #[test]
 fn stability_non_finite_epw_and_tmy3_fields_are_reported() {
-    let epw = std::fs::read_to_string(crate::common::fixture(crate::common::EPW)).unwrap();
+    let epw = std::fs::read_to_string(fixture(Sky, crate::common::EPW)).unwrap();
     let lines: Vec<&str> = epw.lines().collect();
     // data line 20 of the file (line 20), DNI is field 15, DHI 16, dew point 8
     for (field, value) in [(14, "nan"), (15, "NaN"), (7, "inf"), (14, "1e400")] {
@@ -445,7 +445,7 @@ fn stability_non_finite_epw_and_tmy3_fields_are_reported() {
         assert!(e.contains("line 20"), "{value}: {e}");
         assert!(e.contains(&format!("field {}", field + 1)), "{value}: {e}");
     }
-    let tmy = std::fs::read_to_string(crate::common::fixture("723170TYA.CSV")).unwrap();
+    let tmy = daylight_testkit::read_text(fixture(Sky, "723170TYA.CSV"));
     let lines: Vec<&str> = tmy.lines().collect();
     let names: Vec<&str> = lines[1].split(',').collect();
     let dni = names
