@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Annual DGP of the demo room's seated view (256 x 256 angular fisheye,
-# benches/demo-room-view.vf, Oakland TMY3, 8760 hours): our path
+# tests/fixtures/glare/demo-room-view.vf, Oakland TMY3, 8760 hours): our path
 # (`daylight glare --annual`: V.S products in chunks of hours, each hour's
 # picture evaluated in memory) against Radiance's (dctimestep writes one
 # picture per hour, evalglare evaluates each), timed side by side. evalglare
@@ -18,7 +18,7 @@ N_RAD=${N_RAD:-20}
 work=${1:-$(mktemp -d)}
 mkdir -p "$work"
 cd "$work"
-vf=$root/benches/demo-room-view.vf
+vf=$root/tests/fixtures/glare/demo-room-view.vf
 scene=$root/scenes/demo-room
 if [ ! -s view.mtx ]; then
   oconv "$scene/sky.rad" "$scene/room.rad" > room.oct
@@ -28,7 +28,7 @@ if [ ! -s view.mtx ]; then
       -bn 1 -b 'if(-Dz,0,-1)' -m groundglow \
       -e MF:1 -f reinhartb.cal -b rbin -bn Nrbins -m skyglow room.oct > view.mtx"
 fi
-[ -s oak.smx ] || "$DAYLIGHT" sky "$scene/oakland.epw" -m 1 > oak.smx 2>/dev/null
+[ -s oak.smx ] || "$DAYLIGHT" sky "$root/scenes/weather/oakland.epw" -m 1 > oak.smx 2>/dev/null
 # Ours, CPU.
 [ -s ours/glare.csv ] || /usr/bin/time -f "ours_cpu %e s %M KB" "$DAYLIGHT" glare --annual view.mtx oak.smx --vf "$vf" \
   --res 256 256 --backend cpu --no-low-light -o ours > ours.log

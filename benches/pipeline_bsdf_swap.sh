@@ -11,8 +11,10 @@ BIN=${1:-${CARGO_TARGET_DIR:-target}/release/daylight}
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 cp -r scenes/office "$W/office"
+# the weather the config names (../weather/oakland.epw)
+cp -r scenes/weather "$W/weather"
 rm -rf "$W/office/results" "$W/office/reference"
-cp tests/fixtures/bsdf/simple_klems_through_trans.xml "$W/office/clear.xml"
+cp crates/bsdf/tests/fixtures/simple_klems_through_trans.xml "$W/office/clear.xml"
 # BACKEND=cpu|gpu|auto sets simulation.backend (the scene's is auto),
 # PRESET=draft|standard|high simulation.preset (the scene's is draft).
 sed -i "s/^preset = \"draft\"/preset = \"${PRESET:-draft}\"/" "$W/office/daylight.toml"

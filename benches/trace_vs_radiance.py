@@ -83,7 +83,7 @@ def main():
     if args.matrix == "cds":
         return cds(args, tmp)
     sky = os.path.join(tmp, "sky.smx")
-    subprocess.run([DL, "sky", os.path.join(ROOT, "scenes/demo-room/oakland.epw"), "-o", "f",
+    subprocess.run([DL, "sky", os.path.join(ROOT, "scenes/weather/oakland.epw"), "-o", "f",
                     "--output", sky], check=True, stderr=subprocess.DEVNULL)
     S = read(sky)
     if args.matrix == "dc":
@@ -222,7 +222,7 @@ def fisheye(args, tmp, S, T, D):
 
 def cds(args, tmp):
     grid, n = desk_grid()
-    epw = os.path.join(ROOT, "scenes/demo-room/oakland.epw")
+    epw = os.path.join(ROOT, "scenes/weather/oakland.epw")
     ssun_path = os.path.join(tmp, "ssun.smx")
     with open(ssun_path, "wb") as f:
         subprocess.run(["gendaymtx", "-5", ".533", "-d", "-m", "6", "-of", epw], stdout=f,

@@ -10,7 +10,7 @@ fn demo_config(dir: &Path) -> std::path::PathBuf {
     let scene = daylight_testkit::demo_room();
     let text = format!(
         "[site]\nweather = {:?}\n[scene]\nfiles = [{:?}]\n[[sensors]]\nname = \"desk\"\nfile = {:?}\n",
-        scene.join("test.wea"),
+        daylight_testkit::test_weather(),
         scene.join("room.rad"),
         scene.join("sensors.pts"),
     );

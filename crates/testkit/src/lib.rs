@@ -195,15 +195,23 @@ impl Weather {
     fn source(self) -> Option<(&'static str, PathBuf)> {
         match self {
             Weather::None => None,
-            Weather::Test => Some(("test.wea", demo_room().join("test.wea"))),
+            Weather::Test => Some(("test.wea", test_weather())),
             Weather::Year => Some(("oakland.epw", weather_year())),
         }
     }
 }
 
-/// The Oakland TMY3 year (EPW) the example projects use.
+/// The Oakland TMY3 year (EPW) the example projects use:
+/// scenes/weather/oakland.epw.
 pub fn weather_year() -> PathBuf {
-    office().join("oakland.epw")
+    root().join("scenes/weather/oakland.epw")
+}
+
+/// Radiance's three-day test weather (21 March, 21 June, 21 December in
+/// Mountain View; NREL/Radiance test/gen), kept with the sky crate's
+/// fixtures: the weather of the short project runs.
+pub fn test_weather() -> PathBuf {
+    fixture(Fixtures::Sky, "test.wea")
 }
 
 /// Copies `files` from `from` into `dir`, then the `weather`.
@@ -312,6 +320,7 @@ mod tests {
         assert!(office().join("daylight.toml").is_file());
         assert!(demo_room().join("daylight.toml").is_file());
         assert!(weather_year().is_file());
+        assert!(test_weather().is_file());
     }
 
     #[test]

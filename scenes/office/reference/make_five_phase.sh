@@ -42,7 +42,7 @@ T=${KEEP:-$(mktemp -d)}
 mkdir -p "$T"
 [ -n "${KEEP:-}" ] || trap 'rm -rf "$T"' EXIT
 PY=${RADIANCE_PYTHON:-python3}
-EPW=../oakland.epw
+EPW=../../weather/oakland.epw
 EVERY=7
 # Ambient samples of the per-sun rtrace runs (see the Cds notes below).
 CDS_AD=${CDS_AD:-16384}

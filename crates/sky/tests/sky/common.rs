@@ -3,7 +3,13 @@
 use daylight_sky::{format::push_g3, SkyMatrix, Weather};
 pub use daylight_testkit::{fixture, read_text, Fixtures::Sky};
 
-pub const EPW: &str = "USA_CA_Oakland.Intl.AP.724930_TMY3.epw";
+/// The Oakland TMY3 year (EPW), kept once for the workspace beside the
+/// example projects (scenes/weather/oakland.epw). An absolute path, so
+/// that `fixture(Sky, EPW)` is the file itself.
+pub const EPW: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../scenes/weather/oakland.epw"
+);
 
 pub fn read_weather(name: &str) -> Weather {
     // (a large one is kept as NAME.gz: unpacked into a temporary file)
