@@ -14,13 +14,14 @@ use std::hint::black_box;
 type Pair = ([f64; 3], [f64; 3]);
 
 fn pairs() -> (Vec<Pair>, Vec<f64>) {
+    // kept as .query.txt.gz: read_text decompresses it
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/tests/fixtures/blinds_20deg_t45_tensortree4.query.txt"
     );
     let mut p = Vec::new();
     let mut want = Vec::new();
-    for l in std::fs::read_to_string(path).unwrap().lines() {
+    for l in daylight_testkit::read_text(path).lines() {
         if l.starts_with('#') {
             continue;
         }

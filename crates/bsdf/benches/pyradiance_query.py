@@ -4,13 +4,13 @@ benches/eval.rs and print evaluations per second and the checksum.
 
     python3 benches/pyradiance_query.py   # with pyradiance 1.3.1 installed
 """
-import os, time
+import gzip, os, time
 import pyradiance.bsdf as bsdf
 
 here = os.path.dirname(os.path.abspath(__file__))
 fx = os.path.join(here, "..", "tests", "fixtures")
 sd = bsdf.load_file(os.path.join(fx, "blinds_20deg_t45_tensortree4.xml"))
-rows = [list(map(float, l.split())) for l in open(os.path.join(fx, "blinds_20deg_t45_tensortree4.query.txt")) if not l.startswith("#")]
+rows = [list(map(float, l.split())) for l in gzip.open(os.path.join(fx, "blinds_20deg_t45_tensortree4.query.txt.gz"), "rt") if not l.startswith("#")]
 best = 1e9
 for rep in range(5):
     t0 = time.perf_counter()
