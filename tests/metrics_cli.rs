@@ -20,6 +20,7 @@ fn value(out: &str, prefix: &str, name: &str) -> f64 {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn glare_prints_evalglare_values_of_the_test_image() {
     let dir = tempfile::tempdir().unwrap();
     let img = fixture(Workspace, "glare/testimage.hdr");

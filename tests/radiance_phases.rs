@@ -136,6 +136,7 @@ fn rmse_against(ours: &Matrix, reference: &str) -> f64 {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn three_phase_annual_illuminance_agrees_with_dctimestep() {
     let e = rmse_against(&runs().three, "ill3.mtx");
     eprintln!("three-phase relative RMSE {e:.4}");
@@ -154,6 +155,7 @@ fn three_phase_annual_illuminance_agrees_with_dctimestep() {
 /// left is mostly the three-phase part both share (1.70% above) and the
 /// reference's Cds noise. Deterministic: both sides use fixed seeds.
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn five_phase_annual_illuminance_agrees_with_radiance() {
     let e = rmse_against(&runs().five, "ill5.mtx");
     eprintln!("five-phase relative RMSE {e:.4}");
@@ -161,6 +163,7 @@ fn five_phase_annual_illuminance_agrees_with_radiance() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn view_luminance_of_sun_hours_agrees_with_radiance() {
     let read = |name: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(office().join("reference").join(name)).unwrap();

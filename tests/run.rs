@@ -25,6 +25,7 @@ fn demo(dir: &Path, simulation: &str) -> std::path::PathBuf {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn two_phase_agrees_with_radiance() {
     let dir = tempfile::tempdir().unwrap();
     // Radiance's settings (-ab 4, MF:1), not a preset's.

@@ -161,6 +161,7 @@ fn run_case(line: &str, root: &Path, dir: &Path) -> Stats {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn first_hits_match_rtrace() {
     let root = daylight_testkit::root();
     let dir = daylight_testkit::fixture(daylight_testkit::Fixtures::Accel, "rtrace");

@@ -65,6 +65,7 @@ fn clear_transmission_peak_is_found_in_the_blinds_tree() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn tensor_to_klems_agrees_with_bsdf2klems() {
     let bsdf = Bsdf::load(fixture(Bsdf, "blinds_20deg_t45_tensortree4.xml")).unwrap();
     // 4 x 4 incident points (transmission_matrix uses 8 x 8; 4 keeps the

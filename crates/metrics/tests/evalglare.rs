@@ -16,6 +16,7 @@ fn close(what: &str, ours: f64, theirs: f64, rel: f64) {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn evalglare_test_image_band_line_and_dgp() {
     let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     let opts = GlareOptions {
@@ -91,6 +92,7 @@ fn evalglare_test_image_band_line_and_dgp() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn evalglare_test_image_fixed_threshold_and_default() {
     let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     // `evalglare -d -b 2500 testimage.hdr`: one source.
@@ -130,6 +132,7 @@ fn a_picture_without_view_is_an_error() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn office_renderings_match_evalglare_dgp_within_0_01() {
     let text = std::fs::read_to_string(fixture(Workspace, "glare/office_evalglare.txt")).unwrap();
     let mut n = 0;
@@ -176,6 +179,7 @@ fn office_renderings_match_evalglare_dgp_within_0_01() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn evalglare_test_image_threshold_as_a_factor_and_task_zone() {
     let img = HdrImage::read(fixture(Workspace, "glare/testimage.hdr")).unwrap();
     // `evalglare -d -b 5 testimage.hdr`: 5 x the average luminance.

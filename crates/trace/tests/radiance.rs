@@ -26,6 +26,7 @@ fn rmse(a: &Matrix, b: &Matrix) -> f64 {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn view_and_daylight_matrices_agree_with_rfluxmtx() {
     let office = daylight_testkit::office();
     let (scene, tracer) = office_scene(&["office.rad", "window_blinds_bsdf.rad"]);
@@ -73,6 +74,7 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
     // The two-phase office: the blinds as geometry (45 slats), 192 desk
     // sensors, ground + MF:1 bins, -ab 4 -lw 1e-6; Radiance at -ad 524288
@@ -107,6 +109,7 @@ fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn sun_coefficients_through_slats_agree_with_rcontrib() {
     // The two-phase office with every plastic black (the slats block the
     // beam), 192 desk sensors, one sun per MF:1 patch centre: rcontrib with

@@ -100,6 +100,7 @@ fn trace(samples: u32, seed: u64) -> Matrix {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn mirror_daylight_matrix_passes_radcompare_against_rfmirror() {
     let (reference, _) = io::read(golden()).unwrap();
     // rfluxmtx used -c 10000, but rcontrib splits each path at every

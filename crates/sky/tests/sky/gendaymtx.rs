@@ -81,11 +81,13 @@ fn opts(n: usize) -> SkyOptions {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn oakland_wea_m1() {
     check_selected("oak.wea", "oak_m1", &opts(1), 0);
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn oakland_epw_m1_with_dew_point() {
     check_selected(EPW, "epw_m1", &opts(1), 0);
 }
@@ -101,11 +103,13 @@ fn oakland_wea_m1_sun_only() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn oakland_epw_m4() {
     check_selected(EPW, "epw_m4", &opts(4), 0);
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn oakland_wea_m4() {
     check_selected("oak.wea", "oak_m4", &opts(4), 0);
 }
