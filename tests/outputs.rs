@@ -16,13 +16,13 @@ impl Observer for Quiet {}
 /// A copy of the office's files (not its results) in `dir`; returns its
 /// config file.
 pub fn copy_office(dir: &Path) -> std::path::PathBuf {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office");
-    for e in std::fs::read_dir(&src).unwrap() {
-        let e = e.unwrap();
-        if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), dir.join(e.file_name())).unwrap();
-        }
-    }
+    daylight_testkit::copy_office(dir, daylight_testkit::Weather::Year);
+    // Its own config, the weather beside it.
+    let config = std::fs::read_to_string(daylight_testkit::office().join("daylight.toml"))
+        .unwrap()
+        .replace("\"../weather/oakland.epw\"", "\"oakland.epw\"");
+    assert!(config.contains("weather = \"oakland.epw\""));
+    std::fs::write(dir.join("daylight.toml"), config).unwrap();
     dir.join("daylight.toml")
 }
 

@@ -15,15 +15,11 @@
 //! run serves every test: five-phase with the view, then three-phase in the
 //! same folder, which finds V and D in the cache.
 
-use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use daylight::matrix::{io, Matrix};
-use daylight::project::Observer;
 use daylight::Project;
-
-struct Quiet;
-impl Observer for Quiet {}
+use daylight_testkit::{copy_office, office, Quiet, Weather};
 
 /// Hours kept in the reference files (make_five_phase.sh's EVERY).
 const EVERY: usize = 7;
@@ -41,10 +37,6 @@ struct Runs {
     view_five: Vec<f64>,
     /// The same, three-phase.
     view_three: Vec<f64>,
-}
-
-fn office() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/office")
 }
 
 fn mean_luminance(paths: &[String]) -> Vec<f64> {
@@ -68,21 +60,7 @@ fn runs() -> &'static Runs {
     static RUNS: OnceLock<Runs> = OnceLock::new();
     RUNS.get_or_init(|| {
         let dir = tempfile::tempdir().unwrap();
-        let src = office();
-        for f in [
-            "office.rad",
-            "materials.mat",
-            "room.rad",
-            "desks.rad",
-            "exterior.rad",
-            "window_blinds_bsdf.rad",
-            "blinds30.xml",
-            "sensors.pts",
-            "occupant.vf",
-            "oakland.epw",
-        ] {
-            std::fs::copy(src.join(f), dir.path().join(f)).unwrap();
-        }
+        copy_office(dir.path(), Weather::Year);
         let hours: Vec<String> = VIEW_HOURS.iter().map(|h| format!("{h:?}")).collect();
         let config = |method: &str| {
             format!(
@@ -158,6 +136,7 @@ fn rmse_against(ours: &Matrix, reference: &str) -> f64 {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn three_phase_annual_illuminance_agrees_with_dctimestep() {
     let e = rmse_against(&runs().three, "ill3.mtx");
     eprintln!("three-phase relative RMSE {e:.4}");
@@ -176,6 +155,7 @@ fn three_phase_annual_illuminance_agrees_with_dctimestep() {
 /// left is mostly the three-phase part both share (1.70% above) and the
 /// reference's Cds noise. Deterministic: both sides use fixed seeds.
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn five_phase_annual_illuminance_agrees_with_radiance() {
     let e = rmse_against(&runs().five, "ill5.mtx");
     eprintln!("five-phase relative RMSE {e:.4}");
@@ -183,6 +163,7 @@ fn five_phase_annual_illuminance_agrees_with_radiance() {
 }
 
 #[test]
+#[ignore = "slow: accuracy against Radiance; .ci/run runs it"]
 fn view_luminance_of_sun_hours_agrees_with_radiance() {
     let read = |name: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(office().join("reference").join(name)).unwrap();

@@ -9,10 +9,7 @@ use crate::harness::{daylight, files_in, stderr};
 /// The demo room in `dir` with `site` and `simulation` lines added, and
 /// `extra` tables after them.
 fn demo(dir: &Path, site: &str, simulation: &str, extra: &str) {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/demo-room");
-    for f in ["room.rad", "sensors.pts", "test.wea"] {
-        std::fs::copy(src.join(f), dir.join(f)).unwrap();
-    }
+    daylight_testkit::copy_demo_room(dir, daylight_testkit::Weather::Test);
     std::fs::write(
         dir.join("daylight.toml"),
         format!(

@@ -4,7 +4,7 @@ benches/eval.rs and print evaluations per second and the checksum.
 
     "$RADIANCE_PYTHON" benches/pyradiance_query.py   # pyradiance 1.3.1: docs/radiance.md
 """
-import os, sys, time
+import gzip, os, sys, time
 
 try:
     import pyradiance.bsdf as bsdf
@@ -14,7 +14,7 @@ except ImportError:
 here = os.path.dirname(os.path.abspath(__file__))
 fx = os.path.join(here, "..", "tests", "fixtures")
 sd = bsdf.load_file(os.path.join(fx, "blinds_20deg_t45_tensortree4.xml"))
-rows = [list(map(float, l.split())) for l in open(os.path.join(fx, "blinds_20deg_t45_tensortree4.query.txt")) if not l.startswith("#")]
+rows = [list(map(float, l.split())) for l in gzip.open(os.path.join(fx, "blinds_20deg_t45_tensortree4.query.txt.gz"), "rt") if not l.startswith("#")]
 best = 1e9
 for rep in range(5):
     t0 = time.perf_counter()
