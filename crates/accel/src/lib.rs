@@ -15,6 +15,7 @@ pub mod gpu;
 pub mod klems;
 pub mod mesh;
 pub mod rays;
+pub mod text;
 pub mod triangulate;
 
 pub use bvh::{Accel, Hit, Quality, Ray};

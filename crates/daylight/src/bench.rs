@@ -11,7 +11,9 @@ use std::process::Command;
 use std::time::Instant;
 
 use daylight_matrix::io;
-use daylight_matrix::{Backend, BandSink, Format, Header, Matrix, MatrixError, SunColumn, SunSky};
+use daylight_matrix::{
+    Backend, BandSink, CpuBackend, Format, Header, Matrix, MatrixError, SunColumn, SunSky,
+};
 
 /// Hours in the benchmark year.
 pub const HOURS: usize = 8760;
@@ -307,4 +309,272 @@ pub fn time_against_dctimestep(
             max_error: None,
         },
     ])
+}
+
+/// Why a benchmark could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// A product failed, or its inputs did not fit.
+    #[error(transparent)]
+    Matrix(#[from] MatrixError),
+    /// The GPU device or its kernels.
+    #[error(transparent)]
+    Gpu(#[from] daylight_gpu::GpuError),
+    /// The GPU was asked for (`gpu`) and there is none.
+    #[error("no GPU adapter found")]
+    NoAdapter,
+    /// A case name that is not `sensors`, `image` or `sun`.
+    #[error("unknown case {0:?} (sensors, image or sun)")]
+    UnknownCase(String),
+    /// The temporary folder of the comparison with dctimestep.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+    /// The comparison with dctimestep (running either tool, reading its output).
+    #[error("{0}")]
+    Dctimestep(String),
+}
+
+/// The backends a benchmark times: the CPU reference first, then the GPU.
+pub struct Backends {
+    cpu: CpuBackend,
+    gpu: Option<daylight_gpu::GpuBackend>,
+    time_cpu: bool,
+}
+
+impl Backends {
+    /// The backends of `which`: `cpu`, `gpu` or `both` (the CPU is the
+    /// reference). Without an adapter, `gpu` is an error and `both` times
+    /// the CPU alone, with a one-line notice (the caller prints it).
+    pub fn open(which: &str) -> Result<(Backends, Option<String>), BenchError> {
+        let mut notice = None;
+        let gpu = if which == "cpu" {
+            None
+        } else {
+            match daylight_gpu::GpuContext::request()? {
+                Some(ctx) => Some(daylight_gpu::GpuBackend::new(ctx)?),
+                None if which == "gpu" => return Err(BenchError::NoAdapter),
+                None => {
+                    notice = Some("no GPU adapter found; timing the CPU only".to_string());
+                    None
+                }
+            }
+        };
+        let b = Backends {
+            cpu: CpuBackend::new(),
+            gpu,
+            time_cpu: which != "gpu",
+        };
+        Ok((b, notice))
+    }
+
+    /// The backends timed, the reference first.
+    pub fn timed(&self) -> Vec<&dyn Backend> {
+        let mut v: Vec<&dyn Backend> = Vec::new();
+        if self.time_cpu {
+            v.push(&self.cpu);
+        }
+        if let Some(g) = &self.gpu {
+            v.push(g);
+        }
+        v
+    }
+
+    /// `machine: N logical CPUs; adapter: NAME` (`none` without a GPU).
+    pub fn machine(&self) -> String {
+        let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let adapter = self
+            .gpu
+            .as_ref()
+            .map_or("none".into(), |g| g.adapter_name());
+        format!("machine: {cpus} logical CPUs; adapter: {adapter}")
+    }
+}
+
+/// The settings of `daylight bench timestep`.
+#[derive(Clone, Debug)]
+pub struct TimestepBench {
+    /// Sensors (rows) of the sensors and sun cases.
+    pub sensors: usize,
+    /// Pixels of the image case.
+    pub pixels: usize,
+    /// Also time Radiance's dctimestep (on PATH) against `daylight
+    /// timestep`, file to file.
+    pub radiance: bool,
+    /// The output format of that comparison.
+    pub format: Format,
+    /// Runs of each tool in that comparison (the median counts).
+    pub repeat: usize,
+    /// Also time the sun product densely on the CPU (slow by nature).
+    pub dense_sun: bool,
+    /// The `daylight` executable the comparison runs.
+    pub exe: std::path::PathBuf,
+}
+
+/// A table of timings, as the benchmark prints it (Markdown).
+#[derive(Clone, Debug)]
+pub struct TimingTable {
+    /// The line above the table, if any.
+    pub caption: Option<String>,
+    /// The runs, the reference first.
+    pub timings: Vec<Timing>,
+    /// Floating-point operations and bytes moved, for the GFLOP/s and
+    /// GB/s columns (and the first / second ratio).
+    pub flops_bytes: Option<(f64, f64)>,
+    /// A comparison with dctimestep: the speed-up line below.
+    pub against_dctimestep: bool,
+}
+
+/// One case's results: its heading and its tables.
+#[derive(Clone, Debug)]
+pub struct CaseReport {
+    /// What was multiplied, e.g. `sensors: DC(1000 x 146) . S(146 x 8760), ...`.
+    pub heading: String,
+    /// The tables, in order.
+    pub tables: Vec<TimingTable>,
+}
+
+impl std::fmt::Display for TimingTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = &self.timings;
+        if let Some(c) = &self.caption {
+            writeln!(f, "\n{c}:")?;
+        }
+        writeln!(
+            f,
+            "| who | time (s) | GFLOP/s | GB/s | checksum | max error vs first |"
+        )?;
+        writeln!(f, "|---|---|---|---|---|---|")?;
+        for x in t {
+            let (gf, gb) = self
+                .flops_bytes
+                .map_or(("-".into(), "-".into()), |(fl, b)| {
+                    (
+                        format!("{:.2}", fl / x.seconds / 1e9),
+                        format!("{:.2}", b / x.seconds / 1e9),
+                    )
+                });
+            let err = x
+                .max_error
+                .map_or("reference".into(), |e| format!("{e:.1e}"));
+            writeln!(
+                f,
+                "| {} | {:.3} | {gf} | {gb} | {:.9e} | {err} |",
+                x.who, x.seconds, x.checksum
+            )?;
+        }
+        if t.len() > 1 && self.flops_bytes.is_some() {
+            writeln!(
+                f,
+                "ratio (first / second): {:.2}",
+                t[0].seconds / t[1].seconds
+            )?;
+        }
+        if self.against_dctimestep {
+            writeln!(
+                f,
+                "speed-up over dctimestep: {:.1}x",
+                t[1].seconds / t[0].seconds
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for CaseReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(f, "\n## {}", self.heading)?;
+        for t in &self.tables {
+            write!(f, "{t}")?;
+        }
+        Ok(())
+    }
+}
+
+impl TimestepBench {
+    /// Runs case `case` (`sensors`, `image` or `sun`) on `backends`.
+    ///
+    /// - sensors, image: `DC(N x 146) . S(146 x 8760)`, N the sensors or
+    ///   the pixels, reduced to row sums.
+    /// - sun: `Cds(N x 5186) . Ssun(5186 x 8760)`, one sun per daylight
+    ///   hour: a gather, and with `dense_sun` the dense CPU product.
+    pub fn run_case(&self, case: &str, backends: &Backends) -> Result<CaseReport, BenchError> {
+        match case {
+            "sensors" | "image" => {
+                let n = if case == "sensors" {
+                    self.sensors
+                } else {
+                    self.pixels
+                };
+                let dc = coefficients(n, 146, 1);
+                let sky = sky(146, 2);
+                let work = work(&dc, &sky);
+                let bytes = ((n * 146 + 146 * HOURS + n * HOURS) * 3 * 4) as f64;
+                let mut tables = vec![TimingTable {
+                    caption: None,
+                    timings: time_products(&backends.timed(), &dc, &sky)?,
+                    flops_bytes: Some((2.0 * work, bytes)),
+                    against_dctimestep: false,
+                }];
+                if self.radiance && case == "sensors" {
+                    let caption = format!("file to file, FORMAT={}", self.format.header_name());
+                    tables.push(self.against_dctimestep(&[("dc", &dc), ("sky", &sky)], caption)?);
+                }
+                Ok(CaseReport {
+                    heading: format!("{case}: DC({n} x 146) . S(146 x {HOURS}), {work} multiply-adds after skipping night"),
+                    tables,
+                })
+            }
+            "sun" => {
+                let cds = coefficients(self.sensors, 5186, 3);
+                let sun = sun_sky(5186, 4);
+                let dense = self.dense_sun.then_some(&backends.cpu as &dyn Backend);
+                let mut tables = vec![TimingTable {
+                    caption: None,
+                    timings: time_sun(&cds, &sun, dense)?,
+                    flops_bytes: None,
+                    against_dctimestep: false,
+                }];
+                if self.radiance {
+                    let caption = format!(
+                        "file to file (dctimestep multiplies densely), FORMAT={}",
+                        self.format.header_name()
+                    );
+                    let dense = sun.to_dense();
+                    tables
+                        .push(self.against_dctimestep(&[("cds", &cds), ("sun", &dense)], caption)?);
+                }
+                Ok(CaseReport {
+                    heading: format!(
+                        "sun: Cds({} x 5186) . Ssun(5186 x {HOURS}), one sun per daylight hour",
+                        self.sensors
+                    ),
+                    tables,
+                })
+            }
+            other => Err(BenchError::UnknownCase(other.to_string())),
+        }
+    }
+
+    fn against_dctimestep(
+        &self,
+        operands: &[(&str, &Matrix)],
+        caption: String,
+    ) -> Result<TimingTable, BenchError> {
+        let dir = tempfile::tempdir()?;
+        let timings = time_against_dctimestep(
+            &self.exe,
+            dir.path(),
+            operands,
+            self.format,
+            "cpu",
+            self.repeat,
+        )
+        .map_err(BenchError::Dctimestep)?;
+        Ok(TimingTable {
+            caption: Some(caption),
+            timings,
+            flops_bytes: None,
+            against_dctimestep: true,
+        })
+    }
 }

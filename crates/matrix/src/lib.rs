@@ -20,6 +20,7 @@ pub use io::{Format, Header};
 pub use matrix::{Matrix, LUMINOUS_EFFICACY, RGB_TO_Y};
 pub mod product;
 pub mod sun;
+pub mod timestep;
 
 pub use product::{
     chain_order, check_chain, multiply_chain_into, Backend, BandSink, CollectSink, CpuBackend,

@@ -323,6 +323,7 @@ impl HourReducer for CpuReducer {
     }
 }
 
+#[cfg(feature = "gpu")]
 impl HourReducer for daylight_gpu::glare::GlareReduce {
     fn name(&self) -> String {
         "gpu (glare_reduce.wgsl)".into()

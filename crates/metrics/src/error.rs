@@ -39,6 +39,16 @@ pub enum ErrorKind {
     /// Drawing or encoding a picture failed.
     #[error("{0}")]
     Picture(String),
+    /// A WINDOW XML file (a BSDF given as an operand).
+    #[error("{0}")]
+    Bsdf(Box<daylight_bsdf::BsdfError>),
+    /// A view file, sensor file or scene (with its file and line).
+    #[error("{0}")]
+    Scene(Box<daylight_scene::SceneError>),
+    /// The GPU device or one of its kernels.
+    #[cfg(feature = "gpu")]
+    #[error("{0}")]
+    Gpu(Box<daylight_gpu::GpuError>),
 }
 
 fn location(path: &Option<PathBuf>, line: &Option<usize>) -> String {
@@ -108,6 +118,34 @@ impl From<std::io::Error> for MetricsError {
 impl From<daylight_matrix::MatrixError> for MetricsError {
     fn from(e: daylight_matrix::MatrixError) -> Self {
         Self::new(ErrorKind::Matrix(e))
+    }
+}
+
+impl From<daylight_bsdf::BsdfError> for MetricsError {
+    fn from(e: daylight_bsdf::BsdfError) -> Self {
+        Self::new(ErrorKind::Bsdf(Box::new(e)))
+    }
+}
+
+impl From<daylight_bsdf::operand::OperandError> for MetricsError {
+    fn from(e: daylight_bsdf::operand::OperandError) -> Self {
+        match e {
+            daylight_bsdf::operand::OperandError::Bsdf(e) => e.into(),
+            daylight_bsdf::operand::OperandError::Matrix(e) => e.into(),
+        }
+    }
+}
+
+impl From<daylight_scene::SceneError> for MetricsError {
+    fn from(e: daylight_scene::SceneError) -> Self {
+        Self::new(ErrorKind::Scene(Box::new(e)))
+    }
+}
+
+#[cfg(feature = "gpu")]
+impl From<daylight_gpu::GpuError> for MetricsError {
+    fn from(e: daylight_gpu::GpuError) -> Self {
+        Self::new(ErrorKind::Gpu(Box::new(e)))
     }
 }
 

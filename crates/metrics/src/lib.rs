@@ -27,5 +27,6 @@ pub mod illuminance;
 pub mod plot;
 pub mod report;
 pub mod schedule;
+pub mod summary;
 
 pub use error::{ErrorKind, MetricsError, Result};

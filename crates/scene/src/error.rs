@@ -154,6 +154,9 @@ pub enum ErrorKind {
     /// An OBJ file that tobj could not load.
     #[error("bad obj file: {0}")]
     Obj(String),
+    /// No polygon of the scene has the name asked for.
+    #[error("no polygon named \"{0}\"")]
+    NoSuchPolygon(String),
 }
 
 /// An error with the place it happened.

@@ -116,6 +116,17 @@ impl Scene {
         })
     }
 
+    /// The vertices of the polygon named `name` (the last one of that
+    /// name, as later definitions win in Radiance), or an error naming it.
+    pub fn polygon(&self, name: &str) -> Result<Vec<[f64; 3]>> {
+        self.primitives
+            .iter()
+            .rev()
+            .find(|p| p.name == name && p.kind == "polygon")
+            .map(|p| p.vertices().collect())
+            .ok_or_else(|| SceneError::new(ErrorKind::NoSuchPolygon(name.to_string())))
+    }
+
     /// Counts of primitives by type word, sorted by type.
     pub fn counts(&self) -> Vec<(String, usize)> {
         let mut m: HashMap<&str, usize> = HashMap::new();
@@ -136,6 +147,31 @@ pub struct Checked {
     pub scene: Scene,
     /// Every error, in file order.
     pub errors: Vec<SceneError>,
+}
+
+impl Checked {
+    /// One line for people: `N primitives from F files: E errors, W warnings`.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} primitives from {} files: {} errors, {} warnings",
+            self.scene.primitives.len(),
+            self.scene.files.len(),
+            self.errors.len(),
+            self.scene.warnings.len()
+        )
+    }
+
+    /// Every diagnostic as a compiler prints it, warnings first, then
+    /// errors: `room.rad:12: warning: ...`, `room.rad:14: error: ...`
+    /// (`error: ...` without a location).
+    pub fn diagnostics(&self) -> Vec<String> {
+        let warnings = self.scene.warnings.iter().map(|w| w.to_string());
+        let errors = self.errors.iter().map(|e| match &e.location {
+            Some(l) => format!("{l}: error: {}", e.kind),
+            None => format!("error: {}", e.kind),
+        });
+        warnings.chain(errors).collect()
+    }
 }
 
 /// Loads scene files in order (as `oconv a.rad b.mat c.rad`) and returns

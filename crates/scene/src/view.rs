@@ -230,6 +230,20 @@ impl View {
         Ok(v)
     }
 
+    /// A view file's view (or the default view without one), then view
+    /// options applied over it (as `vwrays -vf FILE OPTIONS`).
+    pub fn from_file_and_args(file: Option<&Path>, args: Option<&str>) -> Result<View> {
+        let mut v = match file {
+            Some(f) => View::from_file(f)?,
+            None => View::default(),
+        };
+        if let Some(o) = args {
+            let words: Vec<String> = o.split_whitespace().map(String::from).collect();
+            v.apply_args(&words, Path::new(""))?;
+        }
+        Ok(v)
+    }
+
     /// Parses view options such as `-vta -vp 1 2 3 -vh 180 -vv 180`.
     pub fn from_args(args: &str) -> Result<View> {
         let mut v = View::default();

@@ -108,3 +108,30 @@ pub fn write_matrix<W: std::io::Write>(
     }
     Ok(w)
 }
+
+/// Writes the five-phase sun in compact form: one line per time step with
+/// a sun, `column month day hour patch r g b`, where `column` is the step's
+/// column in the matrix [`sky_matrix`] would make with the same options,
+/// `hour` the record's hour as written in the weather file and `patch` the
+/// 1-based sky patch holding the sun (see [`sun_compact`]).
+pub fn write_compact<W: std::io::Write>(
+    mut w: W,
+    weather: &Weather,
+    opts: &SkyOptions,
+) -> Result<W, SkyError> {
+    let sun = sun_compact(weather, opts)?;
+    let cols = skymtx::step_records(weather, opts);
+    let mut col = 0;
+    for e in sun {
+        while cols[col] != e.record {
+            col += 1;
+        }
+        let r = &weather.records[e.record];
+        writeln!(
+            w,
+            "{col} {} {} {} {} {:e} {:e} {:e}",
+            r.month, r.day, r.hour, e.patch, e.rgb[0], e.rgb[1], e.rgb[2]
+        )?;
+    }
+    Ok(w)
+}

@@ -70,6 +70,14 @@ pub enum StudyError {
     /// Drawing the chart.
     #[error("plot: {0}")]
     Plot(String),
+    /// A rung asked for by name that the ladder does not have.
+    #[error("no rung {name:?} (this ladder has {})", known.join(", "))]
+    UnknownRung {
+        /// The name asked for.
+        name: String,
+        /// The ladder's rungs.
+        known: Vec<String>,
+    },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
@@ -105,6 +113,18 @@ pub enum Products {
     Gpu,
 }
 
+impl std::str::FromStr for Products {
+    type Err = String;
+    /// `cpu` or `gpu`; otherwise `"x": expected cpu or gpu`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "cpu" => Ok(Products::Cpu),
+            "gpu" => Ok(Products::Gpu),
+            _ => Err(format!("{s:?}: expected cpu or gpu")),
+        }
+    }
+}
+
 impl Products {
     /// The name in tables.
     pub fn name(self) -> &'static str {
@@ -122,6 +142,18 @@ pub enum Tracer {
     Cpu,
     /// The GPU tracer (WGSL); units it cannot trace fall back to the CPU.
     Gpu,
+}
+
+impl std::str::FromStr for Tracer {
+    type Err = String;
+    /// `cpu` or `gpu`; otherwise `"x": expected cpu or gpu`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "cpu" => Ok(Tracer::Cpu),
+            "gpu" => Ok(Tracer::Gpu),
+            _ => Err(format!("{s:?}: expected cpu or gpu")),
+        }
+    }
 }
 
 impl Tracer {
@@ -173,6 +205,35 @@ pub struct Ladder {
     pub view_hours: Vec<String>,
     /// What the ladder leaves out, and why.
     pub notes: Vec<String>,
+}
+
+/// The study's folder when none is given: `results/study` beside the
+/// config file.
+pub fn default_out(config: &Path) -> PathBuf {
+    config
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join("results/study")
+}
+
+impl Ladder {
+    /// Keeps only the rungs named in `names` (all of them when `names` is
+    /// empty); a name the ladder does not have is an error listing those
+    /// it has. The reference is not a rung: it always runs.
+    pub fn keep_rungs(&mut self, names: &[String]) -> Result<(), StudyError> {
+        if names.is_empty() {
+            return Ok(());
+        }
+        let known: Vec<String> = self.rungs.iter().map(|r| r.name.clone()).collect();
+        if let Some(bad) = names.iter().find(|r| !known.contains(r)) {
+            return Err(StudyError::UnknownRung {
+                name: bad.clone(),
+                known,
+            });
+        }
+        self.rungs.retain(|r| names.contains(&r.name));
+        Ok(())
+    }
 }
 
 /// The default [`Ladder::reference_seed`].
@@ -342,7 +403,8 @@ fn tensor_tree_windows(project: &Project) -> Vec<String> {
 /// Options of a study run.
 #[derive(Clone, Debug)]
 pub struct Options {
-    /// The study's folder: `reference/` (cached), `runs/` and the reports.
+    /// The study's folder (see [`default_out`]): `reference/` (cached),
+    /// `runs/` and the reports.
     pub out: PathBuf,
     /// Rungs whose plan estimate exceeds what is left of this are skipped
     /// (and listed as skipped); `None`: no limit.

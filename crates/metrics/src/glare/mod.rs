@@ -35,7 +35,9 @@
 //! Checked against evalglare 3.06 (pyradiance 1.3.1) on its own test
 //! image and on renderings of the example office: see the crate's tests.
 
+pub mod annual;
 pub mod geometry;
+pub mod output;
 pub mod sources;
 
 pub use geometry::Geometry;
@@ -58,6 +60,17 @@ pub struct Zones {
     pub inner: f64,
     /// Zone 2 outer radius (`-L`), none with `-l`.
     pub outer: Option<f64>,
+}
+
+/// A pixel position given as a number (evalglare's `-t`, `-l`, `-L`): a
+/// whole number >= 0, or an error naming the value.
+pub fn pixel_position(v: f64) -> Result<usize> {
+    if v < 0.0 || v.fract() != 0.0 {
+        return Err(MetricsError::parameter(format!(
+            "pixel position {v} must be a whole number >= 0"
+        )));
+    }
+    Ok(v as usize)
 }
 
 /// Options of an evaluation (evalglare's defaults).
