@@ -2,6 +2,13 @@
 //!
 //! Each subcommand lives in its own module under `commands/` with a clap
 //! `Args` struct and a `run` function; this file only dispatches.
+//!
+//! Commands write to standard output through the `&mut dyn Write` they are
+//! given, so that a reader that goes away (`daylight bsdf info X | head -1`)
+//! is an error value, not a panic; `main` ends such a run quietly with
+//! success, as Radiance's tools do.
+
+use std::io::{self, Write};
 
 use clap::{Parser, Subcommand};
 
@@ -48,25 +55,78 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     quiet_mesa();
-    let result = match cli.command {
-        Command::Run(a) => commands::run::run(a),
-        Command::Plan(a) => commands::run::plan(a),
-        Command::Timestep(a) => commands::timestep::run(a),
-        Command::Bench(a) => commands::bench::run(a),
-        Command::Backend(a) => commands::backend::run(a),
-        Command::Sky(a) => commands::sky::run(a),
-        Command::Matrix(a) => commands::matrix::run(a),
-        Command::Bsdf(a) => commands::bsdf::run(a),
-        Command::Scene(a) => commands::scene::run(a),
-        Command::Metrics(a) => commands::metrics::run(a),
-        Command::Glare(a) => commands::glare::run(a),
-        Command::Report(a) => commands::report::run(a),
-        Command::Study(a) => commands::study::run(a),
-    };
+    let mut out = Stdout::default();
+    let result = dispatch(cli.command, &mut out).and_then(|()| Ok(out.flush()?));
     if let Err(e) = result {
+        if out.closed || is_broken_pipe(&e) {
+            // The reader has all it wanted: not an error.
+            return;
+        }
         eprintln!("daylight: error: {e:#}");
         std::process::exit(1);
     }
+}
+
+fn dispatch(command: Command, out: &mut dyn Write) -> anyhow::Result<()> {
+    match command {
+        Command::Run(a) => commands::run::run(a),
+        Command::Plan(a) => commands::run::plan(a),
+        Command::Timestep(a) => commands::timestep::run(a, out),
+        Command::Bench(a) => commands::bench::run(a, out),
+        Command::Backend(a) => commands::backend::run(a, out),
+        Command::Sky(a) => commands::sky::run(a, out),
+        Command::Matrix(a) => commands::matrix::run(a),
+        Command::Bsdf(a) => commands::bsdf::run(a, out),
+        Command::Scene(a) => commands::scene::run(a, out),
+        Command::Metrics(a) => commands::metrics::run(a, out),
+        Command::Glare(a) => commands::glare::run(a, out),
+        Command::Report(a) => commands::report::run(a, out),
+        Command::Study(a) => commands::study::run(a, out),
+    }
+}
+
+/// Standard output that remembers a closed pipe: once a write fails with
+/// `BrokenPipe`, `closed` is set, however a library wraps that error on its
+/// way up to `main`.
+#[derive(Default)]
+struct Stdout {
+    closed: bool,
+}
+
+impl Stdout {
+    fn note<T>(&mut self, r: io::Result<T>) -> io::Result<T> {
+        if r.as_ref()
+            .is_err_and(|e| e.kind() == io::ErrorKind::BrokenPipe)
+        {
+            self.closed = true;
+        }
+        r
+    }
+}
+
+impl Write for Stdout {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let r = io::stdout().lock().write(buf);
+        self.note(r)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
+        let r = io::stdout().lock().write_all(buf);
+        self.note(r)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        let r = io::stdout().lock().flush();
+        self.note(r)
+    }
+}
+
+/// `true` when `e` is, or was caused by, an I/O error of kind `BrokenPipe`.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<io::Error>()
+            .is_some_and(|io| io.kind() == io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Mesa's Vulkan drivers print "XDG_RUNTIME_DIR is invalid" on every run

@@ -26,3 +26,5 @@ mod matrix_dc;
 mod matrix_cli;
 // The accuracy study on a tiny ladder (`daylight study accuracy`).
 mod study;
+// A closed standard output ends commands quietly (`daylight ... | head -1`).
+mod pipe;

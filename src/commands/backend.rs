@@ -1,5 +1,7 @@
 //! `daylight backend`: which product backend `auto` picks here, and why.
 
+use std::io::Write;
+
 use daylight::backend::{self, Choice};
 
 /// Arguments of `daylight backend`.
@@ -11,11 +13,11 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     let (be, notice) = backend::select(args.backend)?;
     if let Some(n) = notice {
-        println!("note: {n}");
+        writeln!(out, "note: {n}")?;
     }
-    println!("{}", be.name());
+    writeln!(out, "{}", be.name())?;
     Ok(())
 }

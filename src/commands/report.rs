@@ -1,5 +1,6 @@
 //! `daylight report`: a one-page HTML report of a results folder.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `daylight report`.
@@ -16,8 +17,8 @@ pub struct Args {
 }
 
 /// Runs the command.
-pub fn run(a: Args) -> anyhow::Result<()> {
-    let out = daylight_metrics::report::write_report(&a.dir, &a.title)?;
-    println!("wrote {}", out.display());
+pub fn run(a: Args, out: &mut dyn Write) -> anyhow::Result<()> {
+    let path = daylight_metrics::report::write_report(&a.dir, &a.title)?;
+    writeln!(out, "wrote {}", path.display())?;
     Ok(())
 }

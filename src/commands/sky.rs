@@ -3,9 +3,7 @@
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use daylight_sky::{
-    sky_matrix, sun_compact, weather, OutputFormat, Quantity, SkyOptions, SolarModel,
-};
+use daylight_sky::{sky_matrix, weather, OutputFormat, Quantity, SkyOptions, SolarModel};
 
 /// Arguments of `daylight sky` (gendaymtx's option letters).
 #[derive(clap::Args)]
@@ -70,20 +68,8 @@ pub struct Args {
     help: Option<bool>,
 }
 
-/// Runs the command. A closed pipe (`daylight sky ... | head`) ends it quietly.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    match run_inner(args) {
-        Err(e)
-            if e.downcast_ref::<std::io::Error>()
-                .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe) =>
-        {
-            Ok(())
-        }
-        r => r,
-    }
-}
-
-fn run_inner(args: Args) -> anyhow::Result<()> {
+/// Runs the command.
+pub fn run(args: Args, stdout: &mut dyn Write) -> anyhow::Result<()> {
     let w = weather::read(&args.weather)?;
     for warn in &w.warnings {
         eprintln!(
@@ -130,27 +116,14 @@ fn run_inner(args: Args) -> anyhow::Result<()> {
         "d" => OutputFormat::Double,
         _ => OutputFormat::Ascii,
     };
-    let out: Box<dyn Write> = match &args.output {
+    let out: Box<dyn Write + '_> = match &args.output {
         Some(p) => Box::new(std::fs::File::create(p)?),
-        None => Box::new(std::io::stdout().lock()),
+        None => Box::new(stdout),
     };
-    let mut out = BufWriter::with_capacity(1 << 20, out);
+    let out = BufWriter::with_capacity(1 << 20, out);
     if args.compact {
         anyhow::ensure!(args.five_phase.is_some(), "--compact needs -5");
-        let sun = sun_compact(&w, &o)?;
-        let cols = daylight_sky::skymtx::step_records(&w, &o);
-        let mut col = 0;
-        for e in sun {
-            while cols[col] != e.record {
-                col += 1;
-            }
-            let r = &w.records[e.record];
-            writeln!(
-                out,
-                "{col} {} {} {} {} {:e} {:e} {:e}",
-                r.month, r.day, r.hour, e.patch, e.rgb[0], e.rgb[1], e.rgb[2]
-            )?;
-        }
+        let mut out = daylight_sky::write_compact(out, &w, &o)?;
         out.flush()?;
         return Ok(());
     }

@@ -1,7 +1,9 @@
 //! `daylight study accuracy CONFIG`: the accuracy study of a scene.
 
+use std::io::Write;
 use std::path::PathBuf;
 
+use anyhow::Context;
 use daylight::Project;
 use daylight_study::{Ladder, Options};
 
@@ -45,66 +47,43 @@ struct AccuracyArgs {
 }
 
 /// The values of a `cpu,gpu` list option.
-fn cpu_or_gpu<T: Copy>(flag: &str, items: &[String], cpu: T, gpu: T) -> anyhow::Result<Vec<T>> {
+fn parse_list<T: std::str::FromStr<Err = String>>(
+    flag: &str,
+    items: &[String],
+) -> anyhow::Result<Vec<T>> {
     items
         .iter()
-        .map(|p| match p.as_str() {
-            "cpu" => Ok(cpu),
-            "gpu" => Ok(gpu),
-            _ => Err(anyhow::anyhow!("{flag} {p:?}: expected cpu or gpu")),
-        })
+        .map(|p| p.parse().map_err(|e| anyhow::anyhow!("{flag} {e}")))
         .collect()
 }
 
 /// `daylight study ...`.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     let What::Accuracy(a) = args.what;
     let project = Project::from_config(&a.config)?;
     let mut ladder = Ladder::default_for(&project);
-    ladder.products = cpu_or_gpu(
-        "--products",
-        &a.products,
-        daylight_study::Products::Cpu,
-        daylight_study::Products::Gpu,
-    )?;
-    ladder.tracers = cpu_or_gpu(
-        "--tracers",
-        &a.tracers,
-        daylight_study::Tracer::Cpu,
-        daylight_study::Tracer::Gpu,
-    )?;
-    if !a.rungs.is_empty() {
-        let known: Vec<String> = ladder.rungs.iter().map(|r| r.name.clone()).collect();
-        if let Some(bad) = a.rungs.iter().find(|r| !known.contains(r)) {
-            anyhow::bail!(
-                "--rungs: no rung {bad:?} (this ladder has {})",
-                known.join(", ")
-            );
-        }
-        ladder.rungs.retain(|r| a.rungs.contains(&r.name));
-    }
-    let out = a.out.unwrap_or_else(|| {
-        a.config
-            .parent()
-            .unwrap_or(std::path::Path::new("."))
-            .join("results/study")
-    });
+    ladder.products = parse_list("--products", &a.products)?;
+    ladder.tracers = parse_list("--tracers", &a.tracers)?;
+    ladder.keep_rungs(&a.rungs).context("--rungs")?;
+    let dir = a
+        .out
+        .unwrap_or_else(|| daylight_study::default_out(&a.config));
     let opts = Options {
-        out: out.clone(),
+        out: dir.clone(),
         budget_s: a.budget_minutes.map(|m| m * 60.0),
     };
     let study = daylight_study::run(&a.config, &ladder, &opts, &mut |line| {
         eprintln!("daylight: {line}")
     })?;
     let title = format!("accuracy study of {}", a.config.display());
-    let w = daylight_study::write(&study, &out, &title)?;
-    print!("{}", daylight_study::report::markdown(&study));
+    let w = daylight_study::write(&study, &dir, &title)?;
+    write!(out, "{}", daylight_study::report::markdown(&study))?;
     for s in &study.skipped {
-        println!("skipped: {s}");
+        writeln!(out, "skipped: {s}")?;
     }
-    println!("study took {:.0} s", study.seconds);
+    writeln!(out, "study took {:.0} s", study.seconds)?;
     for p in [&w.csv, &w.markdown, &w.png, &w.svg] {
-        println!("wrote {}", p.display());
+        writeln!(out, "wrote {}", p.display())?;
     }
     Ok(())
 }

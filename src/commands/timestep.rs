@@ -3,10 +3,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::{bail, Context};
 use daylight::backend::{self, Choice};
-use daylight::matrix::io::{self, MatrixWriter, RowWriter};
-use daylight::matrix::{check_chain, multiply_chain_into, BandSink, Format, Header, Matrix};
+use daylight::matrix::timestep::Timestep;
+use daylight::matrix::{Format, Header};
+use daylight_bsdf::operand::read_chain;
 
 /// Arguments of `daylight timestep`.
 #[derive(clap::Args)]
@@ -50,71 +50,21 @@ fn parse_format(s: &str) -> Result<Format, String> {
 }
 
 /// Runs the command.
-pub fn run(args: Args) -> anyhow::Result<()> {
-    let names: &[&str] = match args.operands.len() {
-        2 => &["DC", "SKY"],
-        4 => &["V", "T", "D", "SKY"],
-        n => bail!("timestep takes 2 operands (DC SKY) or 4 (V T D SKY), not {n}"),
-    };
-    let mut mats: Vec<Matrix> = Vec::new();
-    for (i, p) in args.operands.iter().enumerate() {
-        // As dctimestep: T may be a WINDOW XML file; its Klems
-        // transmission matrix is built as `rmtxop -ff FILE.xml` does.
-        let is_xml = p.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-        let m = if names[i] == "T" && is_xml {
-            daylight_bsdf::klems_transmission_matrix(p)?
-        } else {
-            io::read(p)?.0
-        };
-        mats.push(m);
-    }
-    let sky = mats.pop().expect("at least two operands");
-    let sky = select_hours(sky, args.start, args.steps)
-        .with_context(|| format!("{}", args.operands.last().unwrap().display()))?;
-    mats.push(sky);
-    let labels: Vec<String> = names
-        .iter()
-        .zip(&args.operands)
-        .map(|(n, p)| format!("{n} ({})", p.display()))
-        .collect();
-    let ops: Vec<(&str, &Matrix)> = labels.iter().map(|s| s.as_str()).zip(&mats).collect();
-
-    check_chain(&ops)?;
+pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
+    let operands = read_chain(&args.operands)?;
+    let job = Timestep::new(operands, args.start, args.steps)?;
     let (backend, notice) = backend::select(args.backend)?;
     if let Some(n) = notice {
         eprintln!("daylight: {n}");
     }
     let header = Header::with_command(command_line());
-    let (rows, cols, nc) = (mats[0].rows(), mats[mats.len() - 1].cols(), mats[0].ncomp());
     match &args.output {
-        Some(path) => {
-            let mut w = MatrixWriter::create(path, rows, cols, nc, &header, args.format)?;
-            multiply_chain_into(backend.as_ref(), &ops, &mut w)?;
-            w.finish()?;
-        }
+        Some(path) => job.write_file(backend.as_ref(), path, &header, args.format)?,
         None => {
-            let stdout = std::io::stdout().lock();
-            let mut w = RowWriter::new(stdout, rows, cols, nc, &header, args.format)?;
-            multiply_chain_into(backend.as_ref(), &ops, &mut w as &mut dyn BandSink)?;
-            w.finish()?.flush()?;
+            job.write_to(backend.as_ref(), out, &header, args.format)?;
         }
     }
     Ok(())
-}
-
-/// Columns `start .. start + steps` of the sky.
-fn select_hours(sky: Matrix, start: usize, steps: Option<usize>) -> anyhow::Result<Matrix> {
-    if start == 0 && steps.is_none_or(|n| n == sky.cols()) {
-        return Ok(sky);
-    }
-    let end = steps.map_or(sky.cols(), |n| start + n);
-    if end > sky.cols() || start >= end {
-        bail!(
-            "time steps {start}..{end} requested but the sky has {} columns",
-            sky.cols()
-        );
-    }
-    Ok(sky.select_columns(&(start..end).collect::<Vec<_>>()))
 }
 
 /// The command line, recorded in the output header as Radiance does.
