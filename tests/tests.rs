@@ -32,3 +32,5 @@ mod outputs;
 mod examples;
 // Meaningless or oversized settings refused before tracing (issue 20).
 mod reliability;
+// A closed standard output ends commands quietly (`daylight ... | head -1`).
+mod pipe;

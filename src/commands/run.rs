@@ -1,5 +1,6 @@
 //! `daylight plan` and `daylight run`: a project from its config file.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -28,9 +29,9 @@ pub struct Args {
 }
 
 /// `daylight plan`: prints what would be computed and why.
-pub fn plan(args: Args) -> anyhow::Result<()> {
+pub fn plan(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     let plan = Project::from_config(&args.config)?.plan()?;
-    print!("{}", plan.describe());
+    write!(out, "{}", plan.describe())?;
     Ok(())
 }
 
@@ -85,7 +86,7 @@ impl Observer for Bars {
 }
 
 /// `daylight run`: runs the project.
-pub fn run(args: Args) -> anyhow::Result<()> {
+pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     let plan = Project::from_config(&args.config)?.plan()?;
     if !args.quiet && !args.json {
         eprint!("{}", plan.describe());
@@ -109,9 +110,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let summary = plan.run(&mut bars)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&summary)?)?;
     } else if !args.quiet {
-        print!("{}", summary.text());
+        write!(out, "{}", summary.text())?;
     }
     Ok(())
 }

@@ -28,5 +28,6 @@ pub mod illuminance;
 pub mod plot;
 pub mod report;
 pub mod schedule;
+pub mod summary;
 
 pub use error::{ErrorKind, MetricsError, Result};
