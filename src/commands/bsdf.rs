@@ -4,9 +4,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
-use daylight_bsdf::info::Summary;
-use daylight_bsdf::{direction_from_degrees, Bsdf};
-use daylight_matrix::{io, Format, Header};
+use daylight::bsdf::info::Summary;
+use daylight::bsdf::{direction_from_degrees, Bsdf};
+use daylight::matrix::{io, Format, Header};
 
 /// Arguments of `daylight bsdf`.
 #[derive(clap::Args)]
@@ -60,7 +60,7 @@ pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
         } => {
             let fmt = Format::from_name(&format)
                 .with_context(|| format!("unknown format {format:?} (ascii, float, double)"))?;
-            let t = daylight_bsdf::klems_transmission_matrix(&file)?;
+            let t = daylight::bsdf::klems_transmission_matrix(&file)?;
             let header = Header::with_command(format!("daylight bsdf klems {}", file.display()));
             io::write(&output, &t, &header, fmt)
                 .with_context(|| format!("writing {}", output.display()))?;

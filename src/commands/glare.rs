@@ -6,10 +6,10 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context};
 use daylight::backend::{self, Choice};
-use daylight_metrics::glare::annual::{self, AnnualGlareInputs, ViewOperands};
-use daylight_metrics::glare::output::luminance_picture;
-use daylight_metrics::glare::{evaluate_image, pixel_position, GlareOptions, Zones};
-use daylight_metrics::hdr::HdrImage;
+use daylight::metrics::glare::annual::{self, AnnualGlareInputs, ViewOperands};
+use daylight::metrics::glare::output::luminance_picture;
+use daylight::metrics::glare::{evaluate_image, pixel_position, GlareOptions, Zones};
+use daylight::metrics::hdr::HdrImage;
 
 /// Arguments of `daylight glare`.
 #[derive(clap::Args)]

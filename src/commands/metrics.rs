@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use daylight_metrics::illuminance::{Layout, Thresholds};
-use daylight_metrics::summary::{self, GridSummary, Job, Occupancy};
+use daylight::metrics::illuminance::{Layout, Thresholds};
+use daylight::metrics::summary::{self, GridSummary, Job, Occupancy};
 
 /// Arguments of `daylight metrics`.
 #[derive(clap::Args)]

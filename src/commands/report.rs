@@ -18,7 +18,7 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(a: Args, out: &mut dyn Write) -> anyhow::Result<()> {
-    let path = daylight_metrics::report::write_report(&a.dir, &a.title)?;
+    let path = daylight::metrics::report::write_report(&a.dir, &a.title)?;
     writeln!(out, "wrote {}", path.display())?;
     Ok(())
 }

@@ -3,7 +3,7 @@
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use daylight_sky::{sky_matrix, weather, OutputFormat, Quantity, SkyOptions, SolarModel};
+use daylight::sky::{sky_matrix, weather, OutputFormat, Quantity, SkyOptions, SolarModel};
 
 /// Arguments of `daylight sky` (gendaymtx's option letters).
 #[derive(clap::Args)]
@@ -123,14 +123,14 @@ pub fn run(args: Args, stdout: &mut dyn Write) -> anyhow::Result<()> {
     let out = BufWriter::with_capacity(1 << 20, out);
     if args.compact {
         anyhow::ensure!(args.five_phase.is_some(), "--compact needs -5");
-        let mut out = daylight_sky::write_compact(out, &w, &o)?;
+        let mut out = daylight::sky::write_compact(out, &w, &o)?;
         out.flush()?;
         return Ok(());
     }
     let m = sky_matrix(&w, &o)?;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let cmd = (!args.no_header).then_some(command.as_str());
-    let mut out = daylight_sky::write_matrix(out, &m, cmd, format)?;
+    let mut out = daylight::sky::write_matrix(out, &m, cmd, format)?;
     out.flush()?;
     Ok(())
 }

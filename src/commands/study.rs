@@ -4,8 +4,8 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
+use daylight::study::{Ladder, Options};
 use daylight::Project;
-use daylight_study::{Ladder, Options};
 
 /// Arguments of `daylight study`.
 #[derive(clap::Args)]
@@ -67,17 +67,17 @@ pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     ladder.keep_rungs(&a.rungs).context("--rungs")?;
     let dir = a
         .out
-        .unwrap_or_else(|| daylight_study::default_out(&a.config));
+        .unwrap_or_else(|| daylight::study::default_out(&a.config));
     let opts = Options {
         out: dir.clone(),
         budget_s: a.budget_minutes.map(|m| m * 60.0),
     };
-    let study = daylight_study::run(&a.config, &ladder, &opts, &mut |line| {
+    let study = daylight::study::run(&a.config, &ladder, &opts, &mut |line| {
         eprintln!("daylight: {line}")
     })?;
     let title = format!("accuracy study of {}", a.config.display());
-    let w = daylight_study::write(&study, &dir, &title)?;
-    write!(out, "{}", daylight_study::report::markdown(&study))?;
+    let w = daylight::study::write(&study, &dir, &title)?;
+    write!(out, "{}", daylight::study::report::markdown(&study))?;
     for s in &study.skipped {
         writeln!(out, "skipped: {s}")?;
     }

@@ -4,9 +4,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use daylight::backend::{self, Choice};
+use daylight::bsdf::operand::read_chain;
 use daylight::matrix::timestep::Timestep;
 use daylight::matrix::{Format, Header};
-use daylight_bsdf::operand::read_chain;
 
 /// Arguments of `daylight timestep`.
 #[derive(clap::Args)]

@@ -2,8 +2,8 @@
 //! rays (views as vwrays does, sensors, floor grids, Klems window samples).
 
 use anyhow::bail;
-use daylight_accel::text::SceneInfo;
-use daylight_scene::{check_files, parse_files, ParseOptions, Scene};
+use daylight::accel::text::SceneInfo;
+use daylight::scene::{check_files, parse_files, ParseOptions, Scene};
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -6,10 +6,10 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::bail;
-use daylight_accel::klems::{sample_window, NormalSide};
-use daylight_accel::text::{write_sensor_rays, write_view_rays, write_window_samples};
-use daylight_scene::sensors::{format_pts, grid_on_polygon, read_pts, GridSpec};
-use daylight_scene::view::View;
+use daylight::accel::klems::{sample_window, NormalSide};
+use daylight::accel::text::{write_sensor_rays, write_view_rays, write_window_samples};
+use daylight::scene::sensors::{format_pts, grid_on_polygon, read_pts, GridSpec};
+use daylight::scene::view::View;
 
 use super::{load, Files};
 
