@@ -45,8 +45,38 @@ pub enum ErrorKind {
         /// "values" or "bytes".
         unit: &'static str,
     },
-    /// A token in ascii data is not a finite number.
+    /// A token in ascii data is not a number.
     BadValue(String),
+    /// A value that is NaN or infinite (or, in ascii data, beyond the
+    /// range of `f32`), in data read or about to be written.
+    NonFinite {
+        /// The value as written in the file, or as held (`inf`, `NaN`).
+        value: String,
+        /// Its 0-based index among the data's values.
+        index: usize,
+        /// Its 0-based row, column and component, where the dimensions
+        /// are known.
+        position: Option<(usize, usize, usize)>,
+    },
+    /// The header's dimensions cannot be the file's: their product
+    /// overflows, or the data after the header is too short (or, for
+    /// binary data, not exactly long enough) to hold them. Checked before
+    /// anything is allocated.
+    Size {
+        /// NROWS as the header states it.
+        rows: usize,
+        /// NCOLS as the header states it.
+        cols: usize,
+        /// NCOMP (3 if the header does not state it).
+        ncomp: usize,
+        /// The data format.
+        format: crate::io::Format,
+        /// Bytes (binary) or at least that many characters (ascii) the
+        /// dimensions need; `None` when the count overflows.
+        needed: Option<u64>,
+        /// Bytes of data after the header, where the length is known.
+        available: Option<u64>,
+    },
     /// Operand dimensions that do not fit together.
     Dimensions(String),
     /// A failure inside a product backend (e.g. the GPU).
@@ -120,7 +150,46 @@ impl fmt::Display for MatrixError {
                 f,
                 "more data than the header's dimensions: expected {expected} {unit}, found {found}"
             ),
-            ErrorKind::BadValue(t) => write!(f, "not a finite number: {t:?}"),
+            ErrorKind::BadValue(t) => write!(f, "not a number: {t:?}"),
+            ErrorKind::NonFinite {
+                value,
+                index,
+                position,
+            } => {
+                write!(
+                    f,
+                    "not a finite number: {value:?} (value {index} of the data"
+                )?;
+                if let Some((r, c, k)) = position {
+                    write!(f, ": row {r}, column {c}, component {k}, counted from 0")?;
+                }
+                write!(f, ")")
+            }
+            ErrorKind::Size {
+                rows,
+                cols,
+                ncomp,
+                format,
+                needed,
+                available,
+            } => {
+                let dims = format!(
+                    "header NROWS={rows} NCOLS={cols} NCOMP={ncomp} FORMAT={}",
+                    format.header_name()
+                );
+                match (needed, available) {
+                    (None, _) => write!(f, "{dims}: the number of values overflows"),
+                    (Some(n), Some(a)) if *format == crate::io::Format::Ascii => write!(
+                        f,
+                        "{dims} needs at least {n} characters of data, the file holds {a} after its header"
+                    ),
+                    (Some(n), Some(a)) => write!(
+                        f,
+                        "{dims} needs {n} bytes of data, the file holds {a} after its header"
+                    ),
+                    (Some(n), None) => write!(f, "{dims} needs {n} bytes of data"),
+                }
+            }
             ErrorKind::Dimensions(m) => write!(f, "{m}"),
             ErrorKind::Backend(m) => write!(f, "backend: {m}"),
         }
@@ -128,9 +197,13 @@ impl fmt::Display for MatrixError {
 }
 
 impl std::error::Error for MatrixError {
+    /// The message already holds the I/O error's text, so the source is
+    /// that error's own source (usually none): an error chain printed
+    /// whole (`{:#}` of anyhow) does not repeat the operating system's
+    /// words.
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match &self.kind {
-            ErrorKind::Io(e) => Some(e),
+            ErrorKind::Io(e) => e.source(),
             _ => None,
         }
     }

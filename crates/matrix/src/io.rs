@@ -98,48 +98,154 @@ impl Header {
 }
 
 /// Reads a matrix file. Errors name the file and, for ascii data, the line.
+///
+/// The header's dimensions are checked against the file's length before
+/// anything is allocated: binary data must be exactly `NROWS x NCOLS x
+/// NCOMP` values long, ascii data at least one character a value plus a
+/// separator between values ([`ErrorKind::Size`] otherwise), so that a
+/// header claiming a trillion rows is an error, not a petabyte allocation.
 pub fn read(path: impl AsRef<Path>) -> Result<(Matrix, Header), MatrixError> {
     let path = path.as_ref();
     let file = File::open(path).map_err(|e| MatrixError::from(e).in_file(path))?;
-    read_from(BufReader::with_capacity(1 << 20, file)).map_err(|e| e.in_file(path))
+    // Only a regular file's length is the length of its data (not a pipe's).
+    let len = file
+        .metadata()
+        .ok()
+        .filter(|m| m.is_file())
+        .map(|m| m.len());
+    read_impl(BufReader::with_capacity(1 << 20, file), len).map_err(|e| e.in_file(path))
 }
 
 /// Reads a matrix from any buffered source (standard input, memory).
-pub fn read_from(mut r: impl BufRead) -> Result<(Matrix, Header), MatrixError> {
-    let (header, header_lines) = read_header(&mut r)?;
+///
+/// The length of such a source is not known up front: memory grows with
+/// the data actually read, never with what the header claims.
+pub fn read_from(r: impl BufRead) -> Result<(Matrix, Header), MatrixError> {
+    read_impl(r, None)
+}
+
+/// `len`: the whole source's length in bytes, where known.
+fn read_impl(mut r: impl BufRead, len: Option<u64>) -> Result<(Matrix, Header), MatrixError> {
+    let (header, header_lines, header_bytes) = read_header(&mut r)?;
     let ncomp = header.ncomp.unwrap_or(3);
     if ncomp == 0 {
         return Err(MatrixError::new(ErrorKind::Header("NCOMP=0".into())));
     }
     let format = header.format.unwrap_or(Format::Ascii);
+    let available = len.map(|l| l.saturating_sub(header_bytes));
+    let claimed = claimed_values(&header, ncomp, format, available)?;
+    let verified = available.is_some();
     let values = match format {
-        Format::Ascii => read_ascii(&mut r, &header, header_lines, ncomp)?,
-        Format::Float | Format::Double => read_binary(&mut r, &header, format, ncomp)?,
+        Format::Ascii => read_ascii(&mut r, &header, header_lines, ncomp, claimed, verified)?,
+        Format::Float | Format::Double => {
+            read_binary(&mut r, &header, format, ncomp, claimed, verified)?
+        }
     };
-    let (rows, cols) = dimensions(&header, values.len(), ncomp, format)?;
+    let (rows, cols) = dimensions(&header, values.len(), ncomp, claimed)?;
     let m = Matrix::from_vec(rows, cols, ncomp, values)?;
     Ok((m, header))
+}
+
+/// The number of values the header's NROWS and NCOLS claim (`None` when
+/// one is missing and is inferred from the data), checked for overflow
+/// and, where the data's length `available` is known, against it.
+fn claimed_values(
+    h: &Header,
+    ncomp: usize,
+    format: Format,
+    available: Option<u64>,
+) -> Result<Option<usize>, MatrixError> {
+    let (Some(rows), Some(cols)) = (h.rows, h.cols) else {
+        return Ok(None);
+    };
+    let err = |needed: Option<u64>| {
+        MatrixError::new(ErrorKind::Size {
+            rows,
+            cols,
+            ncomp,
+            format,
+            needed,
+            available,
+        })
+    };
+    let n = rows
+        .checked_mul(cols)
+        .and_then(|x| x.checked_mul(ncomp))
+        .ok_or_else(|| err(None))?;
+    let n64 = u64::try_from(n).map_err(|_| err(None))?;
+    let needed = match format {
+        // n numbers of at least one character, n - 1 separators
+        Format::Ascii => n64.saturating_mul(2).saturating_sub(1),
+        Format::Float => n64.checked_mul(4).ok_or_else(|| err(None))?,
+        Format::Double => n64.checked_mul(8).ok_or_else(|| err(None))?,
+    };
+    // the bytes must be addressable here as well
+    if usize::try_from(needed).is_err() || n.checked_mul(8).is_none() {
+        return Err(err(None));
+    }
+    if let Some(a) = available {
+        let wrong = match format {
+            Format::Ascii => needed > a,
+            Format::Float | Format::Double => needed != a,
+        };
+        if wrong {
+            return Err(err(Some(needed)));
+        }
+    }
+    Ok(Some(n))
 }
 
 fn header_err(msg: impl Into<String>, line: usize) -> MatrixError {
     MatrixError::new(ErrorKind::Header(msg.into())).at_line(line)
 }
 
-/// Reads header lines up to the blank line; returns the header and the
-/// number of lines it took (so ascii errors can give file line numbers).
-fn read_header(r: &mut impl BufRead) -> Result<(Header, usize), MatrixError> {
+/// The longest header line read (commands can be long, but a "line" of a
+/// megabyte is binary data, not a header).
+const MAX_HEADER_LINE: u64 = 1 << 20;
+
+/// Reads header lines up to the blank line; returns the header, the number
+/// of lines it took (so ascii errors can give file line numbers) and the
+/// number of bytes it took (so that the data's length is known).
+fn read_header(r: &mut impl BufRead) -> Result<(Header, usize, u64), MatrixError> {
     let mut h = Header::default();
-    let mut line = String::new();
+    let mut raw = Vec::new();
     let mut n = 0;
+    let mut bytes = 0u64;
+    let no_blank_line = |n: usize, why: &str| {
+        header_err(
+            format!(
+                "this is no header line ({why}): the header must end with an empty line \
+                 before the data (is the blank line after the header missing?)"
+            ),
+            n,
+        )
+    };
     loop {
-        line.clear();
-        if r.read_line(&mut line)? == 0 {
+        raw.clear();
+        let got = r
+            .by_ref()
+            .take(MAX_HEADER_LINE)
+            .read_until(b'\n', &mut raw)?;
+        if got == 0 {
             return Err(header_err(
                 "the file ends inside the header (no blank line)",
                 n,
             ));
         }
         n += 1;
+        bytes += got as u64;
+        if raw.last() != Some(&b'\n') && got as u64 == MAX_HEADER_LINE {
+            return Err(no_blank_line(n, "over a megabyte without a line end"));
+        }
+        let Ok(line) = std::str::from_utf8(&raw) else {
+            if n == 1 {
+                return Err(header_err(
+                    "not a Radiance matrix file: the first line is not \"#?RADIANCE\"",
+                    1,
+                ));
+            }
+            return Err(no_blank_line(n, "binary data, not text"));
+        };
         let l = line.trim_end_matches(['\n', '\r']);
         if n == 1 {
             if l != "#?RADIANCE" {
@@ -152,6 +258,9 @@ fn read_header(r: &mut impl BufRead) -> Result<(Header, usize), MatrixError> {
         }
         if l.is_empty() {
             break;
+        }
+        if l.contains('\0') {
+            return Err(no_blank_line(n, "a NUL byte, not text"));
         }
         let parse_count = |v: &str, key: &str| {
             v.trim()
@@ -176,14 +285,16 @@ fn read_header(r: &mut impl BufRead) -> Result<(Header, usize), MatrixError> {
             h.lines.push(l.to_string());
         }
     }
-    Ok((h, n))
+    Ok((h, n, bytes))
 }
 
+/// Rows and columns from the header and the number of values read
+/// (`claimed`: the header's count, when it gives both dimensions).
 fn dimensions(
     h: &Header,
     nvalues: usize,
     ncomp: usize,
-    format: Format,
+    claimed: Option<usize>,
 ) -> Result<(usize, usize), MatrixError> {
     let nelem = nvalues / ncomp;
     let unit = "values";
@@ -191,17 +302,15 @@ fn dimensions(
         if known == 0 {
             return Ok(0);
         }
-        if !nelem.is_multiple_of(known) {
+        if !nelem.is_multiple_of(known) || !nvalues.is_multiple_of(ncomp) {
             return Err(MatrixError::new(ErrorKind::Header(format!(
                 "{nvalues} values do not fill whole rows of {name}={known} x NCOMP={ncomp}"
             ))));
         }
         Ok(nelem / known)
     };
-    let _ = format;
-    match (h.rows, h.cols) {
-        (Some(r), Some(c)) => {
-            let expected = r * c * ncomp;
+    match (h.rows, h.cols, claimed) {
+        (Some(r), Some(c), Some(expected)) => {
             if nvalues < expected {
                 Err(MatrixError::new(ErrorKind::Truncated {
                     expected,
@@ -218,11 +327,50 @@ fn dimensions(
                 Ok((r, c))
             }
         }
-        (None, Some(c)) => Ok((infer(c, "NCOLS")?, c)),
-        (Some(r), None) => Ok((r, infer(r, "NROWS")?)),
-        (None, None) => Err(MatrixError::new(ErrorKind::Header(
+        (None, Some(c), _) => Ok((infer(c, "NCOLS")?, c)),
+        (Some(r), None, _) => Ok((r, infer(r, "NROWS")?)),
+        _ => Err(MatrixError::new(ErrorKind::Header(
             "neither NROWS nor NCOLS is given".into(),
         ))),
+    }
+}
+
+/// Row, column and component of value `index`, where the header's
+/// dimensions (or NROWS and the count of values read) tell them.
+fn position(
+    h: &Header,
+    nvalues: usize,
+    ncomp: usize,
+    index: usize,
+) -> Option<(usize, usize, usize)> {
+    let cols = h.cols.or_else(|| {
+        let nelem = nvalues / ncomp;
+        h.rows
+            .filter(|&r| r > 0 && nelem.is_multiple_of(r))
+            .map(|r| nelem / r)
+    })?;
+    if cols == 0 {
+        return None;
+    }
+    let e = index / ncomp;
+    Some((e / cols, e % cols, index % ncomp))
+}
+
+fn non_finite(value: String, index: usize, position: Option<(usize, usize, usize)>) -> MatrixError {
+    MatrixError::new(ErrorKind::NonFinite {
+        value,
+        index,
+        position,
+    })
+}
+
+/// How many values to reserve before reading: the claim where the file's
+/// length vouches for it, else a modest start that grows with the data.
+fn initial_capacity(claimed: Option<usize>, verified: bool) -> usize {
+    match claimed {
+        Some(n) if verified => n,
+        Some(n) => n.min(1 << 16),
+        None => 0,
     }
 }
 
@@ -231,14 +379,14 @@ fn read_ascii(
     h: &Header,
     header_lines: usize,
     ncomp: usize,
+    expected: Option<usize>,
+    verified: bool,
 ) -> Result<Vec<f32>, MatrixError> {
-    let expected = match (h.rows, h.cols) {
-        (Some(a), Some(b)) => Some(a * b * ncomp),
-        _ => None,
-    };
-    let mut values = Vec::with_capacity(expected.unwrap_or(0));
+    let mut values = Vec::with_capacity(initial_capacity(expected, verified));
     let mut line = String::new();
     let mut n = header_lines;
+    // the first value that is not finite, where its row cannot be told yet
+    let mut bad: Option<(String, usize, usize)> = None;
     loop {
         line.clear();
         if r.read_line(&mut line)? == 0 {
@@ -249,8 +397,13 @@ fn read_ascii(
             let v: f64 = tok
                 .parse()
                 .map_err(|_| MatrixError::new(ErrorKind::BadValue(tok.to_string())).at_line(n))?;
-            if !v.is_finite() {
-                return Err(MatrixError::new(ErrorKind::BadValue(tok.to_string())).at_line(n));
+            // 1e39 is a finite double but an infinite f32
+            if !(v as f32).is_finite() && bad.is_none() {
+                let i = values.len();
+                if h.cols.is_some() {
+                    return Err(non_finite(tok.to_string(), i, position(h, 0, ncomp, i)).at_line(n));
+                }
+                bad = Some((tok.to_string(), i, n));
             }
             values.push(v as f32);
         }
@@ -264,6 +417,9 @@ fn read_ascii(
                 .at_line(n));
             }
         }
+    }
+    if let Some((tok, i, l)) = bad {
+        return Err(non_finite(tok, i, position(h, values.len(), ncomp, i)).at_line(l));
     }
     if let Some(e) = expected {
         if values.len() < e {
@@ -283,25 +439,49 @@ fn read_binary(
     h: &Header,
     format: Format,
     ncomp: usize,
+    claimed: Option<usize>,
+    verified: bool,
 ) -> Result<Vec<f32>, MatrixError> {
     let size = if format == Format::Float { 4 } else { 8 };
     let big = h.big_endian.unwrap_or(cfg!(target_endian = "big"));
+    let first_bad = |values: &[f32]| -> Result<(), MatrixError> {
+        match values.iter().position(|v| !v.is_finite()) {
+            Some(i) => Err(non_finite(
+                values[i].to_string(),
+                i,
+                position(h, values.len(), ncomp, i),
+            )),
+            None => Ok(()),
+        }
+    };
     // Native-endian floats of known size are read straight into the
     // values (a sun matrix of a year at MF:6 is 545 MB; no second copy).
-    if let (Some(a), Some(b), 4, true) = (h.rows, h.cols, size, big == cfg!(target_endian = "big"))
-    {
-        let mut values = vec![0f32; a * b * ncomp];
-        let buf: &mut [u8] = bytemuck::cast_slice_mut(&mut values);
+    if let (Some(n), 4, true) = (claimed, size, big == cfg!(target_endian = "big")) {
+        let total = n * 4;
+        let mut values: Vec<f32> = Vec::new();
         let mut got = 0;
-        while got < buf.len() {
-            match r.read(&mut buf[got..])? {
-                0 => break,
-                n => got += n,
+        while got < total {
+            if got == values.len() * 4 {
+                // a verified length is allocated at once; a stream's
+                // memory grows with what it actually delivers
+                let next = if verified {
+                    n
+                } else {
+                    (values.len() * 2).max(1 << 18).min(n)
+                };
+                values.resize(next, 0.0);
+            }
+            let buf: &mut [u8] = bytemuck::cast_slice_mut(&mut values);
+            match r.read(&mut buf[got..]) {
+                Ok(0) => break,
+                Ok(k) => got += k,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e.into()),
             }
         }
-        if got < buf.len() {
+        if got < total {
             return Err(MatrixError::new(ErrorKind::Truncated {
-                expected: buf.len(),
+                expected: total,
                 found: got,
                 unit: "bytes",
             }));
@@ -310,23 +490,18 @@ fn read_binary(
         r.read_to_end(&mut rest)?;
         if !rest.is_empty() {
             return Err(MatrixError::new(ErrorKind::TrailingData {
-                expected: buf.len(),
-                found: buf.len() + rest.len(),
+                expected: total,
+                found: total + rest.len(),
                 unit: "bytes",
             }));
         }
-        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
-            return Err(MatrixError::new(ErrorKind::BadValue(format!(
-                "{} (value {i} of the binary data)",
-                values[i]
-            ))));
-        }
+        first_bad(&values)?;
         return Ok(values);
     }
     let mut bytes = Vec::new();
     r.read_to_end(&mut bytes)?;
-    if let (Some(a), Some(b)) = (h.rows, h.cols) {
-        let expected = a * b * ncomp * size;
+    if let Some(n) = claimed {
+        let expected = n * size;
         if bytes.len() < expected {
             return Err(MatrixError::new(ErrorKind::Truncated {
                 expected,
@@ -349,46 +524,78 @@ fn read_binary(
         }));
     }
     let mut values = Vec::with_capacity(bytes.len() / size);
-    for (i, c) in bytes.chunks_exact(size).enumerate() {
+    let mut bad = None;
+    for c in bytes.chunks_exact(size) {
         let v = match (size, big) {
             (4, false) => f32::from_le_bytes(c.try_into().unwrap()) as f64,
             (4, true) => f32::from_be_bytes(c.try_into().unwrap()) as f64,
             (_, false) => f64::from_le_bytes(c.try_into().unwrap()),
             (_, true) => f64::from_be_bytes(c.try_into().unwrap()),
         };
-        if !v.is_finite() {
-            return Err(MatrixError::new(ErrorKind::BadValue(format!(
-                "{v} (value {i} of the binary data)"
-            ))));
+        // a double beyond f32's range is as infinite as an inf
+        if !(v as f32).is_finite() && bad.is_none() {
+            bad = Some((v.to_string(), values.len()));
         }
         values.push(v as f32);
+    }
+    if let Some((v, i)) = bad {
+        return Err(non_finite(v, i, position(h, values.len(), ncomp, i)));
     }
     Ok(values)
 }
 
 /// Writes `m` to `path` atomically in `format`, with the header's free lines
 /// (commands first) followed by the dimensions.
+///
+/// A value that is not finite is an error naming its row and column, and
+/// nothing is written.
 pub fn write(
     path: impl AsRef<Path>,
     m: &Matrix,
     header: &Header,
     format: Format,
 ) -> Result<(), MatrixError> {
+    check_finite(m.data(), m.cols(), m.ncomp(), 0).map_err(|e| e.in_file(path.as_ref()))?;
     let mut w = MatrixWriter::create(path, m.rows(), m.cols(), m.ncomp(), header, format)?;
     w.write_rows(m.data())?;
     w.finish()
 }
 
 /// Writes `m` to any writer (standard output) in `format`.
+///
+/// A value that is not finite is an error naming its row and column, and
+/// nothing (not even the header) is written.
 pub fn write_to(
     out: impl Write,
     m: &Matrix,
     header: &Header,
     format: Format,
 ) -> Result<(), MatrixError> {
+    check_finite(m.data(), m.cols(), m.ncomp(), 0)?;
     let mut w = RowWriter::new(out, m.rows(), m.cols(), m.ncomp(), header, format)?;
     w.write_rows(m.data())?;
     w.finish().map(|_| ())
+}
+
+/// Fails on the first value of `values` (whole rows of `cols x ncomp`,
+/// the first of them row `first_row`) that is NaN or infinite, naming its
+/// row, column and component.
+fn check_finite(
+    values: &[f32],
+    cols: usize,
+    ncomp: usize,
+    first_row: usize,
+) -> Result<(), MatrixError> {
+    let Some(i) = values.iter().position(|v| !v.is_finite()) else {
+        return Ok(());
+    };
+    let w = cols * ncomp;
+    let position = (w != 0).then(|| (first_row + i / w, (i % w) / ncomp, i % ncomp));
+    Err(MatrixError::new(ErrorKind::NonFinite {
+        value: values[i].to_string(),
+        index: first_row * w + i,
+        position,
+    }))
 }
 
 /// A streaming writer of a matrix given row by row, to any `Write`.
@@ -396,12 +603,18 @@ pub fn write_to(
 /// The header is written first (the dimensions are known up front), then
 /// each call appends whole rows. Used directly for standard output, and
 /// inside [`MatrixWriter`] for files.
+///
+/// Values that are not finite are refused ([`ErrorKind::NonFinite`], with
+/// their row and column) before any of the rows of that call is written;
+/// rows of earlier calls are already out on a stream (a [`MatrixWriter`]
+/// deletes its temporary file instead).
 pub struct RowWriter<W: Write> {
     out: BufWriter<W>,
     cols: usize,
     ncomp: usize,
     format: Format,
     rows_left: usize,
+    rows_done: usize,
     text: String,
     bytes: Vec<u8>,
 }
@@ -438,6 +651,7 @@ impl<W: Write> RowWriter<W> {
             ncomp,
             format,
             rows_left: rows,
+            rows_done: 0,
             text: String::new(),
             bytes: Vec::new(),
         })
@@ -454,7 +668,9 @@ impl<W: Write> RowWriter<W> {
                 self.rows_left
             )));
         }
+        check_finite(values, self.cols, self.ncomp, self.rows_done)?;
         self.rows_left -= nrows;
+        self.rows_done += nrows;
         match self.format {
             // Binary data is written whole (a `write_all` per value costs
             // more than the product itself), native-endian as the header's
@@ -534,11 +750,18 @@ impl MatrixWriter {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        let tmp = tempfile::Builder::new()
-            .prefix(".daylight-")
-            .suffix(".tmp")
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".daylight-").suffix(".tmp");
+        #[cfg(unix)]
+        {
+            // tempfile's default is 0600; a result is a file like any
+            // other: 0666 less the process umask, as File::create gives.
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let tmp = builder
             .tempfile_in(&dir)
-            .map_err(|e| MatrixError::from(e).in_file(&path))?;
+            .map_err(|e| MatrixError::from(create_error(&dir, e)).in_file(&path))?;
         let mut inner =
             RowWriter::new(tmp, rows, cols, ncomp, header, format).map_err(|e| e.in_file(&path))?;
         let (to_writer, bands) = std::sync::mpsc::sync_channel::<Vec<f32>>(2);
@@ -610,6 +833,19 @@ impl MatrixWriter {
     }
 }
 
+/// The error of creating the temporary file in `dir`, worded for the
+/// target (tempfile's own text names the temporary file's random name).
+fn create_error(dir: &Path, e: std::io::Error) -> std::io::Error {
+    let text = e.to_string();
+    let os = text
+        .split_once(" at path ")
+        .map_or(text.as_str(), |(a, _)| a);
+    std::io::Error::new(
+        e.kind(),
+        format!("cannot create a file in {}: {os}", dir.display()),
+    )
+}
+
 impl Drop for MatrixWriter {
     fn drop(&mut self) {
         // Unfinished: stop the thread; the temporary file it owned is
@@ -620,12 +856,26 @@ impl Drop for MatrixWriter {
     }
 }
 
-/// Appends `v` as C's `%.6e` does (`1.234560e+02`), the text Radiance writes.
+/// Appends `v` as C's `%.6e` does (`1.234560e+02`), the text Radiance
+/// writes; `inf`, `-inf` and `nan` as glibc prints them (the matrix
+/// writers refuse such values before they get here).
 pub fn push_c_exp(s: &mut String, v: f64) {
     use std::fmt::Write as _;
+    if !v.is_finite() {
+        s.push_str(match (v.is_nan(), v.is_sign_negative()) {
+            (true, false) => "nan",
+            (true, true) => "-nan",
+            (false, false) => "inf",
+            (false, true) => "-inf",
+        });
+        return;
+    }
     let t = format!("{v:.6e}");
-    let (mant, exp) = t.split_once('e').expect("{:e} always has an exponent");
-    let exp: i32 = exp.parse().expect("exponent is an integer");
+    let Some((mant, exp)) = t.split_once('e') else {
+        s.push_str(&t);
+        return;
+    };
+    let exp: i32 = exp.parse().unwrap_or(0);
     let sign = if exp < 0 { '-' } else { '+' };
     let _ = write!(s, "{mant}e{sign}{:02}", exp.abs());
 }
@@ -770,6 +1020,250 @@ mod tests {
         w.write_rows(&m.data()[..12]).unwrap();
         drop(w);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    /// The text of an error and of every source below it, as anyhow's
+    /// `{:#}` prints a chain.
+    fn chain(e: &dyn std::error::Error) -> String {
+        let mut s = e.to_string();
+        let mut cur = e.source();
+        while let Some(c) = cur {
+            s.push_str(": ");
+            s.push_str(&c.to_string());
+            cur = c.source();
+        }
+        s
+    }
+
+    #[test]
+    fn huge_header_dimensions_are_refused_before_allocating() {
+        let dir = tempfile::tempdir().unwrap();
+        // a trillion rows over 12 bytes of data: every reader used to
+        // allocate 12 TB here and abort
+        let path = dir.path().join("huge.smx");
+        let mut f =
+            b"#?RADIANCE\nNROWS=1000000000000\nNCOLS=1\nNCOMP=3\nBigEndian=0\nFORMAT=float\n\n"
+                .to_vec();
+        f.extend_from_slice(&[0; 12]);
+        std::fs::write(&path, &f).unwrap();
+        let e = read(&path).unwrap_err();
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::Size {
+                    rows: 1_000_000_000_000,
+                    needed: Some(12_000_000_000_000),
+                    available: Some(12),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        let msg = e.to_string();
+        assert!(
+            msg.contains("huge.smx") && msg.contains("NROWS=1000000000000"),
+            "{msg}"
+        );
+        // binary data must be exactly as long as the header says
+        let short = dir.path().join("short.smx");
+        let text = String::from_utf8_lossy(&f).replace("1000000000000", "1");
+        std::fs::write(&short, &text.as_bytes()[..text.len() - 1]).unwrap();
+        let e = read(&short).unwrap_err();
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::Size {
+                    needed: Some(12),
+                    available: Some(11),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // ascii: at least a character a value and a blank between values
+        let ascii = dir.path().join("huge.mtx");
+        std::fs::write(
+            &ascii,
+            "#?RADIANCE\nNROWS=1000000000000\nNCOLS=1000\nFORMAT=ascii\n\n1 2 3\n",
+        )
+        .unwrap();
+        let e = read(&ascii).unwrap_err();
+        assert!(matches!(e.kind, ErrorKind::Size { .. }), "{e}");
+        assert!(e.to_string().contains("huge.mtx"), "{e}");
+        // dimensions whose product overflows, from a file and a stream
+        let over = "#?RADIANCE\nNROWS=18446744073709551615\nNCOLS=4\nFORMAT=double\n\n";
+        std::fs::write(&ascii, over).unwrap();
+        for e in [
+            read(&ascii).unwrap_err(),
+            read_from(over.as_bytes()).unwrap_err(),
+        ] {
+            assert!(
+                matches!(e.kind, ErrorKind::Size { needed: None, .. }),
+                "{e}"
+            );
+            assert!(e.to_string().contains("overflows"), "{e}");
+        }
+        // a stream's length is unknown: memory grows with what it holds
+        let mut s = f.clone();
+        s.truncate(s.len() - 12);
+        s.extend_from_slice(&1f32.to_le_bytes());
+        let e = read_from(&s[..]).unwrap_err();
+        assert!(
+            matches!(e.kind, ErrorKind::Truncated { found: 4, .. }),
+            "{e}"
+        );
+        let a = "#?RADIANCE\nNROWS=1000000000000\nNCOLS=1\nFORMAT=ascii\n\n1 2 3\n";
+        assert!(matches!(
+            read_from(a.as_bytes()).unwrap_err().kind,
+            ErrorKind::Truncated { found: 3, .. }
+        ));
+    }
+
+    #[test]
+    fn writers_refuse_non_finite_values_and_leave_nothing() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut m = Matrix::from_fn(3, 4, |r, c| [r as f32, c as f32, 1.0]);
+        m.element_mut(1, 2)[1] = f32::INFINITY;
+        for format in [Format::Ascii, Format::Float, Format::Double] {
+            // to a stream: not even the header is written
+            let mut buf = Vec::new();
+            let e = write_to(&mut buf, &m, &Header::default(), format).unwrap_err();
+            assert!(
+                matches!(
+                    e.kind,
+                    ErrorKind::NonFinite {
+                        position: Some((1, 2, 1)),
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+            assert!(e.to_string().contains("row 1, column 2"), "{e}");
+            assert!(buf.is_empty(), "{format:?}: {} bytes written", buf.len());
+            // to a file: no file, no temporary file
+            let path = dir.path().join("inf.mtx");
+            let e = write(&path, &m, &Header::default(), format).unwrap_err();
+            assert!(e.to_string().contains("inf.mtx"), "{e}");
+            assert!(e.to_string().contains("row 1, column 2"), "{e}");
+            // streamed in bands, the bad one second: the file is not made
+            let mut w = MatrixWriter::create(&path, 3, 4, 3, &Header::default(), format).unwrap();
+            w.write_rows(&m.data()[..12]).unwrap();
+            let e = w
+                .write_rows(&m.data()[12..])
+                .and_then(|()| w.finish())
+                .unwrap_err();
+            assert!(e.to_string().contains("inf.mtx"), "{e}");
+            assert!(e.to_string().contains("row 1, column 2"), "{e}");
+            assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        }
+        // a row writer refuses the band before writing any of it
+        let mut buf = Vec::new();
+        let mut w = RowWriter::new(&mut buf, 3, 4, 3, &Header::default(), Format::Ascii).unwrap();
+        w.write_rows(&m.data()[..12]).unwrap();
+        let e = w.write_rows(&m.data()[12..]).unwrap_err();
+        assert!(e.to_string().contains("row 1, column 2"), "{e}");
+        // and C's text for the values themselves, no panic
+        let mut s = String::new();
+        for v in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            push_c_exp(&mut s, v);
+            s.push(' ');
+        }
+        assert_eq!(s, "inf -inf nan ");
+    }
+
+    #[test]
+    fn readers_refuse_non_finite_values_with_their_place() {
+        // 1e39 is a finite double but an infinite f32
+        let e = parse("#?RADIANCE\nNROWS=2\nNCOLS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\n3 1e39\n")
+            .unwrap_err();
+        assert_eq!(e.line, Some(8));
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::NonFinite {
+                    position: Some((1, 1, 0)),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("\"1e39\""), "{e}");
+        // NCOLS inferred: the place is known once the data is read
+        let e = parse("#?RADIANCE\nNROWS=2\nNCOMP=1\nFORMAT=ascii\n\n1 2\ninf 4\n").unwrap_err();
+        assert_eq!(e.line, Some(7));
+        assert!(e.to_string().contains("row 1, column 0"), "{e}");
+        // doubles beyond f32, in a file: named with its place
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.mtx");
+        let mut b =
+            b"#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=1\nBigEndian=0\nFORMAT=double\n\n".to_vec();
+        b.extend_from_slice(&1f64.to_le_bytes());
+        b.extend_from_slice(&1e300f64.to_le_bytes());
+        std::fs::write(&path, &b).unwrap();
+        let e = read(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("big.mtx") && e.contains("row 0, column 1"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn binary_header_without_blank_line_says_so() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("noblank.smx");
+        let mut b = b"#?RADIANCE\nNROWS=1\nNCOLS=2\nNCOMP=1\nBigEndian=0\nFORMAT=float\n".to_vec();
+        b.extend_from_slice(&1.5f32.to_le_bytes());
+        b.extend_from_slice(&(-2.7e-12f32).to_le_bytes());
+        std::fs::write(&path, &b).unwrap();
+        let e = read(&path).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e.kind, ErrorKind::Header(_)), "{msg}");
+        assert!(
+            msg.contains("noblank.smx") && msg.contains("empty line") && !msg.contains("UTF-8"),
+            "{msg}"
+        );
+        // zeros are valid UTF-8 (NUL bytes): still not a header line
+        let mut z = b[..b.len() - 8].to_vec();
+        z.extend_from_slice(&[0; 8]);
+        let e = read_from(&z[..]).unwrap_err().to_string();
+        assert!(e.contains("empty line"), "{e}");
+    }
+
+    #[test]
+    fn writer_errors_name_the_path_and_say_the_os_error_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("missing").join("s.smx");
+        let m = Matrix::from_fn(1, 1, |_, _| [1.0f32, 2.0, 3.0]);
+        let e = write(&path, &m, &Header::default(), Format::Float).unwrap_err();
+        let text = chain(&e);
+        assert!(text.contains("s.smx"), "{text}");
+        assert!(text.contains("missing"), "{text}");
+        assert_eq!(text.matches("os error").count(), 1, "{text}");
+        assert!(!text.contains(".daylight-"), "{text}");
+        // a reader's I/O error too
+        let e = read(dir.path().join("none.smx")).unwrap_err();
+        let text = chain(&e);
+        assert!(text.contains("none.smx"), "{text}");
+        assert_eq!(text.matches("os error").count(), 1, "{text}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn matrix_files_get_the_mode_a_plain_file_gets() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let probe = dir.path().join("probe");
+        std::fs::File::create(&probe).unwrap();
+        let want = std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777;
+        let m = Matrix::from_fn(2, 2, |r, c| [r as f32, c as f32, 1.0]);
+        for format in [Format::Ascii, Format::Float] {
+            let path = dir.path().join(format!("m.{}", format.header_name()));
+            write(&path, &m, &Header::default(), format).unwrap();
+            let got = std::fs::metadata(&path).unwrap().permissions().mode() & 0o777;
+            assert_eq!(got, want, "{format:?}: {got:o} vs {want:o}");
+        }
+        // (tempfile alone gives 0600 whatever the umask: under the usual
+        // umask 022 this test then sees 0600 against 0644)
     }
 
     #[test]

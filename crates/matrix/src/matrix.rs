@@ -42,10 +42,11 @@ impl Matrix {
                 "a matrix needs at least one component",
             ));
         }
-        if data.len() != rows * cols * ncomp {
+        let needed = rows.checked_mul(cols).and_then(|n| n.checked_mul(ncomp));
+        if needed != Some(data.len()) {
+            let needed = needed.map_or("more than usize::MAX".to_string(), |n| n.to_string());
             return Err(MatrixError::dimensions(format!(
-                "{rows}x{cols}x{ncomp} needs {} values, got {}",
-                rows * cols * ncomp,
+                "{rows}x{cols}x{ncomp} needs {needed} values, got {}",
                 data.len()
             )));
         }
