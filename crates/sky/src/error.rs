@@ -21,8 +21,9 @@ pub struct SkyError {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ErrorKind {
-    /// An operating-system I/O error.
-    #[error("{0}")]
+    /// An operating-system I/O error (its text is the message, so that a
+    /// chain of sources does not repeat it).
+    #[error(transparent)]
     Io(#[from] std::io::Error),
     /// The file does not look like any weather format this crate reads.
     #[error("unknown weather file format: {0}")]
@@ -106,11 +107,11 @@ impl fmt::Display for SkyError {
 }
 
 impl std::error::Error for SkyError {
+    /// The message already holds the kind's text (an I/O error's too), so
+    /// the source is what lies below it: a chain printed whole (`{:#}` of
+    /// anyhow) does not repeat the operating system's words.
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match &self.kind {
-            ErrorKind::Io(e) => Some(e),
-            _ => None,
-        }
+        std::error::Error::source(&self.kind)
     }
 }
 

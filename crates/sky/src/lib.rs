@@ -56,7 +56,7 @@ pub use format::OutputFormat;
 pub use patches::{PatchBounds, ReinhartSky};
 pub use skymtx::{sky_matrix, sun_compact, Quantity, SkyMatrix, SkyOptions, SunEntry};
 pub use solar::{SolarModel, SunPosition};
-pub use weather::{Location, Record, Warning, WarningKind, Weather, WeatherFormat};
+pub use weather::{Coverage, Location, Record, Warning, WarningKind, Weather, WeatherFormat};
 
 /// Writes `m` as gendaymtx does (header unless `command` is `None`, then
 /// the data in `format`, patch by patch).

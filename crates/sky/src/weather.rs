@@ -8,9 +8,17 @@
 //! came from. Longitude and time-zone meridian are stored positive **west**
 //! (Radiance's convention), whatever the file uses.
 //!
-//! A line that cannot be read is an error naming file, line and field.
-//! Data that reads but looks wrong is not an error: it is counted in
-//! [`Warning`]s returned with the data (the library never prints).
+//! A line that cannot be read is an error naming file, line and field;
+//! numbers must be finite (`nan`, `inf`, and `1e39`, which is infinite as
+//! the `f32` it is kept as, are errors at their line). Data that reads but
+//! looks wrong is not an error: it is counted in [`Warning`]s returned with
+//! the data (the library never prints).
+//!
+//! Records that do not cover the period the file declares (an EPW's DATA
+//! PERIODS; a year for `.wea` and TMY3, which declare none) are such a
+//! warning ([`WarningKind::PartialPeriod`]), and [`Weather::coverage`] says
+//! how many time steps were expected and found, so that a caller can refuse
+//! partial weather or accept it when told to ([`Coverage::is_complete`]).
 //!
 //! Irradiances are kept at `f32` precision, as Radiance's loader keeps them,
 //! so that skies computed from them match gendaymtx to its printed digits.
@@ -100,6 +108,11 @@ pub enum WarningKind {
     MissingIrradiance,
     /// February 29 present (a leap year).
     LeapDay,
+    /// The records do not cover the period the file declares (EPW DATA
+    /// PERIODS) or, where it declares none (`.wea`, TMY3), a year: a
+    /// truncated or partial file. `count` is the number of time steps
+    /// missing (or in excess); [`Weather::coverage`] has the numbers.
+    PartialPeriod,
 }
 
 /// Suspicious data of one kind: how many steps, and the first line.
@@ -130,6 +143,179 @@ pub struct Weather {
     pub records: Vec<Record>,
     /// Suspicious data, counted.
     pub warnings: Vec<Warning>,
+    /// How the records cover the declared period: time steps expected
+    /// and found. Weather that is not [`Coverage::is_complete`] gives no
+    /// annual result; a caller should refuse it unless partial weather is
+    /// asked for explicitly.
+    pub coverage: Coverage,
+}
+
+/// How a file's records cover the period it declares: an EPW's DATA
+/// PERIODS at its records per hour, or for `.wea` and TMY3 (which declare
+/// no period) a year, 365 days (366 with February 29 present) at the rate
+/// the records come at (their count per day, rounded; at least 1 an hour).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Coverage {
+    /// The period, in words: `"1/1 to 12/31 (DATA PERIODS, line 8)"`,
+    /// `"a year (a .wea declares no period)"`.
+    pub period: String,
+    /// Days in that period.
+    pub days: usize,
+    /// Time steps per hour it is counted at.
+    pub per_hour: usize,
+    /// Time steps the period holds: `days * 24 * per_hour`.
+    pub expected: usize,
+    /// Time steps the file holds.
+    pub found: usize,
+}
+
+impl Coverage {
+    /// Whether the file holds exactly the time steps of its period.
+    pub fn is_complete(&self) -> bool {
+        self.expected == self.found
+    }
+
+    fn new(period: String, days: usize, per_hour: usize, found: usize) -> Self {
+        Coverage {
+            period,
+            days,
+            per_hour,
+            expected: days * 24 * per_hour,
+            found,
+        }
+    }
+
+    /// A year at the rate of `records` (formats that declare no period).
+    fn year(records: &[Record], format: &str) -> Self {
+        let leap = records.iter().any(|r| r.month == 2 && r.day == 29);
+        let mut days: Vec<(u32, u32)> = records.iter().map(|r| (r.month, r.day)).collect();
+        days.sort_unstable();
+        days.dedup();
+        let per_day = records.len() as f64 / days.len().max(1) as f64;
+        let per_hour = ((per_day / 24.).round() as usize).max(1);
+        Coverage::new(
+            format!("a year ({format} declares no period)"),
+            if leap { 366 } else { 365 },
+            per_hour,
+            records.len(),
+        )
+    }
+
+    /// The warning for records that miss (or exceed) the period;
+    /// `after`: the line after the last record.
+    fn warning(&self, records: &[Record], after: usize) -> Option<Warning> {
+        if self.is_complete() {
+            return None;
+        }
+        let first_line = if self.found > self.expected {
+            records.get(self.expected).map_or(after, |r| r.line)
+        } else {
+            after
+        };
+        let rate = if self.per_hour == 1 {
+            "1 an hour".to_string()
+        } else {
+            format!("{} an hour", self.per_hour)
+        };
+        Some(Warning {
+            kind: WarningKind::PartialPeriod,
+            count: self.expected.abs_diff(self.found),
+            first_line,
+            message: format!(
+                "the file holds {} time steps, but {} at {rate} is {} ({} days): \
+                 partial weather, not an annual result",
+                self.found, self.period, self.expected, self.days
+            ),
+        })
+    }
+}
+
+/// The line after the last record (where missing records would be).
+fn after_last(records: &[Record], text: &str) -> usize {
+    records
+        .last()
+        .map_or(text.lines().count() + 1, |r| r.line + 1)
+}
+
+/// 0-based day of a non-leap year of `month/day` (February 29 counts as
+/// February 28).
+fn day_of_year(month: u32, day: u32) -> Option<usize> {
+    const DAYS: [u32; 12] = [31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31];
+    if !(1..=12).contains(&month) || day < 1 || day > DAYS[month as usize - 1] + (month == 2) as u32
+    {
+        return None;
+    }
+    let before: u32 = DAYS[..month as usize - 1].iter().sum();
+    Some((before + day.min(DAYS[month as usize - 1]) - 1) as usize)
+}
+
+/// Parses an EPW DATA PERIODS date, `" 1/ 1"` or `"1/1/1999"`.
+fn period_date(s: &str) -> Option<(u32, u32)> {
+    let mut p = s.trim().split('/');
+    let m = p.next()?.trim().parse().ok()?;
+    let d = p.next()?.trim().parse().ok()?;
+    Some((m, d))
+}
+
+/// The coverage an EPW's DATA PERIODS line (`g`, fields; `line`, its
+/// number) declares, at `per_hour`; a year if its dates do not read.
+fn epw_coverage(g: &[&str], line: usize, per_hour: usize, records: &[Record]) -> Coverage {
+    let leap = records.iter().any(|r| r.month == 2 && r.day == 29);
+    let periods: usize = g
+        .get(1)
+        .and_then(|s| s.trim().parse().ok())
+        .unwrap_or(1)
+        .max(1);
+    let mut days = 0;
+    let mut words = Vec::new();
+    for k in 0..periods {
+        let (Some(a), Some(b)) = (g.get(5 + 4 * k), g.get(6 + 4 * k)) else {
+            return Coverage::new(
+                format!("a year (DATA PERIODS, line {line}, lists fewer than {periods} periods)"),
+                if leap { 366 } else { 365 },
+                per_hour,
+                records.len(),
+            );
+        };
+        let (Some((ma, da)), Some((mb, db))) = (period_date(a), period_date(b)) else {
+            return Coverage::new(
+                format!(
+                    "a year (the dates {:?} to {:?} of DATA PERIODS, line {line}, do not read)",
+                    a.trim(),
+                    b.trim()
+                ),
+                if leap { 366 } else { 365 },
+                per_hour,
+                records.len(),
+            );
+        };
+        let (Some(s), Some(e)) = (day_of_year(ma, da), day_of_year(mb, db)) else {
+            return Coverage::new(
+                format!("a year (DATA PERIODS, line {line}, has no such dates as {ma}/{da} to {mb}/{db})"),
+                if leap { 366 } else { 365 },
+                per_hour,
+                records.len(),
+            );
+        };
+        // a period may run over the new year
+        let contains = |d: usize| {
+            if s <= e {
+                (s..=e).contains(&d)
+            } else {
+                d >= s || d <= e
+            }
+        };
+        let n = if s <= e { e - s + 1 } else { 365 - s + e + 1 };
+        // February 29 counts where the records have it and the period spans it
+        days += n + (leap && contains(58) && contains(59)) as usize;
+        words.push(format!("{ma}/{da} to {mb}/{db}"));
+    }
+    Coverage::new(
+        format!("{} (DATA PERIODS, line {line})", words.join(", ")),
+        days,
+        per_hour,
+        records.len(),
+    )
 }
 
 /// Reads a weather file, choosing the format from its first line.
@@ -408,13 +594,17 @@ pub fn parse_wea(text: &str) -> Result<Weather, SkyError> {
             line,
         });
     }
+    let coverage = Coverage::year(&records, "a .wea");
+    let mut warnings = warnings.finish();
+    warnings.extend(coverage.warning(&records, after_last(&records, text)));
     Ok(Weather {
         path: None,
         format: WeatherFormat::Wea,
         location,
         direct_kind,
         records,
-        warnings: warnings.finish(),
+        warnings,
+        coverage,
     })
 }
 
@@ -471,9 +661,11 @@ pub fn parse_epw(text: &str) -> Result<Weather, SkyError> {
     // Header lines 2..=8; DATA PERIODS gives records per hour.
     let mut per_hour = 1;
     let mut data_start = 8;
+    let mut periods: Option<(Vec<&str>, usize)> = None;
     for (i, l) in text.lines().enumerate().skip(1).take(7) {
         if l.to_ascii_uppercase().starts_with("DATA PERIODS,") {
             let g: Vec<&str> = l.split(',').collect();
+            periods = Some((g.clone(), i + 1));
             per_hour = num::<u32>(i + 1, &g, 2, "records per hour")?;
             if per_hour == 0 {
                 return Err(field_err(
@@ -553,13 +745,20 @@ pub fn parse_epw(text: &str) -> Result<Weather, SkyError> {
             line,
         });
     }
+    let coverage = match &periods {
+        Some((g, line)) => epw_coverage(g, *line, per_hour as usize, &records),
+        None => Coverage::year(&records, "the EPW"),
+    };
+    let mut warnings = warnings.finish();
+    warnings.extend(coverage.warning(&records, after_last(&records, text)));
     Ok(Weather {
         path: None,
         format: WeatherFormat::Epw,
         location,
         direct_kind: DirectKind::Normal,
         records,
-        warnings: warnings.finish(),
+        warnings,
+        coverage,
     })
 }
 
@@ -682,13 +881,17 @@ pub fn parse_tmy3(text: &str) -> Result<Weather, SkyError> {
             line,
         });
     }
+    let coverage = Coverage::year(&records, "a TMY3 file");
+    let mut warnings = warnings.finish();
+    warnings.extend(coverage.warning(&records, after_last(&records, text)));
     Ok(Weather {
         path: None,
         format: WeatherFormat::Tmy3,
         location,
         direct_kind: DirectKind::Normal,
         records,
-        warnings: warnings.finish(),
+        warnings,
+        coverage,
     })
 }
 
@@ -729,6 +932,7 @@ fn describe(kind: WarningKind, count: usize) -> String {
         WarningKind::NegativeIrradiance => "negative irradiance",
         WarningKind::MissingIrradiance => "missing irradiance, taken as 0",
         WarningKind::LeapDay => "February 29 present",
+        WarningKind::PartialPeriod => "the records do not cover the declared period",
     };
     if kind == WarningKind::MeridianFarFromLongitude {
         what.to_string()
@@ -782,4 +986,120 @@ pub fn check(w: &Weather) -> Vec<Warning> {
         );
     }
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fixture(name: &str) -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures")
+            .join(name)
+    }
+
+    fn epw_text() -> String {
+        std::fs::read_to_string(fixture("USA_CA_Oakland.Intl.AP.724930_TMY3.epw")).unwrap()
+    }
+
+    fn partial(w: &Weather) -> Option<&Warning> {
+        w.warnings
+            .iter()
+            .find(|x| x.kind == WarningKind::PartialPeriod)
+    }
+
+    #[test]
+    fn truncated_epw_is_flagged_as_partial_weather() {
+        let text = epw_text();
+        let full = parse(&text, None).unwrap();
+        assert!(full.coverage.is_complete(), "{:?}", full.coverage);
+        assert_eq!((full.coverage.expected, full.coverage.found), (8760, 8760));
+        assert!(partial(&full).is_none());
+        // 4,000 of 8,760 records, the header still 1/1 to 12/31
+        let cut: Vec<&str> = text.lines().take(8 + 4000).collect();
+        let w = parse(&cut.join("\n"), None).unwrap();
+        let c = &w.coverage;
+        assert!(!c.is_complete());
+        assert_eq!(
+            (c.expected, c.found, c.days, c.per_hour),
+            (8760, 4000, 365, 1)
+        );
+        assert!(c.period.contains("1/1 to 12/31"), "{}", c.period);
+        let warn = partial(&w).expect("a partial-period warning");
+        assert_eq!((warn.count, warn.first_line), (4760, 4009));
+        assert!(
+            warn.message.contains("4000") && warn.message.contains("8760"),
+            "{}",
+            warn.message
+        );
+        // a period the header declares, and records that fill it, are whole
+        let january: Vec<String> = text
+            .lines()
+            .take(8 + 744)
+            .map(|l| {
+                if l.starts_with("DATA PERIODS") {
+                    "DATA PERIODS,1,1,Data,Sunday, 1/ 1, 1/31".to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        let w = parse(&january.join("\n"), None).unwrap();
+        assert!(w.coverage.is_complete(), "{:?}", w.coverage);
+        assert!(partial(&w).is_none());
+        // more records than the period holds is partial (mislabelled) too
+        let over: Vec<String> = text
+            .lines()
+            .take(8 + 800)
+            .map(|l| {
+                if l.starts_with("DATA PERIODS") {
+                    "DATA PERIODS,1,1,Data,Sunday, 1/ 1, 1/31".to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect();
+        let w = parse(&over.join("\n"), None).unwrap();
+        let warn = partial(&w).expect("excess records");
+        assert_eq!((warn.count, warn.first_line), (56, 8 + 745));
+    }
+
+    #[test]
+    fn wea_and_tmy3_are_checked_against_a_year() {
+        let w = read(fixture("test.wea")).unwrap();
+        assert_eq!((w.coverage.expected, w.coverage.found), (8760, 56));
+        assert!(partial(&w).is_some());
+        for name in ["oak.wea", "723170TYA.CSV", "leap.wea"] {
+            let w = read(fixture(name)).unwrap();
+            assert!(w.coverage.is_complete(), "{name}: {:?}", w.coverage);
+            assert!(partial(&w).is_none(), "{name}");
+        }
+        assert_eq!(read(fixture("leap.wea")).unwrap().coverage.expected, 8784);
+    }
+
+    #[test]
+    fn non_finite_weather_numbers_are_refused_with_file_and_line() {
+        let dir =
+            std::env::temp_dir().join(format!("daylight-sky-nonfinite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let text = epw_text();
+        for (field, bad) in [(14, "nan"), (15, "inf"), (14, "1e39"), (7, "-inf")] {
+            let mut lines: Vec<String> = text.lines().take(8 + 24).map(String::from).collect();
+            let mut f: Vec<String> = lines[19].split(',').map(String::from).collect();
+            f[field] = bad.into();
+            lines[19] = f.join(",");
+            let path = dir.join("bad.epw");
+            std::fs::write(&path, lines.join("\n")).unwrap();
+            let e = read(&path).unwrap_err();
+            assert_eq!(e.line, Some(20), "{bad}: {e}");
+            let msg = e.to_string();
+            assert!(msg.contains("bad.epw:20:") && msg.contains(bad), "{msg}");
+        }
+        let wea = "place x\nlatitude 37\nlongitude 122\ntime_zone 120\nsite_elevation 0\nweather_data_file_units 1\n6 21 12.5 1e39 10\n";
+        let path = dir.join("bad.wea");
+        std::fs::write(&path, wea).unwrap();
+        let msg = read(&path).unwrap_err().to_string();
+        assert!(msg.contains("bad.wea:7:") && msg.contains("1e39"), "{msg}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
