@@ -16,6 +16,7 @@ fuzz_target!(|data: &[u8]| {
     let opts = ParseOptions {
         allow_unsupported: data.first().is_some_and(|b| b & 1 == 1),
         no_file_access: true,
+        ..ParseOptions::default()
     };
     let _ = parse_str(&text, Path::new("fuzz.rad"), &opts);
 });

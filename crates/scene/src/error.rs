@@ -132,6 +132,40 @@ pub enum ErrorKind {
     /// A file includes itself, directly or through others.
     #[error("include loop: {0} is already being read")]
     IncludeLoop(PathBuf),
+    /// Loading would make more primitives than
+    /// [`ParseOptions::max_primitives`](crate::ParseOptions::max_primitives)
+    /// allows; the location is the line (an include, a copy, a primitive)
+    /// that passed it.
+    #[error(
+        "the scene passes its budget of {limit} primitives here ({total} with this line's); \
+         includes or copies that multiply? (raise max_primitives if the scene is really that large)"
+    )]
+    PrimitiveBudget {
+        /// The budget.
+        limit: usize,
+        /// Primitives there would be with this line's.
+        total: usize,
+    },
+    /// Files including files deeper than
+    /// [`ParseOptions::max_include_depth`](crate::ParseOptions::max_include_depth).
+    #[error("includes nested more than {limit} deep: {path} is not read")]
+    IncludeDepth {
+        /// The deepest nesting allowed.
+        limit: usize,
+        /// The file that would have been one level too deep.
+        path: PathBuf,
+    },
+    /// More files opened by commands than
+    /// [`ParseOptions::max_file_reads`](crate::ParseOptions::max_file_reads).
+    #[error(
+        "more than {limit} files opened by includes: {path} is not read (includes that fan out?)"
+    )]
+    TooManyFileReads {
+        /// The most file reads allowed.
+        limit: usize,
+        /// The file that would have been one read too many.
+        path: PathBuf,
+    },
     /// A `!command` this crate does not run.
     #[error(
         "unsupported command \"{0}\" (only xform, genbox, genprism and cat are run, natively)"
@@ -193,9 +227,12 @@ impl fmt::Display for SceneError {
 }
 
 impl std::error::Error for SceneError {
+    /// The message already holds an I/O error's text, so the source is
+    /// what lies below that error (usually nothing): a chain printed whole
+    /// (`{:#}` of anyhow) does not repeat the operating system's words.
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match &self.kind {
-            ErrorKind::Io { source, .. } => Some(source),
+            ErrorKind::Io { source, .. } => source.source(),
             _ => None,
         }
     }

@@ -23,6 +23,9 @@ pub mod types;
 pub mod view;
 
 pub use error::{ErrorKind, Location, Result, SceneError, Warning};
-pub use scene::{check_files, parse_files, parse_str, Checked, ParseOptions, Primitive, Scene};
+pub use scene::{
+    check_files, parse_files, parse_str, Checked, ParseOptions, Primitive, Scene,
+    DEFAULT_MAX_FILE_READS, DEFAULT_MAX_INCLUDE_DEPTH, DEFAULT_MAX_PRIMITIVES,
+};
 pub use transform::Transform;
 pub use types::{type_info, Category, TypeInfo};

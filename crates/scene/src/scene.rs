@@ -58,8 +58,23 @@ impl Primitive {
     }
 }
 
+/// The default [`ParseOptions::max_primitives`]: 20 million primitives, some
+/// 8 GB of records (about 400 bytes each for a quadrilateral) before any
+/// triangle is built: more than any daylight model needs, and within the
+/// memory of a workstation.
+pub const DEFAULT_MAX_PRIMITIVES: usize = 20_000_000;
+
+/// The default [`ParseOptions::max_include_depth`]: files including files
+/// 64 deep.
+pub const DEFAULT_MAX_INCLUDE_DEPTH: usize = 64;
+
+/// The default [`ParseOptions::max_file_reads`]: one million files opened
+/// by `!xform` and `!cat` (a stadium of a hundred thousand chairs, each
+/// `!xform`ed from one file, opens it a hundred thousand times).
+pub const DEFAULT_MAX_FILE_READS: usize = 1_000_000;
+
 /// Options for loading.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct ParseOptions {
     /// Demote unsupported types and commands from errors to warnings (the
     /// primitives are kept as records; unsupported commands are skipped).
@@ -67,6 +82,35 @@ pub struct ParseOptions {
     /// Refuse to open any file named by a `!command` (for untrusted
     /// input, such as the fuzzer's): such commands become errors.
     pub no_file_access: bool,
+    /// The most primitives loading may make, counted as includes and
+    /// copies expand (before the copies are made): a file, a `!command`
+    /// or the files together passing it is an error
+    /// ([`ErrorKind::PrimitiveBudget`]) at the line that passed it, and
+    /// loading stops there. Default [`DEFAULT_MAX_PRIMITIVES`].
+    pub max_primitives: usize,
+    /// The deepest nesting of files including files (the files given are
+    /// depth 1): deeper is an error ([`ErrorKind::IncludeDepth`]) at the
+    /// including line. Default [`DEFAULT_MAX_INCLUDE_DEPTH`].
+    pub max_include_depth: usize,
+    /// The most files `!xform` and `!cat` may open in all (a file opened
+    /// by two `!xform` lines counts twice): more is an error
+    /// ([`ErrorKind::TooManyFileReads`]) at the line that passed it, and
+    /// loading stops there. It bounds the time of includes that fan out
+    /// (31 files each `!xform`ing the next twice open 2^31 files, however
+    /// few primitives they hold). Default [`DEFAULT_MAX_FILE_READS`].
+    pub max_file_reads: usize,
+}
+
+impl Default for ParseOptions {
+    fn default() -> Self {
+        ParseOptions {
+            allow_unsupported: false,
+            no_file_access: false,
+            max_primitives: DEFAULT_MAX_PRIMITIVES,
+            max_include_depth: DEFAULT_MAX_INCLUDE_DEPTH,
+            max_file_reads: DEFAULT_MAX_FILE_READS,
+        }
+    }
 }
 
 /// A loaded scene: records in file order, with the warnings found.
@@ -139,7 +183,8 @@ pub struct Checked {
 }
 
 /// Loads scene files in order (as `oconv a.rad b.mat c.rad`) and returns
-/// the scene, or the first error.
+/// the scene, or the first error. Loading is bounded by the options'
+/// primitive budget, include depth and file reads.
 pub fn parse_files<P: AsRef<Path>>(paths: &[P], opts: &ParseOptions) -> Result<Scene> {
     let mut c = check_files(paths, opts);
     if c.errors.is_empty() {
@@ -168,7 +213,12 @@ pub fn check_files<P: AsRef<Path>>(paths: &[P], opts: &ParseOptions) -> Checked 
     let mut loader = Loader::new(opts);
     let mut prims = Vec::new();
     for p in paths {
+        // what the files before hold counts against the budget too
+        loader.base = prims.len();
         prims.extend(loader.read_file(p.as_ref(), None));
+        if loader.halted {
+            break;
+        }
     }
     finish(loader, prims)
 }
@@ -199,6 +249,12 @@ struct Loader<'o> {
     warnings: Vec<Warning>,
     errors: Vec<SceneError>,
     files: Vec<PathBuf>,
+    /// Files opened by commands so far.
+    file_reads: usize,
+    /// Primitives of the files given before the one being read.
+    base: usize,
+    /// A bound was passed: nothing more is read.
+    halted: bool,
 }
 
 impl<'o> Loader<'o> {
@@ -209,12 +265,65 @@ impl<'o> Loader<'o> {
             warnings: Vec::new(),
             errors: Vec::new(),
             files: Vec::new(),
+            file_reads: 0,
+            base: 0,
+            halted: false,
         }
+    }
+
+    /// Whether `have + more` primitives, with those of the files given
+    /// before, stay within the budget; if not, records the error at `at`
+    /// (the line that would pass it) and halts. Every list being built
+    /// ends up whole in the scene, so this is checked at every level of
+    /// includes, before copies are made.
+    fn within_budget(&mut self, have: usize, more: usize, at: &Location) -> bool {
+        let total = self.base.saturating_add(have).saturating_add(more);
+        if total <= self.opts.max_primitives {
+            return true;
+        }
+        if !self.halted {
+            self.errors.push(SceneError::at(
+                at.clone(),
+                ErrorKind::PrimitiveBudget {
+                    limit: self.opts.max_primitives,
+                    total,
+                },
+            ));
+        }
+        self.halted = true;
+        false
     }
 
     /// Reads one file; errors go to `self.errors` (so that a bad include
     /// does not hide the rest of the scene).
     fn read_file(&mut self, path: &Path, from: Option<&Location>) -> Vec<Primitive> {
+        if self.halted {
+            return Vec::new();
+        }
+        if let Some(at) = from {
+            if self.stack.len() >= self.opts.max_include_depth {
+                self.errors.push(SceneError::at(
+                    at.clone(),
+                    ErrorKind::IncludeDepth {
+                        limit: self.opts.max_include_depth,
+                        path: path.to_path_buf(),
+                    },
+                ));
+                return Vec::new();
+            }
+            self.file_reads += 1;
+            if self.file_reads > self.opts.max_file_reads {
+                self.errors.push(SceneError::at(
+                    at.clone(),
+                    ErrorKind::TooManyFileReads {
+                        limit: self.opts.max_file_reads,
+                        path: path.to_path_buf(),
+                    },
+                ));
+                self.halted = true;
+                return Vec::new();
+            }
+        }
         if self.opts.no_file_access && from.is_some() {
             self.errors.push(SceneError {
                 location: from.cloned(),
@@ -260,17 +369,29 @@ impl<'o> Loader<'o> {
         let mut r = Reader::new(text, file);
         let mut out = Vec::new();
         loop {
+            if self.halted {
+                break;
+            }
             match r.next_item() {
                 Item::Eof => break,
                 Item::Command(cmd, line) => {
                     let loc = r.loc_at(line);
                     match self.command(&cmd, &loc, &dir) {
-                        Ok(p) => out.extend(p),
+                        Ok(p) => {
+                            if self.within_budget(out.len(), p.len(), &loc) {
+                                out.extend(p);
+                            }
+                        }
                         Err(e) => self.report(e),
                     }
                 }
                 Item::Primitive => match read_primitive(&mut r) {
-                    Ok(p) => out.push(p),
+                    Ok(p) => {
+                        let at = p.location.clone();
+                        if self.within_budget(out.len(), 1, &at) {
+                            out.push(p);
+                        }
+                    }
                     Err(e) => {
                         // The rest of the file cannot be framed reliably.
                         self.errors.push(e);
@@ -345,7 +466,11 @@ impl<'o> Loader<'o> {
                     }
                     let mut v = Vec::new();
                     for f in args {
-                        v.extend(self.read_file(&dir.join(f), Some(loc)));
+                        let more = self.read_file(&dir.join(f), Some(loc));
+                        if !self.within_budget(v.len(), more.len(), loc) {
+                            return Ok(Vec::new());
+                        }
+                        v.extend(more);
                     }
                     v
                 }
@@ -403,10 +528,17 @@ impl<'o> Loader<'o> {
                 v
             };
             for src in sources {
+                // counted before the copy is made
+                if !self.within_budget(out.len(), src.len(), loc) {
+                    return Ok(Vec::new());
+                }
                 for mut p in src {
                     apply(run, &mut p);
                     out.push(p);
                 }
+            }
+            if self.halted {
+                return Ok(Vec::new());
             }
         }
         Ok(out)
@@ -628,4 +760,136 @@ fn resolve(
         out.push(p);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fresh folder under the system's temporary folder.
+    fn folder(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("daylight-scene-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// `f0.rad` holds `base`; each `fK.rad` `!xform`s `f(K-1).rad` twice,
+    /// so `fK.rad` expands to `2^K` copies of `base`.
+    fn doubling(dir: &Path, levels: usize, base: &str) -> PathBuf {
+        std::fs::write(dir.join("f0.rad"), base).unwrap();
+        for k in 1..=levels {
+            std::fs::write(
+                dir.join(format!("f{k}.rad")),
+                format!(
+                    "!xform -t 1 0 0 f{j}.rad\n!xform -t 0 1 0 f{j}.rad\n",
+                    j = k - 1
+                ),
+            )
+            .unwrap();
+        }
+        dir.join(format!("f{levels}.rad"))
+    }
+
+    const POLYGON: &str = "void polygon p\n0\n0\n9 0 0 0 1 0 0 0 1 0\n";
+
+    #[test]
+    fn include_fan_out_is_stopped_by_the_primitive_budget() {
+        let dir = folder("budget");
+        // 2^30 polygons: memory used to grow until the process was killed
+        let top = doubling(&dir, 30, POLYGON);
+        let opts = ParseOptions {
+            max_primitives: 1000,
+            ..ParseOptions::default()
+        };
+        let e = parse_files(&[&top], &opts).unwrap_err();
+        // f10.rad is the first to pass 1000 (512 + 512), at its second line
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::PrimitiveBudget {
+                    limit: 1000,
+                    total: 1024
+                }
+            ),
+            "{e}"
+        );
+        let at = e.location.as_ref().unwrap();
+        assert_eq!(
+            (at.file.file_name().unwrap(), at.line),
+            ("f10.rad".as_ref(), 2)
+        );
+        assert!(e.to_string().contains("f10.rad:2:"), "{e}");
+        // exactly the budget is allowed
+        let opts = ParseOptions {
+            max_primitives: 1024,
+            ..ParseOptions::default()
+        };
+        let s = parse_files(&[dir.join("f10.rad")], &opts).unwrap();
+        assert_eq!(s.primitives.len(), 1024);
+        // the files given together count against the budget too
+        let opts = ParseOptions {
+            max_primitives: 1500,
+            ..ParseOptions::default()
+        };
+        let e = parse_files(&[dir.join("f10.rad"), dir.join("f9.rad")], &opts).unwrap_err();
+        assert!(
+            matches!(e.kind, ErrorKind::PrimitiveBudget { total: 1536, .. }),
+            "{e}"
+        );
+        assert!(e.to_string().contains("f9.rad:2:"), "{e}");
+        // the default budget is in force without asking
+        assert_eq!(
+            ParseOptions::default().max_primitives,
+            DEFAULT_MAX_PRIMITIVES
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn include_fan_out_of_empty_files_is_stopped_by_the_file_reads() {
+        let dir = folder("reads");
+        // no primitive at all, but 2^31 files to open
+        let top = doubling(&dir, 30, "# nothing\n");
+        let opts = ParseOptions {
+            max_file_reads: 5000,
+            ..ParseOptions::default()
+        };
+        let e = parse_files(&[&top], &opts).unwrap_err();
+        assert!(
+            matches!(e.kind, ErrorKind::TooManyFileReads { limit: 5000, .. }),
+            "{e}"
+        );
+        assert!(e.location.is_some(), "{e}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn include_depth_is_bounded() {
+        let dir = folder("depth");
+        std::fs::write(dir.join("d0.rad"), POLYGON).unwrap();
+        for k in 1..=80 {
+            std::fs::write(
+                dir.join(format!("d{k}.rad")),
+                format!("!xform d{}.rad\n", k - 1),
+            )
+            .unwrap();
+        }
+        let e = parse_files(&[dir.join("d80.rad")], &ParseOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::IncludeDepth {
+                    limit: DEFAULT_MAX_INCLUDE_DEPTH,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // d80 is depth 1: d17 (depth 64) names the file one level too deep
+        assert!(e.to_string().contains("d17.rad:1:"), "{e}");
+        let s = parse_files(&[dir.join("d60.rad")], &ParseOptions::default()).unwrap();
+        assert_eq!(s.primitives.len(), 1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

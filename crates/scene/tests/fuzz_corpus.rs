@@ -43,6 +43,7 @@ fn corpus_never_panics() {
         ParseOptions {
             allow_unsupported: true,
             no_file_access: true,
+            ..Default::default()
         },
     ];
     let mut cases = 0;
