@@ -306,3 +306,20 @@ fn a_second_run_into_a_locked_results_folder_fails_clearly() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!results.join(".daylight.lock").exists());
 }
+
+#[cfg(unix)]
+#[test]
+fn results_are_created_with_the_umask_mode_of_a_plain_file() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(dir.path(), crate::run::FAST);
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let probe = dir.path().join("probe");
+    std::fs::File::create(&probe).unwrap();
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    let want = mode(&probe);
+    for f in ["desks.ill.csv", "desks.ill.mtx", "summary.json"] {
+        assert_eq!(mode(&dir.path().join("results").join(f)), want, "{f}");
+    }
+}
