@@ -16,9 +16,9 @@ fn root(rel: &str) -> String {
 fn commands() -> Vec<Vec<String>> {
     let s = |v: &[&str]| v.iter().map(|w| w.to_string()).collect::<Vec<_>>();
     vec![
-        s(&["bsdf", "info", &root("tests/fixtures/bsdf/blinds30.xml")]),
-        s(&["sky", &root("tests/fixtures/radiance/test.wea")]),
-        s(&["sky", "-m", "4", &root("tests/fixtures/radiance/test.wea")]),
+        s(&["bsdf", "info", &root("scenes/office/blinds30.xml")]),
+        s(&["sky", &root("crates/sky/tests/fixtures/test.wea")]),
+        s(&["sky", "-m", "4", &root("crates/sky/tests/fixtures/test.wea")]),
         s(&["scene", "info", &root("scenes/plain-room/room.rad")]),
         s(&[
             "scene",
