@@ -71,6 +71,12 @@ fn a_closed_pipe_ends_commands_quietly_with_success() {
     for args in commands() {
         for lines in [0, 1] {
             let (status, err) = run_closing_after(&args, lines);
+            // The inputs' own warnings (the test weather is three days, not
+            // a year) are not about the pipe: everything else is.
+            let err: String = err
+                .lines()
+                .filter(|l| !l.contains("warning:"))
+                .collect();
             assert!(
                 status.success(),
                 "{args:?} (pipe closed after {lines} lines): {status}: {err}"
