@@ -18,7 +18,12 @@ fn commands() -> Vec<Vec<String>> {
     vec![
         s(&["bsdf", "info", &root("scenes/office/blinds30.xml")]),
         s(&["sky", &root("crates/sky/tests/fixtures/test.wea")]),
-        s(&["sky", "-m", "4", &root("crates/sky/tests/fixtures/test.wea")]),
+        s(&[
+            "sky",
+            "-m",
+            "4",
+            &root("crates/sky/tests/fixtures/test.wea"),
+        ]),
         s(&["scene", "info", &root("scenes/plain-room/room.rad")]),
         s(&[
             "scene",
@@ -73,10 +78,7 @@ fn a_closed_pipe_ends_commands_quietly_with_success() {
             let (status, err) = run_closing_after(&args, lines);
             // The inputs' own warnings (the test weather is three days, not
             // a year) are not about the pipe: everything else is.
-            let err: String = err
-                .lines()
-                .filter(|l| !l.contains("warning:"))
-                .collect();
+            let err: String = err.lines().filter(|l| !l.contains("warning:")).collect();
             assert!(
                 status.success(),
                 "{args:?} (pipe closed after {lines} lines): {status}: {err}"

@@ -999,7 +999,9 @@ mod tests {
     }
 
     fn epw_text() -> String {
-        std::fs::read_to_string(fixture("USA_CA_Oakland.Intl.AP.724930_TMY3.epw")).unwrap()
+        // The example projects' Oakland year, kept once in scenes/weather.
+        let epw = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/weather/oakland.epw");
+        std::fs::read_to_string(epw).unwrap()
     }
 
     fn partial(w: &Weather) -> Option<&Warning> {
@@ -1070,7 +1072,9 @@ mod tests {
         assert_eq!((w.coverage.expected, w.coverage.found), (8760, 56));
         assert!(partial(&w).is_some());
         for name in ["oak.wea", "723170TYA.CSV", "leap.wea"] {
-            let w = read(fixture(name)).unwrap();
+            // The TMY3 CSV is kept gzipped: a plain copy for the reader.
+            let file = daylight_testkit::unpacked(fixture(name));
+            let w = read(file.path()).unwrap();
             assert!(w.coverage.is_complete(), "{name}: {:?}", w.coverage);
             assert!(partial(&w).is_none(), "{name}");
         }
