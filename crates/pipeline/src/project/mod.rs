@@ -3,13 +3,13 @@
 //!
 //! ```no_run
 //! struct Quiet;
-//! impl daylight::project::Observer for Quiet {}
-//! let project = daylight::Project::from_config("scenes/demo-room/daylight.toml")?;
+//! impl daylight_pipeline::project::Observer for Quiet {}
+//! let project = daylight_pipeline::Project::from_config("scenes/demo-room/daylight.toml")?;
 //! let plan = project.plan()?;
 //! println!("{}", plan.describe());
 //! let summary = plan.run(&mut Quiet)?;
 //! println!("{}", summary.text());
-//! # Ok::<(), daylight::project::ProjectError>(())
+//! # Ok::<(), daylight_pipeline::project::ProjectError>(())
 //! ```
 //!
 //! The configuration is read in two stages: serde structs that only check
