@@ -318,6 +318,7 @@ pub enum BenchError {
     #[error(transparent)]
     Matrix(#[from] MatrixError),
     /// The GPU device or its kernels.
+    #[cfg(feature = "gpu")]
     #[error(transparent)]
     Gpu(#[from] daylight_gpu::GpuError),
     /// The GPU was asked for (`gpu`) and there is none.
@@ -337,7 +338,8 @@ pub enum BenchError {
 /// The backends a benchmark times: the CPU reference first, then the GPU.
 pub struct Backends {
     cpu: CpuBackend,
-    gpu: Option<daylight_gpu::GpuBackend>,
+    /// The GPU's product backend and its adapter's name.
+    gpu: Option<(Box<dyn Backend>, String)>,
     time_cpu: bool,
 }
 
@@ -350,8 +352,20 @@ impl Backends {
         let gpu = if which == "cpu" {
             None
         } else {
-            match daylight_gpu::GpuContext::request()? {
-                Some(ctx) => Some(daylight_gpu::GpuBackend::new(ctx)?),
+            #[cfg(feature = "gpu")]
+            let found = match daylight_gpu::GpuContext::request()? {
+                Some(ctx) => {
+                    let name = ctx.adapter_name();
+                    let b: Box<dyn Backend> = Box::new(daylight_gpu::GpuBackend::new(ctx)?);
+                    Some((b, name))
+                }
+                None => None,
+            };
+            // Built without the `gpu` feature: no adapter to find.
+            #[cfg(not(feature = "gpu"))]
+            let found: Option<(Box<dyn Backend>, String)> = None;
+            match found {
+                Some(g) => Some(g),
                 None if which == "gpu" => return Err(BenchError::NoAdapter),
                 None => {
                     notice = Some("no GPU adapter found; timing the CPU only".to_string());
@@ -373,8 +387,8 @@ impl Backends {
         if self.time_cpu {
             v.push(&self.cpu);
         }
-        if let Some(g) = &self.gpu {
-            v.push(g);
+        if let Some((g, _)) = &self.gpu {
+            v.push(g.as_ref());
         }
         v
     }
@@ -385,7 +399,7 @@ impl Backends {
         let adapter = self
             .gpu
             .as_ref()
-            .map_or("none".into(), |g| g.adapter_name());
+            .map_or("none".into(), |(_, name)| name.clone());
         format!("machine: {cpus} logical CPUs; adapter: {adapter}")
     }
 }
