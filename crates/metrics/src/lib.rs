@@ -18,6 +18,11 @@
 //! docs/conventions.md, "Glare" (default threshold 2000 cd/m2,
 //! luminance-weighted source centroids, background (Ev - Ev_dir) / pi, no
 //! low-light correction), in [`glare`].
+
+// MetricsError carries the file, the line and the wrapped matrix or
+// scene error by value, so that messages name where a problem is: its Err
+// variant is large by design, and errors are rare.
+#![allow(clippy::result_large_err)]
 #![warn(missing_docs)]
 
 pub mod annual;

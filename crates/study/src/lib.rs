@@ -30,6 +30,10 @@
 //! scenes ship one representation only (the office's blinds30.xml is
 //! Klems); [`Ladder::notes`] says so in the report.
 
+// StudyError wraps the metrics' errors by value (file, line, cause): a
+// large Err variant by design, and errors are rare.
+#![allow(clippy::result_large_err)]
+
 #![warn(missing_docs)]
 
 pub mod compare;
