@@ -33,7 +33,6 @@
 // StudyError wraps the metrics' errors by value (file, line, cause): a
 // large Err variant by design, and errors are rare.
 #![allow(clippy::result_large_err)]
-
 #![warn(missing_docs)]
 
 pub mod compare;
