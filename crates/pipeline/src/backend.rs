@@ -149,11 +149,6 @@ impl Tracer {
         std::mem::take(&mut *self.notices.lock().unwrap_or_else(|e| e.into_inner()))
     }
 
-    /// Whether the engine is the CPU's.
-    pub fn is_cpu(&self) -> bool {
-        self.engine.name() == "cpu"
-    }
-
     /// Runs `f` on the engine; under `auto`, what it does not trace runs
     /// on the CPU, with a notice.
     fn attempt<T>(

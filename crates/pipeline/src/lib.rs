@@ -10,6 +10,7 @@
 
 pub mod backend;
 pub mod bench;
+mod files;
 pub mod images;
 pub mod matrices;
 pub mod project;

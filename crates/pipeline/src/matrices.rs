@@ -351,14 +351,7 @@ pub fn column_images(
         let path = dir.join(format!("view_{c:03}.hdr"));
         let bytes = images::encode(&pixels, xres, yres, ImageFormat::Hdr, &args)
             .map_err(|e| io(&path, &e))?;
-        let mut builder = tempfile::Builder::new();
-        #[cfg(unix)]
-        {
-            // 0666 less the umask, as File::create gives (tempfile: 0600).
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let mut tmp = builder.tempfile_in(dir).map_err(|e| io(&path, &e))?;
+        let mut tmp = crate::files::temp_in(dir).map_err(|e| io(&path, &e))?;
         std::io::Write::write_all(&mut tmp, &bytes).map_err(|e| io(&path, &e))?;
         tmp.persist(&path).map_err(|e| io(&path, &e.error))?;
     }

@@ -112,6 +112,14 @@ pub enum ProjectError {
     },
 }
 
+/// The error of an I/O failure on `path`.
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ProjectError + '_ {
+    move |e| ProjectError::Io {
+        path: path.to_path_buf(),
+        source: e,
+    }
+}
+
 /// A project: its configuration, read and checked for shape.
 pub struct Project {
     path: PathBuf,

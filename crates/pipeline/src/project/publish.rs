@@ -16,7 +16,7 @@ use std::fs;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::ProjectError;
+use super::{io_err, ProjectError};
 
 /// The lock file in the results folder.
 const LOCK: &str = ".daylight.lock";
@@ -26,13 +26,6 @@ const STAGING: &str = ".daylight-staging";
 const MARKER: &str = ".publish";
 /// The list of the published outputs.
 const MANIFEST: &str = ".daylight-outputs";
-
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ProjectError + '_ {
-    move |e| ProjectError::Io {
-        path: path.to_path_buf(),
-        source: e,
-    }
-}
 
 /// The results folder, held by this run until dropped.
 pub(super) struct Results {

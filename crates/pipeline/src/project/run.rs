@@ -13,7 +13,7 @@ use daylight_trace::{CpuTracer, Receivers, TraceBackend, TraceParams, WindowSunC
 
 use super::config::{ImageFormat, Method};
 use super::plan::{GridKind, Plan, SkyKind, Unit, UnitKind, SUN_SUBDIVISION};
-use super::ProjectError;
+use super::{io_err, ProjectError};
 use daylight_trace::FULL_BASIS_PATCHES;
 
 /// Progress reports of a run; every method has a default that ignores it.
@@ -89,26 +89,10 @@ impl Summary {
     }
 }
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ProjectError + '_ {
-    move |e| ProjectError::Io {
-        path: path.to_path_buf(),
-        source: e,
-    }
-}
-
 /// Writes `text` to `path` through a temporary file in the same folder.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".daylight-").suffix(".tmp");
-    #[cfg(unix)]
-    {
-        // tempfile's default is 0600; a result is a file like any other:
-        // 0666 less the process umask, as File::create gives.
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let mut tmp = builder.tempfile_in(dir).map_err(io_err(path))?;
+    let mut tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
     tmp.write_all(bytes).map_err(io_err(path))?;
     tmp.persist(path).map_err(|e| ProjectError::Io {
         path: path.to_path_buf(),
