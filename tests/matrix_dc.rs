@@ -8,7 +8,7 @@ use std::path::Path;
 use daylight::matrix::io;
 use daylight_sky::ReinhartSky;
 use daylight_testkit::{demo_room, demo_room_scene};
-use daylight_trace::{GpuTracer, Receivers, Sender, TraceParams};
+use daylight_trace::{CpuTracer, GpuTracer, Receivers, Sender, TraceParams};
 
 use crate::harness::{daylight, stderr};
 
@@ -63,14 +63,18 @@ fn each_backend_writes_its_library_trace() {
     let (t, senders, rec) = library_inputs();
     let (cpu, err) = run_dc(dir.path(), "cpu");
     assert!(err.contains("on cpu"), "{err}");
-    assert_eq!(cpu.data(), t.trace(&senders, &rec, &PARAMS).data());
+    assert_eq!(
+        cpu.data(),
+        CpuTracer.trace(&t, &senders, &rec, &PARAMS).data()
+    );
     let Some(ctx) = daylight_testkit::gpu_or_skip() else {
         return;
     };
     let (gpu, err) = run_dc(dir.path(), "gpu");
     assert!(err.contains("on gpu ("), "{err}");
-    let want = t
-        .trace_gpu(&GpuTracer::new(&ctx).unwrap(), &senders, &rec, &PARAMS)
+    let want = GpuTracer::new(&ctx)
+        .unwrap()
+        .trace_from(&t, 0, &senders, &rec, &PARAMS)
         .unwrap();
     assert_eq!(gpu.data(), want.data());
     // auto picks a hardware GPU without a notice; a software adapter
@@ -112,7 +116,7 @@ fn auto_without_an_adapter_traces_on_the_cpu_with_a_notice() {
     let (t, senders, rec) = library_inputs();
     assert_eq!(
         io::read(&out).unwrap().0.data(),
-        t.trace(&senders, &rec, &PARAMS).data()
+        CpuTracer.trace(&t, &senders, &rec, &PARAMS).data()
     );
     // gpu without an adapter is an error that says what to do.
     let (args, _) = dc_args(dir.path(), "gpu");
@@ -152,7 +156,10 @@ fn matrix_sun_on_the_gpu_writes_the_librarys_gpu_coefficients() {
     }
     let (t, senders, _) = library_inputs();
     let suns = mf2_suns();
-    assert_eq!(got[0].data(), t.sun_coefficients(&senders, &suns).data());
+    assert_eq!(
+        got[0].data(),
+        CpuTracer.sun_coefficients(&t, &senders, &suns).data()
+    );
     let want = GpuTracer::new(&ctx)
         .unwrap()
         .sun_coefficients(&t, &senders, &suns)
@@ -184,7 +191,9 @@ fn matrix_sun_disk_samples_each_sun_on_the_cpu_and_refuses_the_gpu() {
     let got = io::read(&out).unwrap().0;
     assert_eq!(
         got.data(),
-        t.sun_coefficients_disk(&senders, &suns, 16).data()
+        CpuTracer
+            .sun_coefficients_disk(&t, &senders, &suns, 16)
+            .data()
     );
     let o = run("gpu");
     assert!(!o.status.success());

@@ -219,7 +219,7 @@ mod scenes {
     use daylight_accel::{mesh_scene, Tessellation};
     use daylight_scene::{parse_str, ParseOptions};
     use daylight_sky::ReinhartSky;
-    use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
+    use daylight_trace::{CpuTracer, Receivers, Sender, TraceParams, TraceScene};
 
     /// The scene of `text` and its number of triangles.
     fn scene(text: &str) -> (usize, TraceScene) {
@@ -234,7 +234,7 @@ mod scenes {
             bounces: 2,
             ..TraceParams::default()
         };
-        let m = t.trace(senders, &rec, &params);
+        let m = CpuTracer.trace(t, senders, &rec, &params);
         for (i, v) in m.data().iter().enumerate() {
             assert!(v.is_finite() && *v >= 0.0, "value {v} at {i}");
         }

@@ -20,7 +20,7 @@ use daylight_gpu::GpuContext;
 use daylight_matrix::Matrix;
 use daylight_scene::{sensors::read_pts, ParseOptions};
 use daylight_sky::ReinhartSky;
-use daylight_trace::{load_scene, GpuTracer, Receivers, Sender, TraceParams};
+use daylight_trace::{load_scene, CpuTracer, GpuTracer, Receivers, Sender, TraceParams};
 
 fn checksum(m: &Matrix) -> f64 {
     m.data().iter().skip(1).step_by(3).map(|&v| v as f64).sum()
@@ -80,7 +80,7 @@ fn main() {
             black: false,
         };
         let paths = (senders.len() as u64 * n as u64) as f64;
-        let (tc, cpu) = best(3, || scene.trace(&senders, &rec, &p));
+        let (tc, cpu) = best(3, || CpuTracer.trace(&scene, &senders, &rec, &p));
         let cs = checksum(&cpu);
         let mut rays_per_path = f64::NAN;
         let mut gpu_row = None;

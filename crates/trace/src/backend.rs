@@ -104,9 +104,111 @@ pub trait TraceBackend {
 }
 
 /// The CPU reference: rayon over senders, f64 geometry. It traces
-/// everything.
+/// everything, so its own methods return the matrices directly; through
+/// [`TraceBackend`] the same calls answer `Ok`. The scene it traces is
+/// data ([`TraceScene`]): the engine is this type, as `GpuTracer` is the
+/// GPU's.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct CpuTracer;
+
+impl CpuTracer {
+    /// The contribution matrix of `senders`: one row per sender, one column
+    /// per receiver bin, R, G, B.
+    pub fn trace(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Matrix {
+        scene.trace(senders, receivers, params)
+    }
+
+    /// As [`CpuTracer::trace`] for senders `first ..` of a larger set: the
+    /// random numbers are keyed by the sender's index in the whole set, so
+    /// tracing in pieces (for progress, or spread over machines) gives the
+    /// same rows as tracing at once.
+    pub fn trace_from(
+        &self,
+        scene: &TraceScene,
+        first: usize,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Matrix {
+        scene.trace_from(first, senders, receivers, params)
+    }
+
+    /// The daylight matrix D of a window: one row per Klems patch of the
+    /// exterior (incident) side, one column per receiver bin; each row is
+    /// the mean radiance arriving from outside per unit bin radiance
+    /// (rfluxmtx `-c`). The window's own surfaces are invisible to its
+    /// paths.
+    pub fn trace_window(
+        &self,
+        scene: &TraceScene,
+        window: &Window,
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Matrix {
+        scene.trace_window(window, receivers, params)
+    }
+
+    /// The sun coefficients of `senders` for suns in directions `suns`
+    /// (unit vectors toward each sun): one row per sender, one column per
+    /// sun, RGB, per unit sun radiance, one shadow ray per sun centre.
+    pub fn sun_coefficients(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+    ) -> Matrix {
+        scene.sun_coefficients(senders, suns)
+    }
+
+    /// As [`CpuTracer::sun_coefficients`], each sun a 0.533-degree disk
+    /// sampled by `rays` stratified shadow rays (the jitter hashed from
+    /// the sender and sun, so a run repeats): where an edge cuts the disk
+    /// the coefficient is the part seen. `rays` 1 is the centre ray.
+    pub fn sun_coefficients_disk(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        rays: u32,
+    ) -> Matrix {
+        scene.sun_coefficients_disk(senders, suns, rays)
+    }
+
+    /// As [`CpuTracer::sun_coefficients`], and sunlight scattered by BSDF
+    /// surfaces: `params.samples` (at most 8192) hemisphere samples per
+    /// sensor find them. Without BSDF materials this is
+    /// `sun_coefficients`.
+    pub fn sun_coefficients_through(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        params: &TraceParams,
+    ) -> Matrix {
+        scene.sun_coefficients_through(senders, suns, params)
+    }
+
+    /// Sun coefficients with the light that a BSDF surface of one of
+    /// `windows` scatters toward the sender kept per window and outgoing
+    /// Klems patch, without that BSDF, so that any BSDF or shading state
+    /// can be applied later (the five-phase sun term).
+    pub fn sun_coefficients_by_patch(
+        &self,
+        scene: &TraceScene,
+        senders: &[Sender],
+        suns: &[[f64; 3]],
+        params: &TraceParams,
+        windows: &[Window],
+    ) -> WindowSunCoefficients {
+        scene.sun_coefficients_by_patch(senders, suns, params, windows)
+    }
+}
 
 impl TraceBackend for CpuTracer {
     fn name(&self) -> String {

@@ -1,7 +1,7 @@
 //! The tracer on the GPU: `shaders/trace_paths.wgsl` (and
 //! `shaders/trace_sun.wgsl` for the sun coefficients, both on the layout
 //! of `shaders/trace_layout.wgsl`) run through [`daylight_gpu::Kernel`],
-//! the twin of [`TraceScene::trace`] with the same inputs and the same
+//! the twin of [`CpuTracer::trace`](crate::CpuTracer::trace) with the same inputs and the same
 //! output [`Matrix`]. The structs and constants shared with the WGSL are
 //! this module's `Gpu*` types and bin constants; a CPU-only test compares
 //! them with the WGSL through naga's layouter.
@@ -77,7 +77,7 @@
 //! [`GpuTraceError::Unsupported`], on which the pipeline traces the unit
 //! on the CPU. Still only on the CPU: antimatter (paths carry no clip
 //! state here; [`GpuTraceError::Unsupported`] again) and sunlight scattered through BSDF surfaces
-//! (`TraceScene::sun_coefficients_through`, which the pipeline calls
+//! (`CpuTracer::sun_coefficients_through`, which the pipeline calls
 //! itself); the GPU's Cds entry point, like the CPU's
 //! `sun_coefficients`, lets BSDF surfaces block the beam.
 //!
@@ -106,7 +106,7 @@ fn paths_per_item(bins: usize) -> u32 {
 }
 
 /// Samples of one sender that one workgroup traces, when each sender has
-/// `samples` paths and the receivers `bins` bins: [`paths_per_item`], or
+/// `samples` paths and the receivers `bins` bins: `paths_per_item`, or
 /// all of them when fewer (and below 64 one workgroup traces several
 /// senders). It depends on nothing else, so tracing senders apart or in
 /// other chunks gives the same bits.
@@ -326,7 +326,7 @@ impl GpuTracer {
         &self.adapter
     }
 
-    /// As [`TraceScene::trace_from`], on the GPU.
+    /// As [`CpuTracer::trace_from`](crate::CpuTracer::trace_from), on the GPU.
     pub fn trace_from(
         &self,
         scene: &TraceScene,
@@ -374,7 +374,7 @@ impl GpuTracer {
         self.run_paths(scene, &entries, receivers, params, &[])
     }
 
-    /// As [`TraceScene::trace_window`] (the D matrix of `window`), on the
+    /// As [`CpuTracer::trace_window`](crate::CpuTracer::trace_window) (the D matrix of `window`), on the
     /// GPU: one row per Klems patch, paths from points spread over the
     /// window in directions stratified within the patch, the window's own
     /// surfaces passed through. The random numbers are keyed by the patch.
@@ -607,7 +607,7 @@ impl GpuTracer {
 }
 
 impl GpuTracer {
-    /// As [`TraceScene::sun_coefficients`], on the GPU: one invocation per
+    /// As [`CpuTracer::sun_coefficients`](crate::CpuTracer::sun_coefficients), on the GPU: one invocation per
     /// (sender, sun) pair, each writing its own element. Deterministic; it
     /// differs from the CPU by f32 rounding, and where a shadow ray grazes
     /// a triangle edge.
@@ -712,21 +712,6 @@ impl GpuTracer {
             }
         }
         Ok(out)
-    }
-}
-
-impl TraceScene {
-    /// As [`TraceScene::trace`], on the GPU (`gpu` holds the compiled
-    /// kernel). Same inputs, same matrix; the numbers agree with the CPU
-    /// within Monte Carlo noise and repeat exactly for the same seed.
-    pub fn trace_gpu(
-        &self,
-        gpu: &GpuTracer,
-        senders: &[Sender],
-        receivers: &Receivers,
-        params: &TraceParams,
-    ) -> Result<Matrix, GpuTraceError> {
-        gpu.trace_from(self, 0, senders, receivers, params)
     }
 }
 

@@ -14,14 +14,14 @@
 //! - Along a shadow ray glass transmits by its Fresnel transmittance at
 //!   that angle and `trans` by its straight-through part; anything else
 //!   blocks.
-//! - Through a BSDF window ([`TraceScene::sun_coefficients_through`]) the
+//! - Through a BSDF window ([`CpuTracer::sun_coefficients_through`](crate::CpuTracer::sun_coefficients_through)) the
 //!   sun is scattered: a sensor samples its hemisphere, and where a
 //!   sample sees a BSDF surface, every sun adds `f(sun, view) cos omega`
 //!   times the shadow ray's transmittance from that point, as Radiance's
 //!   direct calculation through a BSDF material does; a pixel that sees a
 //!   BSDF surface gets the same without sampling.
 //!
-//! - Kept per window patch ([`TraceScene::sun_coefficients_by_patch`]):
+//! - Kept per window patch ([`CpuTracer::sun_coefficients_by_patch`](crate::CpuTracer::sun_coefficients_by_patch)):
 //!   where a sample meets a BSDF surface of a window group, the BSDF is
 //!   left out and the rest (`w tau |cos| omega`) is binned by the Klems
 //!   patch the light leaves toward the sender (V's bin), so that any BSDF,
@@ -75,11 +75,11 @@ impl TraceScene {
             .any(|m| matches!(m, Material::Bsdf { .. }))
     }
 
-    /// As [`TraceScene::sun_coefficients`], and sunlight scattered by BSDF
+    /// As [`CpuTracer::sun_coefficients`](crate::CpuTracer::sun_coefficients), and sunlight scattered by BSDF
     /// surfaces: `params.samples` (at most 8192) hemisphere samples per
     /// sensor find them. Without BSDF materials this is
     /// `sun_coefficients`.
-    pub fn sun_coefficients_through(
+    pub(crate) fn sun_coefficients_through(
         &self,
         senders: &[Sender],
         suns: &[[f64; 3]],
@@ -98,13 +98,13 @@ impl TraceScene {
         m
     }
 
-    /// As [`TraceScene::sun_coefficients_through`], but the light that a
+    /// As [`CpuTracer::sun_coefficients_through`](crate::CpuTracer::sun_coefficients_through), but the light that a
     /// BSDF surface of one of `windows` scatters toward the sender is kept
     /// without the BSDF, per window and outgoing Klems patch (see the
     /// module doc); light scattered by other BSDF surfaces is included as
     /// `sun_coefficients_through` does. The windows' own BSDF materials are
     /// never evaluated.
-    pub fn sun_coefficients_by_patch(
+    pub(crate) fn sun_coefficients_by_patch(
         &self,
         senders: &[Sender],
         suns: &[[f64; 3]],
@@ -325,17 +325,17 @@ impl TraceScene {
     /// The sun coefficients of `senders` for suns in directions `suns`
     /// (unit vectors toward each sun): one row per sender, one column per
     /// sun, RGB, per unit sun radiance.
-    pub fn sun_coefficients(&self, senders: &[Sender], suns: &[[f64; 3]]) -> Matrix {
+    pub(crate) fn sun_coefficients(&self, senders: &[Sender], suns: &[[f64; 3]]) -> Matrix {
         self.sun_coefficients_disk(senders, suns, 1)
     }
 
-    /// As [`TraceScene::sun_coefficients`], each sun a disk of
+    /// As [`CpuTracer::sun_coefficients`](crate::CpuTracer::sun_coefficients), each sun a disk of
     /// [`SUN_DIAMETER_DEG`] sampled by `samples` shadow rays (stratified
     /// over its solid angle, the jitter hashed from the sender and sun, so
     /// a run repeats): where a slat or a frame edge cuts the disk, the
     /// coefficient is the part of the disk seen, not all or nothing as
     /// with the one ray to the centre (`samples` 1, Radiance's `-dj 0`).
-    pub fn sun_coefficients_disk(
+    pub(crate) fn sun_coefficients_disk(
         &self,
         senders: &[Sender],
         suns: &[[f64; 3]],
@@ -550,7 +550,7 @@ pub type SunHour = (usize, usize, [f32; 3]);
 pub const NO_WINDOW: u32 = u32::MAX;
 
 /// Sun coefficients with the window BSDFs not yet applied
-/// ([`TraceScene::sun_coefficients_by_patch`]).
+/// ([`CpuTracer::sun_coefficients_by_patch`](crate::CpuTracer::sun_coefficients_by_patch)).
 ///
 /// Each sender has one row with window [`NO_WINDOW`]: its coefficients
 /// for the light that reaches it other than through a window BSDF (the

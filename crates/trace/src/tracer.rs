@@ -163,8 +163,9 @@ impl Receivers {
     }
 }
 
-/// The scene as the tracer sees it: a BVH, each triangle's plane normal
-/// and material.
+/// The scene as the tracers see it: a BVH, each triangle's plane normal
+/// and material. Data only: the engines ([`CpuTracer`](crate::CpuTracer),
+/// `GpuTracer`) trace it.
 pub struct TraceScene {
     pub(crate) accel: Accel,
     pub(crate) normals: Vec<DVec3>,
@@ -292,15 +293,20 @@ impl TraceScene {
 
     /// The contribution matrix: one row per sender, one column per bin,
     /// R, G, B.
-    pub fn trace(&self, senders: &[Sender], receivers: &Receivers, params: &TraceParams) -> Matrix {
+    pub(crate) fn trace(
+        &self,
+        senders: &[Sender],
+        receivers: &Receivers,
+        params: &TraceParams,
+    ) -> Matrix {
         self.trace_from(0, senders, receivers, params)
     }
 
-    /// As [`TraceScene::trace`] for senders `first ..` of a larger set: the
+    /// As [`CpuTracer::trace`](crate::CpuTracer::trace) for senders `first ..` of a larger set: the
     /// random numbers are keyed by the sender's index in the whole set, so
     /// tracing in pieces (for progress, or spread over machines) gives the
     /// same rows as tracing at once.
-    pub fn trace_from(
+    pub(crate) fn trace_from(
         &self,
         first: usize,
         senders: &[Sender],

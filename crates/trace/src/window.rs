@@ -1,7 +1,7 @@
 //! Windows as the three-phase method sees them: a group of coplanar
 //! polygons with a Klems frame, collecting paths by Klems patch (the V
 //! matrix, [`crate::Receivers::with_window`]) or sending paths from each
-//! patch out to the sky (the D matrix, [`TraceScene::trace_window`]), as
+//! patch out to the sky (the D matrix, [`CpuTracer::trace_window`](crate::CpuTracer::trace_window)), as
 //! rfluxmtx does with `h=kf` receivers and `h=-kf` senders.
 //!
 //! Frame: +Z is the window's interior side (the BSDF's front, Radiance's
@@ -269,7 +269,7 @@ impl TraceScene {
     /// the patch, and averages them, so a row is the mean radiance arriving
     /// from outside per unit bin radiance (rfluxmtx `-c`). The window's
     /// own surfaces are invisible to these paths.
-    pub fn trace_window(
+    pub(crate) fn trace_window(
         &self,
         window: &Window,
         receivers: &Receivers,

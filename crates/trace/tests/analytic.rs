@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 use daylight_accel::Tessellation;
 use daylight_sky::ReinhartSky;
 use daylight_testkit::scene_from_text as scene;
-use daylight_trace::{Receivers, Sender, TraceParams, TraceScene};
+use daylight_trace::{CpuTracer, Receivers, Sender, TraceParams, TraceScene};
 
 const UP: Sender = Sender::Sensor {
     origin: [0.0, 0.0, 0.0],
@@ -22,7 +22,7 @@ fn uniform_sky_over_an_open_plane_gives_pi() {
         samples: 4096,
         ..TraceParams::default()
     };
-    let dc = t.trace(&[UP], &rec, &params);
+    let dc = CpuTracer.trace(&t, &[UP], &rec, &params);
     // A sky of unit radiance: every sky patch 1, the ground 0.
     let e: f64 = (1..146).map(|p| dc.element(0, p)[1] as f64).sum();
     assert!((e - PI).abs() < 1e-3 * PI, "E = {e}");
@@ -42,7 +42,7 @@ fn a_lit_patch_gives_its_projected_solid_angle() {
         samples: 1 << 18,
         ..TraceParams::default()
     };
-    let dc = t.trace(&[UP], &rec, &params);
+    let dc = CpuTracer.trace(&t, &[UP], &rec, &params);
     for p in [1, 17, 60, 100, 130, 144, 145] {
         let b = sky.bounds(p);
         let want = (b.azi_hi - b.azi_lo) * (b.alt_hi.sin().powi(2) - b.alt_lo.sin().powi(2)) / 2.0;
@@ -90,7 +90,7 @@ white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
             normal: [1.0, 0.0, 0.0],
         },
     ];
-    let m = t.trace(&sensors, &rec, &params);
+    let m = CpuTracer.trace(&t, &sensors, &rec, &params);
     for r in 0..2 {
         let e = m.element(r, bin)[0] as f64;
         assert!((e - PI).abs() < 1e-3 * PI, "sensor {r}: E = {e}");
@@ -105,16 +105,18 @@ white polygon w4 0 0 12  0 0 0  4 0 0  4 0 3  0 0 3
         .unwrap() as u32;
     let (rec, bin) = Receivers::none().with_surface(glow);
     let e = |ab| {
-        t.trace(
-            &sensors[..1],
-            &rec,
-            &TraceParams {
-                samples: 4000,
-                bounces: ab,
-                ..TraceParams::default()
-            },
-        )
-        .element(0, bin)[0]
+        CpuTracer
+            .trace(
+                &t,
+                &sensors[..1],
+                &rec,
+                &TraceParams {
+                    samples: 4000,
+                    bounces: ab,
+                    ..TraceParams::default()
+                },
+            )
+            .element(0, bin)[0]
     };
     let (e1, e2, e8) = (e(1), e(2), e(8));
     assert!(e1 < e2 && e2 < e8 && e8 < PI as f32, "{e1} {e2} {e8}");
@@ -129,10 +131,10 @@ fn the_same_seed_repeats_exactly() {
         bounces: 3,
         ..TraceParams::default()
     };
-    let a = t.trace(&[UP], &rec, &p);
-    let b = t.trace(&[UP], &rec, &p);
+    let a = CpuTracer.trace(&t, &[UP], &rec, &p);
+    let b = CpuTracer.trace(&t, &[UP], &rec, &p);
     assert_eq!(a, b);
-    let c = t.trace(&[UP], &rec, &TraceParams { seed: 2, ..p });
+    let c = CpuTracer.trace(&t, &[UP], &rec, &TraceParams { seed: 2, ..p });
     assert_ne!(a, c);
 }
 
@@ -151,9 +153,9 @@ fn tracing_in_pieces_equals_tracing_at_once() {
             normal: [0.0, 0.0, 1.0],
         })
         .collect();
-    let whole = t.trace(&senders, &rec, &p);
-    let head = t.trace_from(0, &senders[..2], &rec, &p);
-    let tail = t.trace_from(2, &senders[2..], &rec, &p);
+    let whole = CpuTracer.trace(&t, &senders, &rec, &p);
+    let head = CpuTracer.trace_from(&t, 0, &senders[..2], &rec, &p);
+    let tail = CpuTracer.trace_from(&t, 2, &senders[2..], &rec, &p);
     assert_eq!(whole.row(1), head.row(1));
     assert_eq!(whole.row(4), tail.row(2));
 }
@@ -166,7 +168,7 @@ fn a_sensor_without_a_direction_gets_a_zero_row() {
         origin: [0.0; 3],
         normal: [0.0; 3],
     };
-    let dc = t.trace(&[s], &rec, &TraceParams::default());
+    let dc = CpuTracer.trace(&t, &[s], &rec, &TraceParams::default());
     assert!(dc.data().iter().all(|&v| v == 0.0));
 }
 
@@ -208,7 +210,7 @@ fn antimatter_cuts_a_hole_that_passes_its_projected_solid_angle() {
         ..TraceParams::default()
     };
     let sky_total = |t: &TraceScene| -> f64 {
-        let dc = t.trace(&[UP], &rec, &params);
+        let dc = CpuTracer.trace(t, &[UP], &rec, &params);
         (1..146).map(|p| dc.element(0, p)[1] as f64).sum()
     };
     // The top opening limits the beam: E = pi L a^2 / (a^2 + h^2) with
@@ -245,18 +247,27 @@ fn a_sun_disk_cut_by_an_edge_gives_the_part_of_the_disk_seen() {
     );
     let (_, open) = scene("");
     let zenith = [[0.0, 0.0, 1.0]];
-    let full = open.sun_coefficients_disk(&[UP], &zenith, 1).element(0, 0)[1] as f64;
+    let full = CpuTracer
+        .sun_coefficients_disk(&open, &[UP], &zenith, 1)
+        .element(0, 0)[1] as f64;
     assert!(full > 0.0);
     assert_eq!(
-        t.sun_coefficients_disk(&[UP], &zenith, 1).element(0, 0)[1],
+        CpuTracer
+            .sun_coefficients_disk(&t, &[UP], &zenith, 1)
+            .element(0, 0)[1],
         0.0
     );
     let r = (0.533f64 / 2.0).to_radians().tan();
     let h = 0.001 / r;
     let want = ((h).acos() - h * (1.0 - h * h).sqrt()) / PI;
-    let got = t.sun_coefficients_disk(&[UP], &zenith, 1024).element(0, 0)[1] as f64 / full;
+    let got = CpuTracer
+        .sun_coefficients_disk(&t, &[UP], &zenith, 1024)
+        .element(0, 0)[1] as f64
+        / full;
     assert!((got - want).abs() < 0.01, "seen {got:.4}, want {want:.4}");
     // An unobstructed disk sums to the centre's value (cosines within 1e-5).
-    let disk = open.sun_coefficients_disk(&[UP], &zenith, 64).element(0, 0)[1] as f64;
+    let disk = CpuTracer
+        .sun_coefficients_disk(&open, &[UP], &zenith, 64)
+        .element(0, 0)[1] as f64;
     assert!((disk / full - 1.0).abs() < 1e-5, "{disk} vs {full}");
 }

@@ -719,7 +719,7 @@ fn gpu_rays_land_in_the_cpus_klems_patch() {
         bounces: 0,
         ..TraceParams::default()
     };
-    let cpu = t.trace(&rays, &rec, &p);
+    let cpu = CpuTracer.trace(&t, &rays, &rec, &p);
     let gpu = g.trace_from(&t, 0, &rays, &rec, &p).unwrap();
     let lit = |m: &Matrix, r: usize| -> Vec<usize> {
         (0..145).filter(|&b| m.element(r, b)[0] != 0.0).collect()
@@ -801,7 +801,7 @@ fn gpu_sun_coefficients_equal_the_cpus() {
     }));
     let (_, all) = scene(ALL_MATERIALS);
     for (name, t) in [("demo room", &demo), ("all materials", &all)] {
-        let cpu = t.sun_coefficients(&senders, &suns);
+        let cpu = CpuTracer.sun_coefficients(t, &senders, &suns);
         let gpu = g.sun_coefficients(t, &senders, &suns).unwrap();
         let (mut off, mut lit) = (0, 0);
         let (mut sc, mut sg) = (0f64, 0f64);
@@ -891,7 +891,7 @@ fn gpu_and_cpu_agree_on_daylight_matrices() {
                     let m = if gpu {
                         g.trace_window(t, &w, &rec, &p).unwrap()
                     } else {
-                        t.trace_window(&w, &rec, &p)
+                        CpuTracer.trace_window(t, &w, &rec, &p)
                     };
                     assert_eq!((m.rows(), m.cols()), (145, rec.bins()));
                     fold_rows(&m, &rings)
@@ -932,7 +932,7 @@ fn view_rays_onto_a_wall_ceiling_edge_let_no_sun_into_a_closed_room() {
         .collect();
     let sky = ReinhartSky::new(6).unwrap();
     let suns: Vec<[f64; 3]> = (1..sky.len()).map(|p| sky.direction(p)).collect();
-    let cpu = t.sun_coefficients(&senders, &suns);
+    let cpu = CpuTracer.sun_coefficients(&t, &senders, &suns);
     assert!(
         cpu.data().iter().all(|&v| v == 0.0),
         "CPU: sun in the corner"

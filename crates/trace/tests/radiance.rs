@@ -13,7 +13,7 @@ use daylight_matrix::product::{Backend, CpuBackend};
 use daylight_matrix::{io, Matrix};
 use daylight_sky::{sky_matrix, weather, ReinhartSky, SkyOptions};
 use daylight_testkit::{office_scene, sensors as sensors_of, weather_year};
-use daylight_trace::{bsdf_windows, Receivers, Sender, TraceParams, TraceScene};
+use daylight_trace::{bsdf_windows, CpuTracer, Receivers, Sender, TraceParams, TraceScene};
 
 fn rmse(a: &Matrix, b: &Matrix) -> f64 {
     let (a, b) = (a.to_photometric().unwrap(), b.to_photometric().unwrap());
@@ -33,7 +33,8 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
     let window = bsdf_windows(&scene).unwrap().remove(0);
     let sensors = sensors_of(&office.join("sensors.pts"));
     let (rec, _) = Receivers::none().with_window(window.clone());
-    let v = tracer.trace(
+    let v = CpuTracer.trace(
+        &tracer,
         &sensors,
         &rec,
         &TraceParams {
@@ -43,7 +44,8 @@ fn view_and_daylight_matrices_agree_with_rfluxmtx() {
             ..TraceParams::default()
         },
     );
-    let d = tracer.trace_window(
+    let d = CpuTracer.trace_window(
+        &tracer,
         &window,
         &Receivers::sky(ReinhartSky::new(1).unwrap()),
         &TraceParams {
@@ -81,7 +83,8 @@ fn daylight_coefficients_of_a_sensor_grid_agree_with_rcontrib() {
     // (its noise about 0.65%), ours at 2^18 paths per sensor.
     let (office, tracer, sensors) = two_phase_office();
     assert_eq!(sensors.len(), 192);
-    let dc = tracer.trace(
+    let dc = CpuTracer.trace(
+        &tracer,
         &sensors,
         &Receivers::sky(ReinhartSky::new(1).unwrap()),
         &TraceParams {
@@ -142,7 +145,7 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     let cpu = CpuBackend::default();
     let annual = |m: &Matrix| cpu.multiply(m, &ssun).unwrap();
     let want = annual(&reference);
-    let ours = tracer.sun_coefficients_disk(&sensors, &suns, 1024);
+    let ours = CpuTracer.sun_coefficients_disk(&tracer, &sensors, &suns, 1024);
     let e = rmse(&annual(&ours), &want);
     // Measured 2.7% (2.9% at 256 rays, 2.6% at 4096: converged, so not
     // noise; rcontrib's 8192 rays leave about 1%). rcontrib's jittered sun
@@ -150,7 +153,10 @@ fn sun_coefficients_through_slats_agree_with_rcontrib() {
     // radius is 1.4% from it, 5% smaller 4.5%; an equal-area square gives
     // the disk's 2.6%. Our disk itself is exact (analytic.rs).
     assert!(e < 0.03, "Cds: relative RMSE of annual direct sun {e:.4}");
-    let centre = rmse(&annual(&tracer.sun_coefficients(&sensors, &suns)), &want);
+    let centre = rmse(
+        &annual(&CpuTracer.sun_coefficients(&tracer, &sensors, &suns)),
+        &want,
+    );
     assert!(centre > 0.1, "one ray per sun centre: {centre:.4}");
 }
 

@@ -22,7 +22,7 @@ use daylight_matrix::{io, Matrix};
 use daylight_scene::{parse_files, ParseOptions};
 use daylight_sky::ReinhartSky;
 use daylight_testkit::{fixture, Fixtures};
-use daylight_trace::{load_scene, Receivers, TraceParams, Window};
+use daylight_trace::{load_scene, CpuTracer, Receivers, TraceParams, Window};
 
 /// The scene's folder.
 fn fixtures() -> PathBuf {
@@ -86,7 +86,8 @@ fn trace(samples: u32, seed: u64) -> Matrix {
     .map(|n| f.join(n))
     .collect();
     let (_, tracer) = load_scene(&files, &ParseOptions::default()).unwrap();
-    tracer.trace_window(
+    CpuTracer.trace_window(
+        &tracer,
         &mirror_sender(),
         &Receivers::sky(ReinhartSky::new(1).unwrap()),
         &TraceParams {

@@ -11,7 +11,7 @@ use daylight_scene::{ParseOptions, Scene};
 use daylight_sky::ReinhartSky;
 use daylight_testkit::{fixture, office, office_scene, scene_from_text as scene, Fixtures};
 use daylight_trace::{
-    load_scene, sun_solid_angle, Receivers, Sender, TraceParams, TraceScene, Window,
+    load_scene, sun_solid_angle, CpuTracer, Receivers, Sender, TraceParams, TraceScene, Window,
     SUN_DIAMETER_DEG,
 };
 
@@ -53,7 +53,7 @@ fn a_sensor_facing_a_large_window_sees_each_patch_by_its_projected_solid_angle()
         samples: 1 << 18,
         ..TraceParams::default()
     };
-    let v = t.trace(&[sensor], &rec, &params);
+    let v = CpuTracer.trace(&t, &[sensor], &rec, &params);
     let total: f64 = (0..145).map(|j| v.element(0, j)[0] as f64).sum();
     assert!((total - PI).abs() < 1e-3, "{total}");
     for j in 0..145 {
@@ -85,7 +85,7 @@ fn a_ray_lands_in_the_patch_of_its_reversed_direction() {
             origin: [0.0, 2.0, 1.0],
             dir: d,
         };
-        let m = t.trace(&[ray], &rec, &params);
+        let m = CpuTracer.trace(&t, &[ray], &rec, &params);
         // The outgoing direction o = -d in the window frame.
         let l = [d[0], -d[2], -d[1]];
         let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
@@ -99,7 +99,7 @@ fn a_ray_lands_in_the_patch_of_its_reversed_direction() {
         origin: [0.0, -2.0, 1.0],
         dir: [0.0, 1.0, 0.0],
     };
-    let m = t.trace(&[back], &rec, &params);
+    let m = CpuTracer.trace(&t, &[back], &rec, &params);
     assert!((0..145).all(|j| m.element(0, j)[0] == 0.0));
 }
 
@@ -113,7 +113,7 @@ fn an_unobstructed_window_sends_every_path_to_the_sky_and_ground() {
         samples: 1024,
         ..TraceParams::default()
     };
-    let d = t.trace_window(&w, &rec, &params);
+    let d = CpuTracer.trace_window(&t, &w, &rec, &params);
     assert_eq!((d.rows(), d.cols()), (145, 146));
     for i in 0..145 {
         let sum: f64 = (0..146).map(|p| d.element(i, p)[0] as f64).sum();
@@ -151,7 +151,7 @@ fn the_sun_on_an_open_plane_and_behind_glass() {
         normal: [0.0, 0.0, 1.0],
     };
     let (_, open) = scene("");
-    let c = open.sun_coefficients(&[up], &suns);
+    let c = CpuTracer.sun_coefficients(&open, &[up], &suns);
     assert!((c.element(0, 0)[0] as f64 - 0.5f64.sin() * omega).abs() < 1e-9);
     assert!((c.element(0, 1)[2] as f64 - omega).abs() < 1e-9);
     assert_eq!(
@@ -164,7 +164,7 @@ fn the_sun_on_an_open_plane_and_behind_glass() {
         "void glass clear 0 0 3 .96 .96 .96
          clear polygon roof 0 0 12  -50 -50 1  50 -50 1  50 50 1  -50 50 1",
     );
-    let c = roofed.sun_coefficients(&[up], &suns);
+    let c = CpuTracer.sun_coefficients(&roofed, &[up], &suns);
     let (_, t) = daylight_trace::Material::glass_rt([0.96; 3], 1.52, 0.5f64.sin());
     let want = 0.5f64.sin() * omega * t[0];
     assert!((c.element(0, 0)[0] as f64 - want).abs() < 1e-6 * want);
@@ -174,7 +174,7 @@ fn the_sun_on_an_open_plane_and_behind_glass() {
          grey polygon roof 0 0 12  -50 -50 1  50 -50 1  50 50 1  -50 50 1
          grey polygon floor 0 0 12  -50 -50 -1  50 -50 -1  50 50 -1  -50 50 -1",
     );
-    let c = shaded.sun_coefficients(&[up], &suns);
+    let c = CpuTracer.sun_coefficients(&shaded, &[up], &suns);
     assert_eq!(c.element(0, 1), &[0.0; 3]);
     let (_, floor) = scene(
         "void plastic grey 0 0 5 .5 .4 .3 0 0
@@ -184,7 +184,7 @@ fn the_sun_on_an_open_plane_and_behind_glass() {
         origin: [0.0, 0.0, 0.0],
         dir: [0.3, 0.2, -1.0],
     };
-    let c = floor.sun_coefficients(&[eye], &suns);
+    let c = CpuTracer.sun_coefficients(&floor, &[eye], &suns);
     assert!((c.element(0, 1)[0] as f64 - 0.5 / PI * omega).abs() < 1e-9);
     assert!((c.element(0, 1)[2] as f64 - 0.3 / PI * omega).abs() < 1e-9);
 }
@@ -211,10 +211,11 @@ fn black_room_three_phase_equals_tracing_through_the_bsdf() {
         ..TraceParams::default()
     };
     let sky = ReinhartSky::new(1).unwrap();
-    let dc = t.trace(&sensors, &Receivers::sky(sky.clone()), &black);
+    let dc = CpuTracer.trace(&t, &sensors, &Receivers::sky(sky.clone()), &black);
     let (rec_v, _) = Receivers::none().with_window(w.clone());
-    let v = t.trace(&sensors, &rec_v, &black);
-    let d = t.trace_window(
+    let v = CpuTracer.trace(&t, &sensors, &rec_v, &black);
+    let d = CpuTracer.trace_window(
+        &t,
         &w,
         &Receivers::sky(sky),
         &TraceParams {
@@ -319,7 +320,8 @@ fn resolved(
         seed,
         ..TraceParams::default()
     };
-    t.sun_coefficients_by_patch(sensors, suns, &p, std::slice::from_ref(w))
+    CpuTracer
+        .sun_coefficients_by_patch(t, sensors, suns, &p, std::slice::from_ref(w))
         .resolve(std::slice::from_ref(w), &[bsdf], suns)
 }
 
@@ -347,7 +349,8 @@ fn sun_coefficients_kept_per_patch_agree_with_tracing_through_the_klems_bsdf() {
         samples: 2048,
         ..TraceParams::default()
     };
-    let split = t.sun_coefficients_by_patch(&sensors, &suns, &p, std::slice::from_ref(&w));
+    let split =
+        CpuTracer.sun_coefficients_by_patch(&t, &sensors, &suns, &p, std::slice::from_ref(&w));
     assert_eq!(split.senders(), sensors.len());
     // Through a file and back unchanged.
     let back = daylight_trace::WindowSunCoefficients::from_matrix(&split.to_matrix()).unwrap();
@@ -365,7 +368,7 @@ fn sun_coefficients_kept_per_patch_agree_with_tracing_through_the_klems_bsdf() {
                 seed,
                 ..TraceParams::default()
             };
-            t.sun_coefficients_through(&sensors, &suns, &q)
+            CpuTracer.sun_coefficients_through(&t, &sensors, &suns, &q)
         })
         .collect();
     let mut pooled = through[0].clone();
@@ -410,7 +413,7 @@ fn sampling_each_window_patch_beats_sampling_the_hemisphere() {
         ..TraceParams::default()
     };
     let hemisphere = rel_rms(
-        &t.sun_coefficients_through(&sensors, &suns, &p),
+        &CpuTracer.sun_coefficients_through(&t, &sensors, &suns, &p),
         &reference,
         suns.len(),
     );

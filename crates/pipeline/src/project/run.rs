@@ -511,7 +511,7 @@ impl Plan {
                     let windows: Vec<daylight_trace::Window> =
                         self.windows.iter().map(|w| w.window.clone()).collect();
                     CpuTracer
-                        .sun_coefficients_by_patch(&self.scene, s, &dirs, &p, &windows)?
+                        .sun_coefficients_by_patch(&self.scene, s, &dirs, &p, &windows)
                         .to_matrix()
                 } else {
                     WindowSunCoefficients::direct(tracer.sun_coefficients(&self.scene, s, &dirs)?)
