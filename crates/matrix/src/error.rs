@@ -49,38 +49,46 @@ pub enum ErrorKind {
     BadValue(String),
     /// A value that is NaN or infinite (or, in ascii data, beyond the
     /// range of `f32`), in data read or about to be written.
-    NonFinite {
-        /// The value as written in the file, or as held (`inf`, `NaN`).
-        value: String,
-        /// Its 0-based index among the data's values.
-        index: usize,
-        /// Its 0-based row, column and component, where the dimensions
-        /// are known.
-        position: Option<(usize, usize, usize)>,
-    },
+    NonFinite(Box<NonFinite>),
     /// The header's dimensions cannot be the file's: their product
     /// overflows, or the data after the header is too short (or, for
     /// binary data, not exactly long enough) to hold them. Checked before
     /// anything is allocated.
-    Size {
-        /// NROWS as the header states it.
-        rows: usize,
-        /// NCOLS as the header states it.
-        cols: usize,
-        /// NCOMP (3 if the header does not state it).
-        ncomp: usize,
-        /// The data format.
-        format: crate::io::Format,
-        /// Bytes (binary) or at least that many characters (ascii) the
-        /// dimensions need; `None` when the count overflows.
-        needed: Option<u64>,
-        /// Bytes of data after the header, where the length is known.
-        available: Option<u64>,
-    },
+    Size(Box<SizeMismatch>),
     /// Operand dimensions that do not fit together.
     Dimensions(String),
     /// A failure inside a product backend (e.g. the GPU).
     Backend(String),
+}
+
+/// Where a value that is not finite is ([`ErrorKind::NonFinite`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NonFinite {
+    /// The value as written in the file, or as held (`inf`, `NaN`).
+    pub value: String,
+    /// Its 0-based index among the data's values.
+    pub index: usize,
+    /// Its 0-based row, column and component, where the dimensions are
+    /// known.
+    pub position: Option<(usize, usize, usize)>,
+}
+
+/// Header dimensions that do not fit the data ([`ErrorKind::Size`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SizeMismatch {
+    /// NROWS as the header states it.
+    pub rows: usize,
+    /// NCOLS as the header states it.
+    pub cols: usize,
+    /// NCOMP (3 if the header does not state it).
+    pub ncomp: usize,
+    /// The data format.
+    pub format: crate::io::Format,
+    /// Bytes (binary) or at least that many characters (ascii) the
+    /// dimensions need; `None` when the count overflows.
+    pub needed: Option<u64>,
+    /// Bytes of data after the header, where the length is known.
+    pub available: Option<u64>,
 }
 
 impl MatrixError {
@@ -151,11 +159,12 @@ impl fmt::Display for MatrixError {
                 "more data than the header's dimensions: expected {expected} {unit}, found {found}"
             ),
             ErrorKind::BadValue(t) => write!(f, "not a number: {t:?}"),
-            ErrorKind::NonFinite {
-                value,
-                index,
-                position,
-            } => {
+            ErrorKind::NonFinite(b) => {
+                let NonFinite {
+                    value,
+                    index,
+                    position,
+                } = b.as_ref();
                 write!(
                     f,
                     "not a finite number: {value:?} (value {index} of the data"
@@ -165,14 +174,15 @@ impl fmt::Display for MatrixError {
                 }
                 write!(f, ")")
             }
-            ErrorKind::Size {
-                rows,
-                cols,
-                ncomp,
-                format,
-                needed,
-                available,
-            } => {
+            ErrorKind::Size(b) => {
+                let SizeMismatch {
+                    rows,
+                    cols,
+                    ncomp,
+                    format,
+                    needed,
+                    available,
+                } = b.as_ref();
                 let dims = format!(
                     "header NROWS={rows} NCOLS={cols} NCOMP={ncomp} FORMAT={}",
                     format.header_name()
@@ -212,5 +222,18 @@ impl std::error::Error for MatrixError {
 impl From<std::io::Error> for MatrixError {
     fn from(e: std::io::Error) -> Self {
         MatrixError::new(ErrorKind::Io(e))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_error_stays_small() {
+        // Errors of other crates embed it; clippy's result_large_err
+        // fires on them from 128 bytes. Large details are boxed.
+        assert!(std::mem::size_of::<ErrorKind>() <= 40);
+        assert!(std::mem::size_of::<MatrixError>() <= 80);
     }
 }

@@ -25,7 +25,7 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
-use crate::error::{ErrorKind, MatrixError};
+use crate::error::{ErrorKind, MatrixError, NonFinite, SizeMismatch};
 use crate::matrix::Matrix;
 
 /// The data formats of a Radiance matrix file.
@@ -159,14 +159,14 @@ fn claimed_values(
         return Ok(None);
     };
     let err = |needed: Option<u64>| {
-        MatrixError::new(ErrorKind::Size {
+        MatrixError::new(ErrorKind::Size(Box::new(SizeMismatch {
             rows,
             cols,
             ncomp,
             format,
             needed,
             available,
-        })
+        })))
     };
     let n = rows
         .checked_mul(cols)
@@ -357,11 +357,11 @@ fn position(
 }
 
 fn non_finite(value: String, index: usize, position: Option<(usize, usize, usize)>) -> MatrixError {
-    MatrixError::new(ErrorKind::NonFinite {
+    MatrixError::new(ErrorKind::NonFinite(Box::new(NonFinite {
         value,
         index,
         position,
-    })
+    })))
 }
 
 /// How many values to reserve before reading: the claim where the file's
@@ -591,11 +591,11 @@ fn check_finite(
     };
     let w = cols * ncomp;
     let position = (w != 0).then(|| (first_row + i / w, (i % w) / ncomp, i % ncomp));
-    Err(MatrixError::new(ErrorKind::NonFinite {
-        value: values[i].to_string(),
-        index: first_row * w + i,
+    Err(non_finite(
+        values[i].to_string(),
+        first_row * w + i,
         position,
-    }))
+    ))
 }
 
 /// A streaming writer of a matrix given row by row, to any `Write`.
@@ -1050,12 +1050,9 @@ mod tests {
         assert!(
             matches!(
                 e.kind,
-                ErrorKind::Size {
-                    rows: 1_000_000_000_000,
-                    needed: Some(12_000_000_000_000),
-                    available: Some(12),
-                    ..
-                }
+                ErrorKind::Size(ref s) if s.rows == 1_000_000_000_000
+                    && s.needed == Some(12_000_000_000_000)
+                    && s.available == Some(12)
             ),
             "{e}"
         );
@@ -1072,11 +1069,7 @@ mod tests {
         assert!(
             matches!(
                 e.kind,
-                ErrorKind::Size {
-                    needed: Some(12),
-                    available: Some(11),
-                    ..
-                }
+                ErrorKind::Size(ref s) if s.needed == Some(12) && s.available == Some(11)
             ),
             "{e}"
         );
@@ -1088,7 +1081,7 @@ mod tests {
         )
         .unwrap();
         let e = read(&ascii).unwrap_err();
-        assert!(matches!(e.kind, ErrorKind::Size { .. }), "{e}");
+        assert!(matches!(e.kind, ErrorKind::Size(_)), "{e}");
         assert!(e.to_string().contains("huge.mtx"), "{e}");
         // dimensions whose product overflows, from a file and a stream
         let over = "#?RADIANCE\nNROWS=18446744073709551615\nNCOLS=4\nFORMAT=double\n\n";
@@ -1098,7 +1091,7 @@ mod tests {
             read_from(over.as_bytes()).unwrap_err(),
         ] {
             assert!(
-                matches!(e.kind, ErrorKind::Size { needed: None, .. }),
+                matches!(e.kind, ErrorKind::Size(ref s) if s.needed.is_none()),
                 "{e}"
             );
             assert!(e.to_string().contains("overflows"), "{e}");
@@ -1131,10 +1124,7 @@ mod tests {
             assert!(
                 matches!(
                     e.kind,
-                    ErrorKind::NonFinite {
-                        position: Some((1, 2, 1)),
-                        ..
-                    }
+                    ErrorKind::NonFinite(ref b) if b.position == Some((1, 2, 1))
                 ),
                 "{e}"
             );
@@ -1180,10 +1170,7 @@ mod tests {
         assert!(
             matches!(
                 e.kind,
-                ErrorKind::NonFinite {
-                    position: Some((1, 1, 0)),
-                    ..
-                }
+                ErrorKind::NonFinite(ref b) if b.position == Some((1, 1, 0))
             ),
             "{e}"
         );

@@ -16,7 +16,7 @@ mod error;
 pub mod io;
 mod matrix;
 
-pub use error::{ErrorKind, MatrixError};
+pub use error::{ErrorKind, MatrixError, NonFinite, SizeMismatch};
 pub use io::{Format, Header};
 pub use matrix::{Matrix, LUMINOUS_EFFICACY, RGB_TO_Y};
 pub mod product;
