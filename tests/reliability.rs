@@ -323,3 +323,46 @@ fn results_are_created_with_the_umask_mode_of_a_plain_file() {
         assert_eq!(mode(&dir.path().join("results").join(f)), want, "{f}");
     }
 }
+
+#[test]
+fn a_window_bsdf_far_from_reciprocal_is_warned_of_by_plan() {
+    // Issue 20, item 16: the file's two transmissions disagree by half
+    // (the back one halved); the plan says so and which order it uses.
+    let dir = tempfile::tempdir().unwrap();
+    crate::run::office(
+        dir.path(),
+        &format!(
+            "[[windows]]\nname = \"south\"\nmaterial = \"blinds30\"\nbsdf = \"half.xml\"\n{}",
+            crate::run::FAST
+        ),
+    );
+    let src = daylight_testkit::fixture(
+        daylight_testkit::Fixtures::Bsdf,
+        "simple_klems_through_trans.xml",
+    );
+    let text = std::fs::read_to_string(src).unwrap();
+    let at = text.find("Transmission Back").unwrap();
+    let start = at + text[at..].find("<ScatteringData>").unwrap() + "<ScatteringData>".len();
+    let end = start + text[start..].find("</ScatteringData>").unwrap();
+    let halved: Vec<String> = text[start..end]
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .map(|v| format!("{}", v.parse::<f64>().unwrap() * 0.5))
+        .collect();
+    let half = format!("{}{}{}", &text[..start], halved.join(" "), &text[end..]);
+    std::fs::write(dir.path().join("half.xml"), half).unwrap();
+    let o = daylight(dir.path(), &["plan", "daylight.toml"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(
+        all.contains("windows[0].bsdf = ") && all.contains("far from reciprocal (mean 50.0%"),
+        "{all}"
+    );
+    assert!(all.contains("evaluated forward"), "{all}");
+    // The office's own blinds (one transmission given) draw no warning.
+    let plain = tempfile::tempdir().unwrap();
+    crate::run::office(plain.path(), crate::run::FAST);
+    let o = daylight(plain.path(), &["plan", "daylight.toml"]);
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(!all.contains("reciprocal"), "{all}");
+}

@@ -1,13 +1,15 @@
 //! A summary of a BSDF file for people: its material, its data layout and
 //! components, hemispherical totals at normal incidence, their range over
-//! the incident Klems patches, and the patches where R + T exceeds 1 (a
-//! non-physical file). [`Summary`]'s `Display` is what `daylight bsdf
+//! the incident Klems patches, the patches where R + T exceeds 1 (a
+//! non-physical file), and the reciprocity error of each component (as
+//! Radiance's checkBSDF reports it). [`Summary`]'s `Display` is what `daylight bsdf
 //! info` prints.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::document::Length;
+use crate::reciprocity::{reciprocity, Reciprocity};
 use crate::{flags, Bsdf, Distribution, KlemsBasis, Side};
 
 /// R + T above 1 by more than this counts as non-physical.
@@ -59,6 +61,8 @@ pub struct Summary {
     pub sides: [SideTotals; 2],
     /// Incident patches where R + T exceeds 1: "front patch 12: R + T = 1.0123".
     pub non_physical: Vec<String>,
+    /// Reciprocity errors: front reflection, back reflection, transmission.
+    pub reciprocity: [Reciprocity; 3],
 }
 
 impl Summary {
@@ -135,6 +139,7 @@ impl Summary {
             components,
             sides,
             non_physical,
+            reciprocity: reciprocity(b),
         }
     }
 }
@@ -170,8 +175,21 @@ impl fmt::Display for Summary {
                 s.side, s.r_range.0, s.r_range.1, s.t_range.0, s.t_range.1
             )?;
         }
+        for r in &self.reciprocity {
+            writeln!(f, "reciprocity error, {r}")?;
+        }
         for o in &self.non_physical {
             writeln!(f, "warning: non-physical, {o}")?;
+        }
+        let t = &self.reciprocity[2];
+        if t.is_far() {
+            writeln!(
+                f,
+                "warning: transmission far from reciprocal (mean {:.1}%): daylight evaluates \
+                 it forward, from the exterior into the room (as the three-phase T matrix); \
+                 Radiance's rtrace and rcontrib trace it backward and can differ by as much",
+                100.0 * t.mean
+            )?;
         }
         Ok(())
     }
@@ -201,5 +219,15 @@ mod tests {
             text.contains("over the 145 Klems patches from the front"),
             "{text}"
         );
+        // checkBSDF: Interior Refl 0.0 8.3 82.8, transmission 0 (one given).
+        assert!(
+            text.contains("reciprocity error, front reflection: min 0.0%  mean 8.3%  max 82.8%"),
+            "{text}"
+        );
+        assert!(
+            text.contains("reciprocity error, transmission: min 0.0%  mean 0.0%  max 0.0%"),
+            "{text}"
+        );
+        assert!(!text.contains("far from reciprocal"), "{text}");
     }
 }

@@ -45,6 +45,7 @@ pub mod info;
 pub mod klems;
 pub mod operand;
 pub mod packed;
+pub mod reciprocity;
 pub mod tree;
 mod xml;
 

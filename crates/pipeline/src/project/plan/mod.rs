@@ -266,7 +266,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         scene_paths.push(p.existing(&format!("scene.files[{i}]"), f)?);
     }
     let (scene, tracer) = load_scene(&scene_paths, &ParseOptions::default())?;
-    let windows = windows::plan_windows(p, &scene, &weather)?;
+    let windows = windows::plan_windows(p, &scene, &weather, &mut warnings)?;
 
     let method = settings::choose_method(p, windows.len(), &mut notes)?;
     // The tracer is part of every traced matrix's key: the CPU and GPU

@@ -11,11 +11,13 @@ use daylight_trace::{bsdf_windows, window_of_material};
 use super::super::{Project, ProjectError};
 use super::{PlanWindow, ShadingState};
 
-/// The window groups: the configured ones, or one per BSDF material.
+/// The window groups: the configured ones, or one per BSDF material. A
+/// state's BSDF far from reciprocal adds a warning.
 pub(super) fn plan_windows(
     p: &Project,
     scene: &Scene,
     weather: &Weather,
+    warnings: &mut Vec<String>,
 ) -> Result<Vec<PlanWindow>, ProjectError> {
     let c = &p.config;
     let werr = |e: daylight_trace::WindowError| ProjectError::Config {
@@ -29,7 +31,8 @@ pub(super) fn plan_windows(
                 path: p.path.clone(),
                 message: format!("BSDF material {:?} names no file", w.name()),
             })?;
-            check_bsdf(p, &format!("the BSDF of material {:?}", w.name()), &file)?;
+            let key = format!("the BSDF of material {:?}", w.name());
+            warnings.extend(check_bsdf(p, &key, &file)?);
             out.push(PlanWindow {
                 window: w,
                 states: vec![ShadingState {
@@ -88,7 +91,7 @@ pub(super) fn plan_windows(
             } else {
                 key(&format!("states[{j}].bsdf"))
             };
-            check_bsdf(p, &k, &st.bsdf)?;
+            warnings.extend(check_bsdf(p, &k, &st.bsdf)?);
         }
         let n = weather.records.len();
         let schedule = match &g.schedule {
@@ -119,13 +122,26 @@ pub(super) fn plan_windows(
 
 /// Parses the WINDOW XML a window state names, so that a broken file is
 /// refused by the plan, before anything is traced or written.
-fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<(), ProjectError> {
-    daylight_bsdf::Bsdf::load(file)
-        .map(|_| ())
-        .map_err(|e| ProjectError::Config {
-            path: p.path.clone(),
-            message: format!("{key}: {e}"),
-        })
+fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<Option<String>, ProjectError> {
+    let b = daylight_bsdf::Bsdf::load(file).map_err(|e| ProjectError::Config {
+        path: p.path.clone(),
+        message: format!("{key}: {e}"),
+    })?;
+    // genBSDF's ray-traced files can have forward and backward
+    // transmissions from separate runs that disagree; the run evaluates
+    // the forward one, and says so, because backward tracers differ.
+    let t = daylight_bsdf::reciprocity::reciprocity(&b)[2];
+    Ok(t.is_far().then(|| {
+        format!(
+            "{key} = {}: transmission far from reciprocal (mean {:.1}%, max {:.1}%, \
+             `daylight bsdf info` lists it); it is evaluated forward, from the exterior \
+             into the room, as the three-phase T matrix is; Radiance's backward rtrace \
+             and rcontrib can differ by as much",
+            file.display(),
+            100.0 * t.mean,
+            100.0 * t.max
+        )
+    }))
 }
 
 /// One state name per non-empty line (a CSV's first field), one line per
