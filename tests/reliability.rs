@@ -366,3 +366,35 @@ fn a_window_bsdf_far_from_reciprocal_is_warned_of_by_plan() {
     let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
     assert!(!all.contains("reciprocal"), "{all}");
 }
+
+#[test]
+fn material_reflectances_below_0_are_refused_and_above_1_warned_of() {
+    // Issue 20, item 6: a reflectance of -1 is refused naming the file
+    // and line; 5 (Radiance accepts it) runs with a warning.
+    let dir = tempfile::tempdir().unwrap();
+    crate::run::office(dir.path(), crate::run::FAST);
+    let mat = dir.path().join("materials.mat");
+    let text = std::fs::read_to_string(&mat).unwrap();
+    let line = text.lines().count() + 2;
+    std::fs::write(
+        &mat,
+        format!("{text}\nvoid plastic odd\n0\n0\n5 -1 0.5 0.5 0 0\n"),
+    )
+    .unwrap();
+    refused(
+        dir.path(),
+        &[
+            &format!("materials.mat:{line}"),
+            "plastic \"odd\": red reflectance -1 is negative",
+        ],
+    );
+    std::fs::write(
+        &mat,
+        format!("{text}\nvoid plastic odd\n0\n0\n5 5 0.5 0.5 0 0\n"),
+    )
+    .unwrap();
+    let o = daylight(dir.path(), &["plan", "daylight.toml"]);
+    let all = format!("{}{}", String::from_utf8_lossy(&o.stdout), stderr(&o));
+    assert!(o.status.success(), "{all}");
+    assert!(all.contains("red reflectance 5 is above 1"), "{all}");
+}

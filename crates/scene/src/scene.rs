@@ -18,7 +18,7 @@
 use crate::error::{ErrorKind, Location, Result, SceneError, Warning};
 use crate::reader::{split_command, Item, Reader};
 use crate::transform::{apply, expand_arrays, parse_run, XformRun};
-use crate::types::{check_counts, type_info, Category};
+use crate::types::{check_counts, check_reflectances, type_info, Category};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -736,6 +736,23 @@ fn resolve(
                 message,
             }));
             continue;
+        } else {
+            let bad = |message| ErrorKind::BadArguments {
+                what: p.kind.clone(),
+                name: p.name.clone(),
+                message,
+            };
+            match check_reflectances(&p.kind, &p.reals) {
+                Err(message) => {
+                    errors.push(err(bad(message)));
+                    continue;
+                }
+                Ok(Some(message)) => warnings.push(Warning {
+                    location: loc.clone(),
+                    kind: bad(message),
+                }),
+                Ok(None) => {}
+            }
         }
         if p.modifier != "void" {
             match mods.get(&p.modifier) {

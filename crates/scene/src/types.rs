@@ -219,3 +219,91 @@ pub(crate) fn check_counts(
         _ => Ok(()),
     }
 }
+
+/// What is wrong with a material's reflectances, by how much: `Err` for
+/// values no surface can have (negative colours, a specularity or
+/// transmission fraction outside 0..1, a negative roughness), `Ok(Some)`
+/// for colours above 1, which Radiance accepts but which make a surface
+/// reflect more light than reaches it (a warning), `Ok(None)` when the
+/// values are physical. Light sources and patterns are not checked.
+pub(crate) fn check_reflectances(kind: &str, reals: &[f64]) -> Result<Option<String>, String> {
+    // (indices of colours, of fractions in 0..=1, of roughnesses >= 0)
+    let (colours, fractions, roughs): (&[usize], &[usize], &[usize]) = match kind {
+        "plastic" | "metal" => (&[0, 1, 2], &[3], &[4]),
+        "trans" => (&[0, 1, 2], &[3, 5, 6], &[4]),
+        "plastic2" | "metal2" => (&[0, 1, 2], &[3], &[4, 5]),
+        "trans2" => (&[0, 1, 2], &[3, 6, 7], &[4, 5]),
+        "mirror" | "glass" => (&[0, 1, 2], &[], &[]),
+        _ => return Ok(None),
+    };
+    const NAMES: [&str; 3] = ["red", "green", "blue"];
+    for (k, &i) in colours.iter().enumerate() {
+        match reals.get(i) {
+            Some(&v) if v < 0.0 => {
+                return Err(format!("{} reflectance {v} is negative", NAMES[k]));
+            }
+            _ => {}
+        }
+    }
+    for &i in fractions {
+        match reals.get(i) {
+            Some(&v) if !(0.0..=1.0).contains(&v) => {
+                return Err(format!("real argument {} = {v} is outside 0..1", i + 1));
+            }
+            _ => {}
+        }
+    }
+    for &i in roughs {
+        match reals.get(i) {
+            Some(&v) if v < 0.0 => {
+                return Err(format!(
+                    "roughness (real argument {}) = {v} is negative",
+                    i + 1
+                ));
+            }
+            _ => {}
+        }
+    }
+    let over = colours
+        .iter()
+        .zip(NAMES)
+        .find_map(|(&i, n)| reals.get(i).filter(|v| **v > 1.0).map(|v| (n, *v)));
+    Ok(over.map(|(n, v)| {
+        format!("{n} reflectance {v} is above 1: the surface gives back more light than reaches it")
+    }))
+}
+
+#[cfg(test)]
+mod reflectance_tests {
+    use super::check_reflectances;
+
+    #[test]
+    fn negative_colours_and_fractions_outside_0_1_are_errors() {
+        assert!(check_reflectances("plastic", &[-1.0, 0.5, 0.5, 0.0, 0.0])
+            .unwrap_err()
+            .contains("red reflectance -1 is negative"));
+        assert!(
+            check_reflectances("trans", &[0.5, 0.5, 0.5, 0.0, 0.0, 1.5, 0.0])
+                .unwrap_err()
+                .contains("real argument 6 = 1.5")
+        );
+        assert!(check_reflectances("metal", &[0.5, 0.5, 0.5, 0.9, -0.1])
+            .unwrap_err()
+            .contains("roughness"));
+    }
+
+    #[test]
+    fn colours_above_1_warn_and_physical_ones_pass() {
+        let w = check_reflectances("plastic", &[5.0, 0.5, 0.5, 0.0, 0.0]).unwrap();
+        assert!(w.unwrap().contains("red reflectance 5 is above 1"));
+        assert_eq!(
+            check_reflectances("plastic", &[0.5, 0.5, 0.5, 0.0, 0.0]).unwrap(),
+            None
+        );
+        // Light sources are radiances, not reflectances.
+        assert_eq!(
+            check_reflectances("light", &[100.0, 100.0, 100.0]).unwrap(),
+            None
+        );
+    }
+}

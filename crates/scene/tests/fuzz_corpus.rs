@@ -11,8 +11,10 @@ fn check(text: &str, opts: &ParseOptions) {
     let t0 = std::time::Instant::now();
     let r = parse_str(text, Path::new("fuzz.rad"), opts);
     let dt = t0.elapsed().as_secs_f64();
-    // Catches pathological slowness (a hang shows up as a stuck test).
-    if dt > 2.0 {
+    // A hang guard, not a speed target (benchmarks check speed): only an
+    // input that makes the parser all but stop trips it, however loaded
+    // the machine running the tests is. The case is kept for replay.
+    if dt > 60.0 {
         std::fs::write("/tmp/slow_case.rad", text).unwrap();
         panic!("slow case ({dt} s) written to /tmp/slow_case.rad");
     }

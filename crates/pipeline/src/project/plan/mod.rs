@@ -266,6 +266,9 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         scene_paths.push(p.existing(&format!("scene.files[{i}]"), f)?);
     }
     let (scene, tracer) = load_scene(&scene_paths, &ParseOptions::default())?;
+    // The scene's warnings (a degenerate polygon, a reflectance above 1)
+    // are the user's to see before a run, with their file and line.
+    warnings.extend(scene.warnings.iter().map(|w| w.to_string()));
     let windows = windows::plan_windows(p, &scene, &weather, &mut warnings)?;
 
     let method = settings::choose_method(p, windows.len(), &mut notes)?;
