@@ -398,3 +398,49 @@ fn material_reflectances_below_0_are_refused_and_above_1_warned_of() {
     assert!(o.status.success(), "{all}");
     assert!(all.contains("red reflectance 5 is above 1"), "{all}");
 }
+
+#[test]
+fn a_sky_matrix_too_large_for_memory_is_refused_before_computing_and_writes_nothing() {
+    // Issue 20, item 4: `daylight sky -m 100` over a year asked for 151 GB
+    // and aborted, leaving an empty output file.
+    let dir = tempfile::tempdir().unwrap();
+    let epw = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/weather/oakland.epw");
+    let epw = epw.to_str().unwrap();
+    let o = daylight(
+        dir.path(),
+        &["sky", "-m", "100", epw, "--output", "sky.mtx"],
+    );
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{err}");
+    // 144 * 100^2 + 1 patches + the ground, 8760 hours, 12 bytes each.
+    assert!(
+        err.contains("1440002 patches x 8760 time steps needs 141.0 GiB"),
+        "{err}"
+    );
+    assert!(
+        files_in(dir.path()).is_empty(),
+        "{:?}",
+        files_in(dir.path())
+    );
+    // The limit is a setting: a tiny one refuses even MF:1.
+    let o = daylight(
+        dir.path(),
+        &[
+            "sky",
+            epw,
+            "--max-memory-gb",
+            "0.001",
+            "--output",
+            "sky.mtx",
+        ],
+    );
+    assert!(
+        stderr(&o).contains("more than the 0.0 GiB allowed"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(files_in(dir.path()).is_empty());
+    let o = daylight(dir.path(), &["sky", epw, "--output", "sky.mtx"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(files_in(dir.path()).len(), 1);
+}

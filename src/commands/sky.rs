@@ -3,7 +3,7 @@
 use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
-use daylight::sky::{sky_matrix, weather, OutputFormat, Quantity, SkyOptions, SolarModel};
+use daylight::sky::{sky_matrix_within, weather, OutputFormat, Quantity, SkyOptions, SolarModel};
 
 /// Arguments of `daylight sky` (gendaymtx's option letters).
 #[derive(clap::Args)]
@@ -63,6 +63,10 @@ pub struct Args {
     /// column month day hour patch r g b).
     #[arg(long)]
     compact: bool,
+    /// Refuse a matrix larger than this many GB in memory, before
+    /// computing it [default: half of the physical memory].
+    #[arg(long, value_name = "GB")]
+    max_memory_gb: Option<f64>,
     /// Print help.
     #[arg(long, action = clap::ArgAction::Help)]
     help: Option<bool>,
@@ -116,21 +120,36 @@ pub fn run(args: Args, stdout: &mut dyn Write) -> anyhow::Result<()> {
         "d" => OutputFormat::Double,
         _ => OutputFormat::Ascii,
     };
-    let out: Box<dyn Write + '_> = match &args.output {
-        Some(p) => Box::new(std::fs::File::create(p)?),
-        None => Box::new(stdout),
+    let limit = match args.max_memory_gb {
+        Some(gb) if gb.is_finite() && gb > 0.0 => (gb * 1e9) as u64,
+        Some(gb) => anyhow::bail!("--max-memory-gb {gb}: give a positive number of GB"),
+        None => daylight::project::default_memory_limit(),
     };
-    let out = BufWriter::with_capacity(1 << 20, out);
-    if args.compact {
-        anyhow::ensure!(args.five_phase.is_some(), "--compact needs -5");
-        let mut out = daylight::sky::write_compact(out, &w, &o)?;
-        out.flush()?;
-        return Ok(());
-    }
-    let m = sky_matrix(&w, &o)?;
+    anyhow::ensure!(
+        !args.compact || args.five_phase.is_some(),
+        "--compact needs -5"
+    );
+    // The matrix is computed (or refused) before the output file exists.
+    let m = if args.compact {
+        None
+    } else {
+        Some(sky_matrix_within(&w, &o, limit)?)
+    };
     let command = std::env::args().collect::<Vec<_>>().join(" ");
     let cmd = (!args.no_header).then_some(command.as_str());
-    let mut out = daylight::sky::write_matrix(out, &m, cmd, format)?;
-    out.flush()?;
-    Ok(())
+    let write = |out: &mut dyn Write| -> anyhow::Result<()> {
+        let out = BufWriter::with_capacity(1 << 20, out);
+        let mut out = match &m {
+            None => daylight::sky::write_compact(out, &w, &o)?,
+            Some(m) => daylight::sky::write_matrix(out, m, cmd, format)?,
+        };
+        out.flush()?;
+        Ok(())
+    };
+    match &args.output {
+        // A temporary file beside FILE, renamed over it when complete: a
+        // failure leaves no partial matrix.
+        Some(p) => daylight::files::write_atomic(p, |f| write(f)),
+        None => write(stdout),
+    }
 }

@@ -33,7 +33,7 @@
 //! assert_eq!(e.shape(), "2x4");
 //! ```
 
-pub use daylight_pipeline::{backend, bench, images, matrices, project, Project};
+pub use daylight_pipeline::{backend, bench, files, images, matrices, project, Project};
 
 /// BVH and triangles of a scene.
 pub use daylight_accel as accel;

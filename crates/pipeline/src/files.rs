@@ -16,3 +16,75 @@ pub(crate) fn temp_in(dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     }
     builder.tempfile_in(dir)
 }
+
+/// Writing a file failed: the file, and the operating system's error.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", path.display())]
+pub struct FileError {
+    /// The file being written.
+    pub path: std::path::PathBuf,
+    /// What failed.
+    pub source: std::io::Error,
+}
+
+/// Writes `path` through `write`, atomically: into a temporary file in
+/// the same folder, renamed over `path` only when `write` succeeded, so
+/// that a failure or an interruption leaves no partial file (and an
+/// existing `path` untouched).
+pub fn write_atomic<E: From<FileError>>(
+    path: &Path,
+    write: impl FnOnce(&mut dyn std::io::Write) -> Result<(), E>,
+) -> Result<(), E> {
+    let err = |source| FileError {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut tmp = temp_in(dir).map_err(err)?;
+    write(tmp.as_file_mut())?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_write_leaves_no_file_and_keeps_the_old_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.txt");
+        std::fs::write(&p, "old").unwrap();
+        let r: Result<(), FileError> = write_atomic(&p, |f| {
+            f.write_all(b"half").unwrap();
+            Err(FileError {
+                path: p.clone(),
+                source: std::io::Error::other("stopped"),
+            })
+        });
+        assert!(r.is_err());
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        write_atomic::<FileError>(&p, |f| {
+            f.write_all(b"new").map_err(|source| FileError {
+                path: p.clone(),
+                source,
+            })
+        })
+        .unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), "new");
+    }
+
+    #[test]
+    fn a_missing_folder_is_named() {
+        let p = Path::new("/nonexistent-daylight/out.txt");
+        let e = write_atomic::<FileError>(p, |_| Ok(())).unwrap_err();
+        assert!(
+            e.to_string().starts_with("/nonexistent-daylight/out.txt: "),
+            "{e}"
+        );
+    }
+}

@@ -3,14 +3,15 @@
 //! units ([`project::Plan`]), and run from the cache or computed
 //! ([`project::Plan::run`]); the library entry points of the `daylight
 //! matrix` subcommands ([`matrices`]); the one place that picks the GPU
-//! or CPU engines ([`backend`]); images out ([`images`]); and the
+//! or CPU engines ([`backend`]); images out ([`images`]); files written
+//! whole or not at all ([`files`]); and the
 //! products' benchmark harness ([`bench`]).
 //!
 //! Most callers reach it through the `daylight` facade crate.
 
 pub mod backend;
 pub mod bench;
-mod files;
+pub mod files;
 pub mod images;
 pub mod matrices;
 pub mod project;

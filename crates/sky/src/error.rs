@@ -65,6 +65,22 @@ pub enum ErrorKind {
     /// Writing a matrix failed.
     #[error("{0}")]
     Matrix(String),
+    /// The matrix asked for would not fit in the memory allowed.
+    #[error(
+        "a sky matrix of {patches} patches x {steps} time steps needs {gib:.1} GiB, \
+         more than the {limit_gib:.1} GiB allowed: lower the subdivision (-m), \
+         keep fewer time steps (-u), or allow more memory"
+    )]
+    TooLarge {
+        /// Rows: sky patches and the ground.
+        patches: usize,
+        /// Columns: time steps.
+        steps: usize,
+        /// The matrix's size in GiB.
+        gib: f64,
+        /// The limit in GiB.
+        limit_gib: f64,
+    },
 }
 
 impl SkyError {

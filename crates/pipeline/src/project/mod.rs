@@ -28,7 +28,8 @@ mod run;
 use std::path::{Path, PathBuf};
 
 pub use plan::{
-    Grid, GridKind, MethodChoice, Plan, PlanWindow, ShadingState, SkyKind, Unit, UnitKind,
+    default_memory_limit, physical_memory, Grid, GridKind, MethodChoice, Plan, PlanWindow,
+    ShadingState, SkyKind, Unit, UnitKind,
 };
 pub use run::{Observer, StageReport, Summary};
 

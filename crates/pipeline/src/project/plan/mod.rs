@@ -44,7 +44,7 @@ use super::config::{ImageFormat, Method, SunBsdf};
 use super::{Project, ProjectError};
 use crate::backend::Choice;
 
-pub use resources::{human, physical_memory, Resources};
+pub use resources::{default_memory_limit, human, physical_memory, Resources};
 
 /// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
 pub(crate) const SUN_SUBDIVISION: usize = 6;
