@@ -79,6 +79,9 @@ pub struct View {
     pub hoff: f64,
     /// `-vl`: vertical lift, in image heights.
     pub voff: f64,
+    /// The last view file line that set options, for errors found when
+    /// the whole view is checked.
+    last_line: Option<crate::Location>,
 }
 
 impl Default for View {
@@ -95,6 +98,7 @@ impl Default for View {
             vaft: 0.0,
             hoff: 0.0,
             voff: 0.0,
+            last_line: None,
         }
     }
 }
@@ -174,6 +178,7 @@ impl View {
     pub fn apply_file_text(&mut self, text: &str, path: &Path) -> Result<()> {
         let dir = path.parent().unwrap_or(Path::new(""));
         let mut found = false;
+        let mut last = 0;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
             let (first, rest) = line.split_once(char::is_whitespace).unwrap_or((line, ""));
@@ -203,6 +208,7 @@ impl View {
                     })?;
                     i += used;
                     found = true;
+                    last = n + 1;
                 } else {
                     i += 1;
                 }
@@ -214,6 +220,7 @@ impl View {
                 path.display()
             ))));
         }
+        self.last_line = Some(crate::Location::new(path, last));
         Ok(())
     }
 
@@ -227,21 +234,45 @@ impl View {
         })?;
         let mut v = View::default();
         v.apply_file_text(&text, path)?;
-        Ok(v)
+        v.checked()
+    }
+
+    /// This view if [`View::setup`] accepts it; else its error, located at
+    /// the last view file line that set options (a view file's `-vd 0 0
+    /// 0` names the file and line).
+    fn checked(mut self) -> Result<View> {
+        let at = self.last_line.take();
+        match self.setup() {
+            Ok(_) => Ok(self),
+            Err(mut e) => {
+                if e.location.is_none() {
+                    e.location = at;
+                }
+                Err(e)
+            }
+        }
     }
 
     /// A view file's view (or the default view without one), then view
     /// options applied over it (as `vwrays -vf FILE OPTIONS`).
     pub fn from_file_and_args(file: Option<&Path>, args: Option<&str>) -> Result<View> {
-        let mut v = match file {
-            Some(f) => View::from_file(f)?,
-            None => View::default(),
-        };
+        // The options may complete the file's view, so it is checked as a
+        // whole, after both.
+        let mut v = View::default();
+        if let Some(f) = file {
+            let text = std::fs::read_to_string(f).map_err(|source| {
+                SceneError::new(ErrorKind::Io {
+                    path: f.to_path_buf(),
+                    source,
+                })
+            })?;
+            v.apply_file_text(&text, f)?;
+        }
         if let Some(o) = args {
             let words: Vec<String> = o.split_whitespace().map(String::from).collect();
             v.apply_args(&words, Path::new(""))?;
         }
-        Ok(v)
+        v.checked()
     }
 
     /// Parses view options such as `-vta -vp 1 2 3 -vh 180 -vv 180`.
@@ -259,8 +290,12 @@ impl View {
         if v.vaft < -FTINY || (v.vaft > FTINY && v.vaft <= v.vfore) {
             return Err(bad("illegal fore/aft clipping plane"));
         }
-        let vdir = normalize(v.vdir).ok_or_else(|| bad("zero view direction"))?;
-        let vup = normalize(v.vup).ok_or_else(|| bad("zero view up vector"))?;
+        let [x, y, z] = v.vdir;
+        let vdir = normalize(v.vdir)
+            .ok_or_else(|| bad(format!("zero view direction (-vd {x} {y} {z})")))?;
+        let [x, y, z] = v.vup;
+        let vup = normalize(v.vup)
+            .ok_or_else(|| bad(format!("zero view up vector (-vu {x} {y} {z})")))?;
         let mut hvec =
             normalize(cross(vdir, vup)).ok_or_else(|| bad("view up parallel to view direction"))?;
         let mut vvec = cross(hvec, vdir);

@@ -97,3 +97,35 @@ fn bad_views_are_errors() {
         .apply_file_text("# nothing here\n", Path::new("x.vf"))
         .is_err());
 }
+
+#[test]
+fn a_zero_view_direction_in_a_view_file_names_the_file_line_and_value() {
+    // Issue 20, item 14: `-vd 0 0 0` named no file.
+    let dir = tempfile::tempdir().unwrap();
+    let vf = dir.path().join("eye.vf");
+    std::fs::write(
+        &vf,
+        "# desk\nrvu -vtv -vp 1 1 1 -vd 0 0 0 -vu 0 0 1 -vh 60 -vv 45\n",
+    )
+    .unwrap();
+    let e = View::from_file(&vf).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!("{}:2:", vf.display()))
+            && e.contains("zero view direction (-vd 0 0 0)"),
+        "{e}"
+    );
+    // Options given after the file may complete it: the view is checked
+    // as a whole.
+    let v = View::from_file_and_args(Some(&vf), Some("-vd 0 1 0")).unwrap();
+    assert_eq!(v.vdir, [0.0, 1.0, 0.0]);
+    let e = View::from_file_and_args(Some(&vf), Some("-vu 0 0 0 -vd 0 1 0"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("zero view up vector (-vu 0 0 0)"), "{e}");
+    let e = View::from_args("-vd 0 0 0")
+        .unwrap()
+        .setup()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(-vd 0 0 0)"), "{e}");
+}
