@@ -444,3 +444,39 @@ fn a_sky_matrix_too_large_for_memory_is_refused_before_computing_and_writes_noth
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(files_in(dir.path()).len(), 1);
 }
+
+#[test]
+fn a_truncated_epw_is_refused_unless_partial_weather_is_asked_for() {
+    // Issue 20, item 13: 4,000 of 8,760 records under a 1/1-12/31 header
+    // ran as an annual result.
+    let dir = tempfile::tempdir().unwrap();
+    let epw = std::fs::read_to_string(daylight_testkit::weather_year()).unwrap();
+    let cut: Vec<&str> = epw.lines().take(8 + 4000).collect();
+    std::fs::write(dir.path().join("cut.epw"), cut.join("\n") + "\n").unwrap();
+    demo(dir.path(), "", "", "");
+    let toml = dir.path().join("daylight.toml");
+    let text = std::fs::read_to_string(&toml)
+        .unwrap()
+        .replace("test.wea", "cut.epw");
+    std::fs::write(&toml, &text).unwrap();
+    refused(
+        dir.path(),
+        &[
+            "site.weather = \"cut.epw\": 4000 time steps",
+            "holds 8760",
+            "site.partial_weather = true",
+        ],
+    );
+    std::fs::write(
+        &toml,
+        text.replace("[site]\n", "[site]\npartial_weather = true\n"),
+    )
+    .unwrap();
+    let o = daylight(dir.path(), &["plan", "daylight.toml"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        out.contains("partial weather, not an annual result"),
+        "{out}"
+    );
+}

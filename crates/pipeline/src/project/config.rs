@@ -41,6 +41,12 @@ pub struct Site {
     /// Site rotation in degrees (gendaymtx -r).
     #[serde(default)]
     pub rotation: f64,
+    /// Accept an EPW whose records do not cover the period its header
+    /// declares (a truncated file, or a part of a year on purpose); the
+    /// results then cover only those records. Off by default: such a
+    /// file is refused, because its results are not annual ones.
+    #[serde(default)]
+    pub partial_weather: bool,
 }
 
 fn default_ground() -> [f32; 3] {

@@ -248,6 +248,24 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
 
     let weather_path = p.existing("site.weather", &c.site.weather)?;
     let weather = weather::read(&weather_path)?;
+    // An EPW declares its period: records that do not fill it are a
+    // truncated file unless the user says the part is wanted. A .wea or
+    // TMY3 file declares none, so a short one is taken, with a warning.
+    if weather.format == weather::WeatherFormat::Epw
+        && !weather.coverage.is_complete()
+        && !c.site.partial_weather
+    {
+        let cov = &weather.coverage;
+        return Err(ProjectError::Config {
+            path: p.path.clone(),
+            message: format!(
+                "site.weather = {:?}: {} time steps, but its period {} holds {}: a truncated \
+                 file gives no annual result; set site.partial_weather = true to run on the \
+                 records it has",
+                c.site.weather, cov.found, cov.period, cov.expected
+            ),
+        });
+    }
     let mut warnings: Vec<String> = weather
         .warnings
         .iter()
