@@ -34,3 +34,5 @@ mod examples;
 mod reliability;
 // A closed standard output ends commands quietly (`daylight ... | head -1`).
 mod pipe;
+// Fuzz corpus of the configuration, replayed (issue 20).
+mod fuzz_corpus;

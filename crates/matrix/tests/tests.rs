@@ -2,3 +2,5 @@
 
 // Property tests of the products: associativity, chains, chain order (`property_*`).
 mod property;
+// The matrix-reader fuzz corpus, replayed.
+mod fuzz_corpus;

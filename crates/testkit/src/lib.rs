@@ -342,3 +342,58 @@ mod tests {
         assert_eq!(unpacked(&plain).path(), plain);
     }
 }
+
+/// Replays the fuzz corpus `fuzz/corpus/<name>` through `check`: every
+/// file as it is, and for the hand-written seeds (inputs libFuzzer found
+/// are named by their 40-digit hash and replayed as they are) up to 200
+/// truncations and 200 deterministic one-byte mutations each, so that
+/// stable `cargo test` keeps what the fuzzer proved. Returns the number
+/// of inputs checked.
+pub fn replay_corpus(name: &str, mut check: impl FnMut(&[u8])) -> usize {
+    let dir = root().join("fuzz/corpus").join(name);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    let mut cases = 0;
+    for f in &files {
+        let bytes = std::fs::read(f).unwrap();
+        check(&bytes);
+        cases += 1;
+        let fname = f
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if fname.len() == 40 && fname.bytes().all(|b| b.is_ascii_hexdigit()) {
+            continue;
+        }
+        let step = (bytes.len() / 200).max(1);
+        for end in (0..bytes.len()).step_by(step) {
+            check(&bytes[..end]);
+            cases += 1;
+        }
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D ^ bytes.len() as u64;
+        for _ in 0..200 {
+            if bytes.is_empty() {
+                break;
+            }
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let mut b = bytes.clone();
+            let pos = (x as usize) % b.len();
+            b[pos] = match (x >> 32) % 6 {
+                0 => b'\n',
+                1 => b' ',
+                2 => b'9',
+                3 => b'-',
+                4 => b'e',
+                _ => (x >> 40) as u8,
+            };
+            check(&b);
+            cases += 1;
+        }
+    }
+    cases
+}

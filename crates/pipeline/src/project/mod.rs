@@ -137,12 +137,27 @@ impl Project {
             path: path.clone(),
             message: e.to_string(),
         })?;
-        let config: config::Config = toml::from_str(&text).map_err(|e| ProjectError::Config {
+        Project::from_toml(&text, path)
+    }
+
+    /// A project from the TOML `text` of a configuration file at `path`
+    /// (its relative paths are relative to `path`'s folder; nothing is
+    /// read until [`Project::plan`]).
+    pub fn from_toml(text: &str, path: impl AsRef<Path>) -> Result<Project, ProjectError> {
+        let path = path.as_ref().to_path_buf();
+        let config: config::Config = toml::from_str(text).map_err(|e| ProjectError::Config {
             path: path.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Ok(Project { path, dir, config })
+    }
+
+    /// Checks every configuration value that has a range (finite, within
+    /// bounds, sizes that fit), reading no file: the first stage of
+    /// [`Project::plan`].
+    pub fn check(&self) -> Result<(), ProjectError> {
+        plan::check(self)
     }
 
     /// The configuration as read (after any overrides below).

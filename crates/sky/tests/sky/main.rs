@@ -14,3 +14,5 @@ mod property;
 mod stability;
 // Weather readers: formats, errors with locations, warnings with counts.
 mod readers;
+// The weather fuzz corpus, replayed.
+mod fuzz_corpus;

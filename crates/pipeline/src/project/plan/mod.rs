@@ -238,6 +238,11 @@ pub struct Plan {
     pub(super) resources: Resources,
 }
 
+/// Stage zero alone: the configuration's values checked.
+pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
+    validate::check(p)
+}
+
 /// Resolves a project's configuration into a plan, stage by stage (reads
 /// the scene, sensors and weather; computes nothing heavy).
 pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
