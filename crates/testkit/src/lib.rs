@@ -302,47 +302,6 @@ pub struct Quiet;
 #[cfg(feature = "project")]
 impl daylight::project::Observer for Quiet {}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fixture_folders_exist() {
-        for set in [
-            Fixtures::Workspace,
-            Fixtures::Accel,
-            Fixtures::Bsdf,
-            Fixtures::Scene,
-            Fixtures::Sky,
-        ] {
-            assert!(set.dir().is_dir(), "{set:?}: {}", set.dir().display());
-        }
-        assert!(office().join("daylight.toml").is_file());
-        assert!(demo_room().join("daylight.toml").is_file());
-        assert!(weather_year().is_file());
-        assert!(test_weather().is_file());
-    }
-
-    #[test]
-    fn compressed_fixtures_read_as_their_text() {
-        let dir = tempfile::tempdir().unwrap();
-        let plain = dir.path().join("a.txt");
-        let mut gz = flate2::write::GzEncoder::new(
-            std::fs::File::create(gz_of(&plain)).unwrap(),
-            flate2::Compression::default(),
-        );
-        std::io::Write::write_all(&mut gz, b"1 2 3\n").unwrap();
-        gz.finish().unwrap();
-        assert_eq!(read_text(&plain), "1 2 3\n");
-        let u = unpacked(&plain);
-        assert_eq!(u.file_name(), plain.file_name());
-        assert_eq!(std::fs::read_to_string(&u).unwrap(), "1 2 3\n");
-        std::fs::write(&plain, "plain").unwrap();
-        assert_eq!(read_text(&plain), "plain");
-        assert_eq!(unpacked(&plain).path(), plain);
-    }
-}
-
 /// Replays the fuzz corpus `fuzz/corpus/<name>` through `check`: every
 /// file as it is, and for the hand-written seeds (inputs libFuzzer found
 /// are named by their 40-digit hash and replayed as they are) up to 200
@@ -396,4 +355,45 @@ pub fn replay_corpus(name: &str, mut check: impl FnMut(&[u8])) -> usize {
         }
     }
     cases
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixture_folders_exist() {
+        for set in [
+            Fixtures::Workspace,
+            Fixtures::Accel,
+            Fixtures::Bsdf,
+            Fixtures::Scene,
+            Fixtures::Sky,
+        ] {
+            assert!(set.dir().is_dir(), "{set:?}: {}", set.dir().display());
+        }
+        assert!(office().join("daylight.toml").is_file());
+        assert!(demo_room().join("daylight.toml").is_file());
+        assert!(weather_year().is_file());
+        assert!(test_weather().is_file());
+    }
+
+    #[test]
+    fn compressed_fixtures_read_as_their_text() {
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("a.txt");
+        let mut gz = flate2::write::GzEncoder::new(
+            std::fs::File::create(gz_of(&plain)).unwrap(),
+            flate2::Compression::default(),
+        );
+        std::io::Write::write_all(&mut gz, b"1 2 3\n").unwrap();
+        gz.finish().unwrap();
+        assert_eq!(read_text(&plain), "1 2 3\n");
+        let u = unpacked(&plain);
+        assert_eq!(u.file_name(), plain.file_name());
+        assert_eq!(std::fs::read_to_string(&u).unwrap(), "1 2 3\n");
+        std::fs::write(&plain, "plain").unwrap();
+        assert_eq!(read_text(&plain), "plain");
+        assert_eq!(unpacked(&plain).path(), plain);
+    }
 }
