@@ -480,3 +480,115 @@ fn a_truncated_epw_is_refused_unless_partial_weather_is_asked_for() {
         "{out}"
     );
 }
+
+/// The published outputs of `results` (not the cache, not hidden files),
+/// by name, with the run's folder replaced so that two folders compare.
+fn published(results: &Path, folder: &Path) -> Vec<(String, Vec<u8>)> {
+    let Ok(rd) = std::fs::read_dir(results) else {
+        return Vec::new();
+    };
+    let from = folder.display().to_string();
+    let mut out: Vec<(String, Vec<u8>)> = rd
+        .flatten()
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .map(|n| {
+            // The summaries report the run (its times, its cache hits),
+            // not results: compared by name only.
+            if n.starts_with("summary.") {
+                return (n, Vec::new());
+            }
+            let bytes = std::fs::read(results.join(&n)).unwrap();
+            // Headers and summaries name the config: the one path that
+            // differs between two copies of a project.
+            let text = String::from_utf8_lossy(&bytes);
+            let bytes = if text.contains(&from) {
+                text.replace(&from, "FOLDER").into_bytes()
+            } else {
+                bytes
+            };
+            (n, bytes)
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 8,
+        failure_persistence: None,
+        ..Default::default()
+    })]
+
+    /// Issue 20: for random valid configs of the office, a run killed at
+    /// a random moment (SIGINT or SIGKILL) and run again gives results
+    /// identical to an uninterrupted run, leaves no temporary file, and
+    /// the results folder is never mixed: after the kill it holds either
+    /// nothing published or exactly the complete outputs.
+    #[test]
+    fn a_run_killed_at_any_moment_reruns_to_the_same_results(
+        samples in proptest::sample::select(vec![128u32, 512, 2048]),
+        seed in 1u64..1000,
+        direct_sun: bool,
+        kill: bool,
+        moment in 0.0f64..1.2,
+    ) {
+        let extra = format!(
+            "[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = {samples}\n\
+             seed = {seed}\n[output]\ndirect_sun = {direct_sun}\n"
+        );
+        let reference = tempfile::tempdir().unwrap();
+        let cfg = crate::run::office(reference.path(), &extra);
+        let t0 = std::time::Instant::now();
+        let o = daylight(reference.path(), &["run", "-q", cfg.to_str().unwrap()]);
+        let took = t0.elapsed();
+        proptest::prop_assert!(o.status.success(), "{}", stderr(&o));
+        let want = published(&reference.path().join("results"), reference.path());
+        proptest::prop_assert!(!want.is_empty());
+
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = crate::run::office(dir.path(), &extra);
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_daylight"))
+            .args(["run", "-q", cfg.to_str().unwrap()])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(took.mul_f64(moment));
+        let signal = if kill { "-KILL" } else { "-INT" };
+        let _ = std::process::Command::new("kill")
+            .args([signal, &child.id().to_string()])
+            .status();
+        let status = child.wait().unwrap();
+        let results = dir.path().join("results");
+        let after = published(&results, dir.path());
+        proptest::prop_assert!(
+            after.is_empty() || after == want,
+            "{signal} at {moment:.2} of {took:?} ({status}): a mixed results folder: {:?}",
+            after.iter().map(|(n, _)| n).collect::<Vec<_>>()
+        );
+        if !kill && !status.success() {
+            // Handled: exit 130 and nothing left over. A signal that lands
+            // before the handler is installed (the first milliseconds)
+            // ends the process by default, before it wrote anything.
+            use std::os::unix::process::ExitStatusExt;
+            match status.code() {
+                Some(code) => {
+                    proptest::prop_assert_eq!(code, 130);
+                    proptest::prop_assert_eq!(leftovers(&results), Vec::<String>::new());
+                }
+                None => proptest::prop_assert_eq!(status.signal(), Some(2)),
+            }
+        }
+        let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+        proptest::prop_assert!(o.status.success(), "{}", stderr(&o));
+        proptest::prop_assert_eq!(leftovers(&results), Vec::<String>::new());
+        let got = published(&results, dir.path());
+        proptest::prop_assert!(
+            got == want,
+            "{signal} at {moment:.2} of {took:?}: the rerun's outputs differ: {:?}",
+            got.iter().zip(&want).filter(|(a, b)| a != b).map(|(a, _)| &a.0).collect::<Vec<_>>()
+        );
+    }
+}
