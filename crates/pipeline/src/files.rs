@@ -37,7 +37,7 @@ pub fn write_atomic<E: From<FileError>>(
 ) -> Result<(), E> {
     let err = |source| FileError {
         path: path.to_path_buf(),
-        source,
+        source: plain(source),
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -47,6 +47,18 @@ pub fn write_atomic<E: From<FileError>>(
     write(tmp.as_file_mut())?;
     tmp.persist(path).map_err(|e| err(e.error))?;
     Ok(())
+}
+
+/// The operating system's error alone: tempfile wraps it with the
+/// temporary file's path ("... at path /x/.daylight-1a2b.tmp"), which
+/// repeats the message and names a file the user never asked for.
+fn plain(e: std::io::Error) -> std::io::Error {
+    let inner = e
+        .get_ref()
+        .and_then(|p| std::error::Error::source(p))
+        .and_then(|s| s.downcast_ref::<std::io::Error>())
+        .map(|os| std::io::Error::new(os.kind(), os.to_string()));
+    inner.unwrap_or(e)
 }
 
 #[cfg(test)]
