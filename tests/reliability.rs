@@ -443,6 +443,12 @@ fn a_sky_matrix_too_large_for_memory_is_refused_before_computing_and_writes_noth
     let o = daylight(dir.path(), &["sky", epw, "--output", "sky.mtx"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(files_in(dir.path()).len(), 1);
+    // Issue 20, item 14: a missing folder is named, the OS error said once.
+    let o = daylight(dir.path(), &["sky", epw, "--output", "/nonexistent/s.smx"]);
+    let err = stderr(&o);
+    assert!(err.contains("/nonexistent/s.smx: "), "{err}");
+    assert_eq!(err.matches("os error").count(), 1, "{err}");
+    assert!(!err.contains(".tmp"), "{err}");
 }
 
 #[test]

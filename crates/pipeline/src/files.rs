@@ -17,14 +17,16 @@ pub(crate) fn temp_in(dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
     builder.tempfile_in(dir)
 }
 
-/// Writing a file failed: the file, and the operating system's error.
+/// Writing a file failed: the file, and the operating system's error
+/// (in the message, not as a source, so that a printed chain says it
+/// once).
 #[derive(Debug, thiserror::Error)]
-#[error("{}: {source}", path.display())]
+#[error("{}: {error}", path.display())]
 pub struct FileError {
     /// The file being written.
     pub path: std::path::PathBuf,
     /// What failed.
-    pub source: std::io::Error,
+    pub error: std::io::Error,
 }
 
 /// Writes `path` through `write`, atomically: into a temporary file in
@@ -37,7 +39,7 @@ pub fn write_atomic<E: From<FileError>>(
 ) -> Result<(), E> {
     let err = |source| FileError {
         path: path.to_path_buf(),
-        source: plain(source),
+        error: plain(source),
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -49,16 +51,15 @@ pub fn write_atomic<E: From<FileError>>(
     Ok(())
 }
 
-/// The operating system's error alone: tempfile wraps it with the
-/// temporary file's path ("... at path /x/.daylight-1a2b.tmp"), which
-/// repeats the message and names a file the user never asked for.
+/// The operating system's error alone: tempfile appends the temporary
+/// file's path ("... at path \"/x/.daylight-1a2b.tmp\""), a file the user
+/// never named.
 fn plain(e: std::io::Error) -> std::io::Error {
-    let inner = e
-        .get_ref()
-        .and_then(|p| std::error::Error::source(p))
-        .and_then(|s| s.downcast_ref::<std::io::Error>())
-        .map(|os| std::io::Error::new(os.kind(), os.to_string()));
-    inner.unwrap_or(e)
+    let text = e.to_string();
+    match text.split_once(" at path ") {
+        Some((os, _)) => std::io::Error::new(e.kind(), os.to_string()),
+        None => e,
+    }
 }
 
 #[cfg(test)]
@@ -74,16 +75,16 @@ mod tests {
             f.write_all(b"half").unwrap();
             Err(FileError {
                 path: p.clone(),
-                source: std::io::Error::other("stopped"),
+                error: std::io::Error::other("stopped"),
             })
         });
         assert!(r.is_err());
         assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
         write_atomic::<FileError>(&p, |f| {
-            f.write_all(b"new").map_err(|source| FileError {
+            f.write_all(b"new").map_err(|error| FileError {
                 path: p.clone(),
-                source,
+                error,
             })
         })
         .unwrap();
