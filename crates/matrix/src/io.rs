@@ -116,6 +116,27 @@ pub fn read(path: impl AsRef<Path>) -> Result<(Matrix, Header), MatrixError> {
     read_impl(BufReader::with_capacity(1 << 20, file), len).map_err(|e| e.in_file(path))
 }
 
+/// Reads only the header of a matrix file, checking its dimensions against
+/// the file's length as [`read`] does (binary data exactly `NROWS x NCOLS
+/// x NCOMP` values long): a cheap test that a file is whole before it is
+/// read in full later.
+pub fn read_header_of(path: impl AsRef<Path>) -> Result<Header, MatrixError> {
+    let path = path.as_ref();
+    let file = File::open(path).map_err(|e| MatrixError::from(e).in_file(path))?;
+    let len = file
+        .metadata()
+        .ok()
+        .filter(|m| m.is_file())
+        .map(|m| m.len());
+    let mut r = BufReader::with_capacity(1 << 16, file);
+    let (header, _, header_bytes) = read_header(&mut r).map_err(|e| e.in_file(path))?;
+    let ncomp = header.ncomp.unwrap_or(3);
+    let format = header.format.unwrap_or(Format::Ascii);
+    let available = len.map(|l| l.saturating_sub(header_bytes));
+    claimed_values(&header, ncomp.max(1), format, available).map_err(|e| e.in_file(path))?;
+    Ok(header)
+}
+
 /// Reads a matrix from any buffered source (standard input, memory).
 ///
 /// The length of such a source is not known up front: memory grows with
@@ -598,6 +619,273 @@ fn check_finite(
     ))
 }
 
+/// The header of a `rows x cols x ncomp` matrix in `format`: the free
+/// lines, the dimensions, the byte order (binary formats) and the format,
+/// ended by the blank line.
+fn header_text(header: &Header, rows: usize, cols: usize, ncomp: usize, format: Format) -> String {
+    let mut h = String::from("#?RADIANCE\n");
+    for l in &header.lines {
+        h.push_str(l);
+        h.push('\n');
+    }
+    h.push_str(&format!("NROWS={rows}\nNCOLS={cols}\nNCOMP={ncomp}\n"));
+    if format != Format::Ascii {
+        h.push_str(if cfg!(target_endian = "big") {
+            "BigEndian=1\n"
+        } else {
+            "BigEndian=0\n"
+        });
+    }
+    h.push_str(&format!("FORMAT={}\n\n", format.header_name()));
+    h
+}
+
+/// A temporary file beside `path` (same folder, so the rename is atomic),
+/// created with the umask's mode.
+fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile, MatrixError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".daylight-").suffix(".tmp");
+    #[cfg(unix)]
+    {
+        // tempfile's default is 0600; a result is a file like any
+        // other: 0666 less the process umask, as File::create gives.
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    builder
+        .tempfile_in(&dir)
+        .map_err(|e| MatrixError::from(create_error(&dir, e)).in_file(path))
+}
+
+/// Renames a complete temporary file over `path`: an existing file is
+/// deleted just before (see [`MatrixWriter::finish`]).
+fn persist_over(tmp: tempfile::NamedTempFile, path: &Path) -> Result<(), MatrixError> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(MatrixError::from(e).in_file(path));
+        }
+        _ => {}
+    }
+    tmp.persist(path)
+        .map_err(|e| MatrixError::from(e.error).in_file(path))?;
+    Ok(())
+}
+
+/// A binary matrix file written in rectangular blocks at their known
+/// offsets, in any order: the header (its dimensions known up front) is
+/// written first, the data follows at a fixed place, so the block of rows
+/// `r0..` and columns `c0..` lands at `data + ((r * cols + c) * ncomp) *
+/// size` for each of its rows. The file is the one [`write`] makes for the
+/// same matrix, byte for byte (Radiance's tools and numpy read it alike).
+///
+/// Used for the hours x sensors results of a grid computed a block of
+/// sensors at a time: each block is a band of columns. Like
+/// [`MatrixWriter`] it writes to a temporary file beside the target,
+/// renamed by [`BlockWriter::finish`] once every value has been written;
+/// dropped before, the temporary file is deleted.
+pub struct BlockWriter {
+    tmp: tempfile::NamedTempFile,
+    path: PathBuf,
+    rows: usize,
+    cols: usize,
+    ncomp: usize,
+    format: Format,
+    data_start: u64,
+    written: u64,
+    bytes: Vec<u8>,
+}
+
+impl BlockWriter {
+    /// Starts a `rows x cols x ncomp` matrix file at `path` in a binary
+    /// `format` (float or double; ascii has no fixed offsets and is
+    /// refused).
+    pub fn create(
+        path: impl AsRef<Path>,
+        rows: usize,
+        cols: usize,
+        ncomp: usize,
+        header: &Header,
+        format: Format,
+    ) -> Result<Self, MatrixError> {
+        let path = path.as_ref().to_path_buf();
+        if format == Format::Ascii {
+            return Err(MatrixError::dimensions(
+                "a block writer writes binary data (float or double), not ascii",
+            )
+            .in_file(&path));
+        }
+        let size = format_size(format);
+        let total = (rows as u64)
+            .checked_mul(cols as u64)
+            .and_then(|n| n.checked_mul(ncomp as u64))
+            .and_then(|n| n.checked_mul(size))
+            .ok_or_else(|| {
+                MatrixError::dimensions(format!("{rows} x {cols} x {ncomp} values overflow"))
+            })?;
+        let mut tmp = temp_beside(&path)?;
+        let h = header_text(header, rows, cols, ncomp, format);
+        let f = tmp.as_file_mut();
+        f.write_all(h.as_bytes())
+            .map_err(|e| MatrixError::from(e).in_file(&path))?;
+        // The data's whole length up front (sparse until written), so that
+        // blocks land at their offsets in any order.
+        f.set_len(h.len() as u64 + total)
+            .map_err(|e| MatrixError::from(e).in_file(&path))?;
+        Ok(BlockWriter {
+            tmp,
+            path,
+            rows,
+            cols,
+            ncomp,
+            format,
+            data_start: h.len() as u64,
+            written: 0,
+            bytes: Vec::new(),
+        })
+    }
+
+    /// Byte offset of the data (the header's length).
+    pub fn data_start(&self) -> u64 {
+        self.data_start
+    }
+
+    /// Writes the block of rows `first_row ..` and columns `first_col ..
+    /// first_col + width`: `values` holds its rows one after the other,
+    /// `width * ncomp` values each. A value that is not finite is an error
+    /// naming its row and column (of the whole matrix), and nothing of the
+    /// block is written.
+    pub fn write_block(
+        &mut self,
+        first_row: usize,
+        first_col: usize,
+        width: usize,
+        values: &[f32],
+    ) -> Result<(), MatrixError> {
+        let w = width * self.ncomp;
+        let nrows = values.len().checked_div(w).unwrap_or(0);
+        if w == 0
+            || !values.len().is_multiple_of(w)
+            || first_row + nrows > self.rows
+            || first_col + width > self.cols
+        {
+            return Err(MatrixError::dimensions(format!(
+                "block of {} values at row {first_row}, column {first_col}, {width} wide:                  not whole rows inside the {} x {} matrix",
+                values.len(),
+                self.rows,
+                self.cols
+            ))
+            .in_file(&self.path));
+        }
+        for (i, row) in values.chunks_exact(w).enumerate() {
+            if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+                let r = first_row + i;
+                let c = first_col + j / self.ncomp;
+                return Err(MatrixError::new(ErrorKind::NonFinite {
+                    value: row[j].to_string(),
+                    index: (r * self.cols + c) * self.ncomp + j % self.ncomp,
+                    position: Some((r, c, j % self.ncomp)),
+                })
+                .in_file(&self.path));
+            }
+        }
+        let size = format_size(self.format);
+        let path = &self.path;
+        let f = self.tmp.as_file_mut();
+        for (i, row) in values.chunks_exact(w).enumerate() {
+            let at = self.data_start
+                + (((first_row + i) * self.cols + first_col) * self.ncomp) as u64 * size;
+            let bytes: &[u8] = match self.format {
+                Format::Float => bytemuck::cast_slice(row),
+                _ => {
+                    self.bytes.clear();
+                    self.bytes
+                        .extend(row.iter().flat_map(|v| (*v as f64).to_ne_bytes()));
+                    &self.bytes
+                }
+            };
+            write_at(f, at, bytes).map_err(|e| MatrixError::from(e).in_file(path))?;
+        }
+        self.written += values.len() as u64;
+        Ok(())
+    }
+
+    /// Reads row `row` back (every column) into `out`, e.g. to write a
+    /// text copy of the finished matrix a row at a time.
+    pub fn read_row(&mut self, row: usize, out: &mut Vec<f32>) -> Result<(), MatrixError> {
+        use std::io::{Seek, SeekFrom};
+        if row >= self.rows {
+            return Err(MatrixError::dimensions(format!(
+                "row {row} of a {}-row matrix",
+                self.rows
+            ))
+            .in_file(&self.path));
+        }
+        let n = self.cols * self.ncomp;
+        let size = format_size(self.format) as usize;
+        self.bytes.resize(n * size, 0);
+        let f = self.tmp.as_file_mut();
+        let io = |e: std::io::Error| MatrixError::from(e).in_file(&self.path);
+        f.seek(SeekFrom::Start(self.data_start + (row * n * size) as u64))
+            .map_err(io)?;
+        f.read_exact(&mut self.bytes).map_err(io)?;
+        out.clear();
+        match self.format {
+            Format::Float => out.extend(
+                self.bytes
+                    .chunks_exact(4)
+                    .map(|b| f32::from_ne_bytes(b.try_into().expect("4 bytes"))),
+            ),
+            _ => out.extend(
+                self.bytes
+                    .chunks_exact(8)
+                    .map(|b| f64::from_ne_bytes(b.try_into().expect("8 bytes")) as f32),
+            ),
+        }
+        Ok(())
+    }
+
+    /// Completes the file and renames it into place; fails, leaving
+    /// nothing, unless every value was written (blocks must not overlap).
+    pub fn finish(self) -> Result<(), MatrixError> {
+        let total = (self.rows * self.cols * self.ncomp) as u64;
+        if self.written != total {
+            return Err(MatrixError::dimensions(format!(
+                "block writer closed with {} of {total} values written",
+                self.written
+            ))
+            .in_file(&self.path));
+        }
+        persist_over(self.tmp, &self.path)
+    }
+}
+
+/// Bytes of one value of a binary format.
+fn format_size(format: Format) -> u64 {
+    match format {
+        Format::Double => 8,
+        _ => 4,
+    }
+}
+
+/// Writes `bytes` at byte `at` of `f`.
+fn write_at(f: &mut File, at: u64, bytes: &[u8]) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileExt;
+        f.write_all_at(bytes, at)
+    }
+    #[cfg(not(unix))]
+    {
+        use std::io::{Seek, SeekFrom};
+        f.seek(SeekFrom::Start(at))?;
+        f.write_all(bytes)
+    }
+}
+
 /// A streaming writer of a matrix given row by row, to any `Write`.
 ///
 /// The header is written first (the dimensions are known up front), then
@@ -630,21 +918,7 @@ impl<W: Write> RowWriter<W> {
         format: Format,
     ) -> Result<Self, MatrixError> {
         let mut out = BufWriter::with_capacity(1 << 20, out);
-        let mut h = String::from("#?RADIANCE\n");
-        for l in &header.lines {
-            h.push_str(l);
-            h.push('\n');
-        }
-        h.push_str(&format!("NROWS={rows}\nNCOLS={cols}\nNCOMP={ncomp}\n"));
-        if format != Format::Ascii {
-            h.push_str(if cfg!(target_endian = "big") {
-                "BigEndian=1\n"
-            } else {
-                "BigEndian=0\n"
-            });
-        }
-        h.push_str(&format!("FORMAT={}\n\n", format.header_name()));
-        out.write_all(h.as_bytes())?;
+        out.write_all(header_text(header, rows, cols, ncomp, format).as_bytes())?;
         Ok(RowWriter {
             out,
             cols,
@@ -746,22 +1020,7 @@ impl MatrixWriter {
         format: Format,
     ) -> Result<Self, MatrixError> {
         let path = path.as_ref().to_path_buf();
-        let dir = match path.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(".daylight-").suffix(".tmp");
-        #[cfg(unix)]
-        {
-            // tempfile's default is 0600; a result is a file like any
-            // other: 0666 less the process umask, as File::create gives.
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
-        }
-        let tmp = builder
-            .tempfile_in(&dir)
-            .map_err(|e| MatrixError::from(create_error(&dir, e)).in_file(&path))?;
+        let tmp = temp_beside(&path)?;
         let mut inner =
             RowWriter::new(tmp, rows, cols, ncomp, header, format).map_err(|e| e.in_file(&path))?;
         let (to_writer, bands) = std::sync::mpsc::sync_channel::<Vec<f32>>(2);
@@ -821,15 +1080,7 @@ impl MatrixWriter {
     /// moment, never a partial one.
     pub fn finish(mut self) -> Result<(), MatrixError> {
         let tmp = self.join()?;
-        match std::fs::remove_file(&self.path) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-                return Err(MatrixError::from(e).in_file(&self.path));
-            }
-            _ => {}
-        }
-        tmp.persist(&self.path)
-            .map_err(|e| MatrixError::from(e.error).in_file(&self.path))?;
-        Ok(())
+        persist_over(tmp, &self.path)
     }
 }
 
@@ -886,6 +1137,90 @@ mod tests {
 
     fn parse(text: &str) -> Result<(Matrix, Header), MatrixError> {
         read_from(text.as_bytes())
+    }
+
+    #[test]
+    fn block_writes_in_any_order_make_the_file_write_makes() {
+        // A 5 x 7 RGB matrix written as two bands of columns (the second
+        // first) and the first band in two pieces of rows, against `write`.
+        let m = Matrix::from_fn::<3>(5, 7, |r, c| {
+            [r as f32 * 10.0 + c as f32, -(c as f32), 0.5 * r as f32]
+        });
+        let dir = tempfile::tempdir().unwrap();
+        let header = Header::with_command("test blocks");
+        for format in [Format::Float, Format::Double] {
+            let whole = dir.path().join("whole.mtx");
+            write(&whole, &m, &header, format).unwrap();
+            let blocks = dir.path().join(format!("blocks-{}.mtx", format.header_name()));
+            let mut w = BlockWriter::create(&blocks, 5, 7, 3, &header, format).unwrap();
+            let mr = &m;
+            let block = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| -> Vec<f32> {
+                let mut v = Vec::new();
+                for r in rows {
+                    for c in cols.clone() {
+                        v.extend_from_slice(mr.element(r, c));
+                    }
+                }
+                v
+            };
+            w.write_block(0, 4, 3, &block(0..5, 4..7)).unwrap();
+            w.write_block(2, 0, 4, &block(2..5, 0..4)).unwrap();
+            w.write_block(0, 0, 4, &block(0..2, 0..4)).unwrap();
+            let mut row = Vec::new();
+            w.read_row(3, &mut row).unwrap();
+            assert_eq!(row, m.row(3));
+            assert!(!blocks.exists(), "renamed only when finished");
+            w.finish().unwrap();
+            assert_eq!(
+                std::fs::read(&whole).unwrap(),
+                std::fs::read(&blocks).unwrap()
+            );
+        }
+    }
+
+    #[test]
+    fn a_block_writer_refuses_non_finite_values_and_unwritten_blocks() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("b.mtx");
+        let h = Header::default();
+        let mut w = BlockWriter::create(&path, 2, 3, 1, &h, Format::Float).unwrap();
+        let e = w.write_block(1, 1, 2, &[1.0, f32::NAN]).unwrap_err();
+        assert!(
+            matches!(
+                e.kind,
+                ErrorKind::NonFinite {
+                    position: Some((1, 2, 0)),
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        w.write_block(0, 0, 3, &[1.0, 2.0, 3.0]).unwrap();
+        // A block outside the matrix.
+        assert!(w.write_block(1, 2, 2, &[1.0, 2.0]).is_err());
+        let e = w.finish().unwrap_err();
+        assert!(e.to_string().contains("3 of 6 values"), "{e}");
+        assert!(!path.exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            0,
+            "no temporary left"
+        );
+        assert!(BlockWriter::create(&path, 1, 1, 1, &h, Format::Ascii).is_err());
+    }
+
+    #[test]
+    fn a_header_alone_is_read_and_checked_against_the_length() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.mtx");
+        let m = Matrix::zeros(4, 2, 3);
+        write(&path, &m, &Header::with_command("x"), Format::Float).unwrap();
+        let h = read_header_of(&path).unwrap();
+        assert_eq!((h.rows, h.cols, h.ncomp), (Some(4), Some(2), Some(3)));
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
+        let e = read_header_of(&path).unwrap_err();
+        assert!(matches!(e.kind, ErrorKind::Size { .. }), "{e}");
     }
 
     #[test]
