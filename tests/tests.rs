@@ -32,6 +32,8 @@ mod outputs;
 mod examples;
 // Meaningless or oversized settings refused before tracing (issue 20).
 mod reliability;
+// Large grids: block-by-block products, outputs sized for them, the plan's estimates (issue 23).
+mod grids;
 // A closed standard output ends commands quietly (`daylight ... | head -1`).
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).

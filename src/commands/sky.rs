@@ -64,7 +64,7 @@ pub struct Args {
     #[arg(long)]
     compact: bool,
     /// Refuse a matrix larger than this many GB in memory, before
-    /// computing it [default: half of the physical memory].
+    /// computing it [default: a third of the physical memory, as `simulation.max_memory_gb`].
     #[arg(long, value_name = "GB")]
     max_memory_gb: Option<f64>,
     /// Print help.

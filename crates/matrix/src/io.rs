@@ -1151,7 +1151,9 @@ mod tests {
         for format in [Format::Float, Format::Double] {
             let whole = dir.path().join("whole.mtx");
             write(&whole, &m, &header, format).unwrap();
-            let blocks = dir.path().join(format!("blocks-{}.mtx", format.header_name()));
+            let blocks = dir
+                .path()
+                .join(format!("blocks-{}.mtx", format.header_name()));
             let mut w = BlockWriter::create(&blocks, 5, 7, 3, &header, format).unwrap();
             let mr = &m;
             let block = |rows: std::ops::Range<usize>, cols: std::ops::Range<usize>| -> Vec<f32> {

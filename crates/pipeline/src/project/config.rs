@@ -170,9 +170,15 @@ pub struct Simulation {
     #[serde(default)]
     pub sun_bsdf: SunBsdf,
     /// The most memory a run may use, in GB (10^9 bytes): the plan
-    /// estimates every stage's peak and refuses a run that would not fit.
-    /// Default: half of this machine's physical memory.
+    /// estimates every stage's peak, sizes the products' blocks of sensors
+    /// to fit, and refuses a run that would not fit.
+    /// Default: a third of this machine's physical memory.
     pub max_memory_gb: Option<f64>,
+    /// Sensors per block of the products (the annual multiply, metrics and
+    /// outputs run a block at a time). Default: the most that
+    /// `max_memory_gb` allows. Each sensor's results are the same, bit for
+    /// bit, whatever the block size; only memory and time change.
+    pub block_sensors: Option<usize>,
 }
 
 /// The BSDF of the five-phase sun term (`simulation.sun_bsdf`).
@@ -252,6 +258,41 @@ pub struct Output {
     /// Resolve the direct sun (five-phase): for ASE, glare and sun patches.
     #[serde(default)]
     pub direct_sun: bool,
+    /// The per-hour CSV of each sensor grid (`<grid>.ill.csv`): auto
+    /// (default: written for grids of at most [`CSV_AUTO_MAX_SENSORS`]
+    /// sensors, with a notice for larger ones), always, or never. The
+    /// binary `<grid>.ill.mtx` holds the same values.
+    #[serde(default)]
+    pub csv: CsvOutput,
+}
+
+/// The largest grid whose CSV `output.csv = "auto"` writes: 10,000
+/// sensors is 10,003 columns by 8,760 rows, about 0.4 GB of text, already
+/// more than a spreadsheet opens.
+pub const CSV_AUTO_MAX_SENSORS: usize = 10_000;
+
+/// When the per-hour CSV of a sensor grid is written (`output.csv`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum CsvOutput {
+    /// For grids of at most [`CSV_AUTO_MAX_SENSORS`] sensors.
+    #[default]
+    Auto,
+    /// For every grid.
+    Always,
+    /// For no grid.
+    Never,
+}
+
+impl CsvOutput {
+    /// Whether a grid of `sensors` sensors gets its CSV.
+    pub fn writes(self, sensors: usize) -> bool {
+        match self {
+            CsvOutput::Auto => sensors <= CSV_AUTO_MAX_SENSORS,
+            CsvOutput::Always => true,
+            CsvOutput::Never => false,
+        }
+    }
 }
 
 impl Default for Output {
@@ -259,6 +300,7 @@ impl Default for Output {
         Output {
             dir: default_dir(),
             direct_sun: false,
+            csv: CsvOutput::Auto,
         }
     }
 }

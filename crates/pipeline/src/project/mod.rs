@@ -28,10 +28,10 @@ mod run;
 use std::path::{Path, PathBuf};
 
 pub use plan::{
-    default_memory_limit, physical_memory, Grid, GridKind, MethodChoice, Plan, PlanWindow,
-    ShadingState, SkyKind, Unit, UnitKind,
+    default_memory_limit, free_disk, physical_memory, Grid, GridKind, MethodChoice, Plan,
+    PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind,
 };
-pub use run::{Observer, StageReport, Summary};
+pub use run::{Observer, SensorBlock, StageReport, Summary};
 
 /// Errors of a project: each names the file (and key or line) involved.
 #[derive(Debug, thiserror::Error)]

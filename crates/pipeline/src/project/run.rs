@@ -1,5 +1,17 @@
 //! Running a plan: each unit from the cache or computed, then the outputs,
 //! written atomically, and a summary of what ran.
+//!
+//! Memory does not grow with the number of sensors: a traced unit's rows go
+//! to the cache and are dropped, and the products of a sensor grid run a
+//! block of sensors at a time ([`Plan::resources`]' `block_sensors`,
+//! derived from `simulation.max_memory_gb`): the block's rows are read back
+//! from the cache, multiplied, and its columns of the hours x sensors
+//! results written in place ([`daylight_matrix::io::BlockWriter`]); the
+//! per-hour CSV is written from the finished matrix a row at a time. Each
+//! output value depends on its own sensor's rows only, summed in the same
+//! order, so the files are the same bit for bit whatever the block size.
+//! Views are one block for now; their pixel bands (issue 16) are blocks of
+//! senders the same way ([`Plan::load_block`]).
 
 use std::io::Write as _;
 use std::path::Path;
@@ -36,6 +48,31 @@ pub trait Observer {
     fn cancelled(&self) -> bool {
         false
     }
+    /// A block of a sensor grid's annual results is done, in the same
+    /// pass that writes it: where per-sensor metrics accumulate.
+    fn sensor_block(&mut self, block: &SensorBlock<'_>) {
+        let _ = block;
+    }
+}
+
+/// One block of a sensor grid's annual results, as the products made it:
+/// sensors `first .. first + sensors`, each sensor's hours contiguous
+/// (sensor-major lux, the layout of
+/// `daylight_metrics::illuminance::Annual::from_sensor_major`), so that
+/// per-sensor metrics are computed block by block.
+pub struct SensorBlock<'a> {
+    /// The grid's name.
+    pub grid: &'a str,
+    /// Its first sensor.
+    pub first: usize,
+    /// Sensors in the block.
+    pub sensors: usize,
+    /// Time steps per sensor (every weather record).
+    pub steps: usize,
+    /// Illuminance in lux, `sensors x steps`.
+    pub illuminance: &'a [f32],
+    /// Five-phase: the direct sun alone (Cds . Ssun), `sensors x steps`.
+    pub direct: Option<&'a [f32]>,
 }
 
 /// What one stage did.
@@ -101,16 +138,12 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     Ok(())
 }
 
-/// The matrices the units made, by kind.
+/// The matrices every block shares: skies, D and D . S. (The traced
+/// rows of the grids stay in the cache, read a block at a time.)
 #[derive(Default)]
 struct Results {
     sky: Option<Matrix>,
     sky_direct: Option<Matrix>,
-    /// Per grid: row blocks of DC, V, Vd and Cds, in sender order.
-    dc: Vec<Vec<Matrix>>,
-    v: Vec<Vec<Matrix>>,
-    vd: Vec<Vec<Matrix>>,
-    cds: Vec<Vec<WindowSunCoefficients>>,
     /// Per window: D and Dd.
     d: Vec<Option<Matrix>>,
     dd: Vec<Option<Matrix>>,
@@ -128,8 +161,74 @@ struct Transmissions {
     sun: Vec<Vec<Vec<f64>>>,
 }
 
-fn stack(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
-    Ok(Matrix::stack_rows(blocks)?)
+/// The traced coefficients of a block of a grid's senders: the rows of
+/// the units that cover them, by kind (those of the plan's method).
+struct Block {
+    /// The block's first sender.
+    first: usize,
+    /// Its senders.
+    len: usize,
+    dc: Option<Matrix>,
+    v: Option<Matrix>,
+    vd: Option<Matrix>,
+    /// Sun coefficients, senders numbered from the block's first.
+    cds: Option<WindowSunCoefficients>,
+}
+
+/// Rows `rows` of `m`.
+fn row_range(m: &Matrix, rows: std::ops::Range<usize>) -> Result<Matrix, ProjectError> {
+    if rows.start == 0 && rows.end == m.rows() {
+        return Ok(m.clone());
+    }
+    let w = m.cols() * m.ncomp();
+    Ok(Matrix::from_vec(
+        rows.len(),
+        m.cols(),
+        m.ncomp(),
+        m.data()[rows.start * w..rows.end * w].to_vec(),
+    )?)
+}
+
+/// The rows of senders `senders` of `c` (local sender numbers), renumbered
+/// from 0.
+fn sun_rows(c: WindowSunCoefficients, senders: std::ops::Range<usize>) -> WindowSunCoefficients {
+    if senders.start == 0 && senders.end == c.senders() {
+        return c;
+    }
+    let keep: Vec<usize> = (0..c.rows.len())
+        .filter(|&r| senders.contains(&(c.rows[r][0] as usize)))
+        .collect();
+    let suns = c.values.cols();
+    let mut values = Matrix::zeros(keep.len(), suns, 3);
+    let mut rows = Vec::with_capacity(keep.len());
+    for (i, &r) in keep.iter().enumerate() {
+        let [sender, w, p] = c.rows[r];
+        rows.push([sender - senders.start as u32, w, p]);
+        values.row_mut(i).copy_from_slice(c.values.row(r));
+    }
+    WindowSunCoefficients { rows, values }
+}
+
+/// Per-patch sun coefficients one after the other, senders renumbered.
+fn stack_sun_rows(
+    parts: Vec<WindowSunCoefficients>,
+) -> Result<WindowSunCoefficients, ProjectError> {
+    if parts.len() == 1 {
+        return Ok(parts.into_iter().next().expect("one part"));
+    }
+    let mut rows = Vec::new();
+    let mut first = 0u32;
+    let mut values = Vec::with_capacity(parts.len());
+    for p in parts {
+        let n = p.senders() as u32;
+        rows.extend(p.rows.iter().map(|&[s, w, q]| [s + first, w, q]));
+        first += n;
+        values.push(p.values);
+    }
+    Ok(WindowSunCoefficients {
+        rows,
+        values: Matrix::stack_rows(&values)?,
+    })
 }
 
 /// `dst[:, cols[j]] += sign * src[:, j]`.
@@ -179,10 +278,6 @@ impl Plan {
         let mut results = super::publish::Results::open(&self.out_dir, &self.cache_dir)?;
         let mut stages = Vec::new();
         let mut res = Results {
-            dc: vec![Vec::new(); self.grids.len()],
-            v: vec![Vec::new(); self.grids.len()],
-            vd: vec![Vec::new(); self.grids.len()],
-            cds: vec![Vec::new(); self.grids.len()],
             d: vec![None; self.windows.len()],
             dd: vec![None; self.windows.len()],
             ds: vec![None; self.windows.len()],
@@ -210,8 +305,14 @@ impl Plan {
                         ts = Some(self.transmissions()?);
                     }
                     let ts = ts.as_ref().expect("read above");
-                    outputs.extend(self.product(*grid, &res, ts, backend, &mut results)?);
+                    let engines: (&dyn Backend, &dyn TraceBackend) = (backend, tracer);
+                    outputs.extend(self.product(*grid, &res, ts, engines, &mut results, obs)?);
                     false
+                }
+                // A grid's traced rows go to the cache and are dropped: the
+                // products read them back a block at a time.
+                UnitKind::Dc { .. } | UnitKind::View { .. } | UnitKind::Sun { .. } => {
+                    self.trace_unit(u, tracer, obs)?
                 }
                 // With every D . S in the cache, the products need neither
                 // the skies nor D: they are not read (a D . S found unusable
@@ -232,15 +333,6 @@ impl Plan {
                     match u.kind {
                         UnitKind::Sky(SkyKind::Full) => res.sky = Some(m),
                         UnitKind::Sky(SkyKind::Direct) => res.sky_direct = Some(m),
-                        UnitKind::Dc { grid, .. } => res.dc[grid].push(m),
-                        UnitKind::View {
-                            grid,
-                            direct: false,
-                            ..
-                        } => res.v[grid].push(m),
-                        UnitKind::View {
-                            grid, direct: true, ..
-                        } => res.vd[grid].push(m),
                         UnitKind::Daylight {
                             window,
                             direct: false,
@@ -249,15 +341,11 @@ impl Plan {
                             window,
                             direct: true,
                         } => res.dd[window] = Some(m),
-                        UnitKind::Sun { grid, .. } => {
-                            res.cds[grid].push(WindowSunCoefficients::from_matrix(&m).map_err(
-                                |e| ProjectError::Cache {
-                                    path: u.cache_file(&self.cache_dir),
-                                    message: e.to_string(),
-                                },
-                            )?)
-                        }
-                        UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => {
+                        UnitKind::Product { .. }
+                        | UnitKind::DaylightSky { .. }
+                        | UnitKind::Dc { .. }
+                        | UnitKind::View { .. }
+                        | UnitKind::Sun { .. } => {
                             unreachable!("handled above")
                         }
                     }
@@ -377,6 +465,103 @@ impl Plan {
         let m = backend.multiply(&d, &sky)?;
         io::write(&path, &m, &self.header(&u.description), Format::Float)?;
         Ok((m, false))
+    }
+
+    /// A traced unit of a grid: left in the cache if its file is there
+    /// and whole (its header's shape and length; the products read it in
+    /// full and recompute it if it is not usable after all), else traced
+    /// and written to the cache. Returns whether it was cached.
+    fn trace_unit(
+        &self,
+        u: &Unit,
+        tracer: &dyn TraceBackend,
+        obs: &mut dyn Observer,
+    ) -> Result<bool, ProjectError> {
+        let path = u.cache_file(&self.cache_dir);
+        if u.cached || path.exists() {
+            if let Ok(h) = io::read_header_of(&path) {
+                let (rows, cols) = self.expected_shape(&u.kind);
+                let fits = match &u.kind {
+                    UnitKind::Sun { .. } => h.cols == Some(cols) && h.rows >= Some(rows),
+                    _ => h.rows == Some(rows) && h.cols == Some(cols),
+                };
+                if fits && h.ncomp == Some(3) {
+                    return Ok(true);
+                }
+            }
+        }
+        let m = self.compute(u, tracer, obs)?;
+        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        Ok(false)
+    }
+
+    /// The traced coefficients of senders `range` of grid `grid`: the rows
+    /// of every unit that covers them, from the cache (a unit whose file
+    /// is unusable is traced again).
+    fn load_block(
+        &self,
+        grid: usize,
+        range: std::ops::Range<usize>,
+        tracer: &dyn TraceBackend,
+        obs: &mut dyn Observer,
+    ) -> Result<Block, ProjectError> {
+        let mut dc = Vec::new();
+        let mut v = Vec::new();
+        let mut vd = Vec::new();
+        let mut cds = Vec::new();
+        for u in &self.units {
+            let senders = match &u.kind {
+                UnitKind::Dc { grid: g, senders }
+                | UnitKind::View {
+                    grid: g, senders, ..
+                }
+                | UnitKind::Sun { grid: g, senders }
+                    if *g == grid =>
+                {
+                    senders
+                }
+                _ => continue,
+            };
+            let (lo, hi) = (range.start.max(senders.start), range.end.min(senders.end));
+            if lo >= hi {
+                continue;
+            }
+            let local = lo - senders.start..hi - senders.start;
+            let (m, _) = self.matrix_unit(u, tracer, obs)?;
+            match &u.kind {
+                UnitKind::Dc { .. } => dc.push(row_range(&m, local)?),
+                UnitKind::View { direct: false, .. } => v.push(row_range(&m, local)?),
+                UnitKind::View { direct: true, .. } => vd.push(row_range(&m, local)?),
+                _ => {
+                    let c = WindowSunCoefficients::from_matrix(&m).map_err(|e| {
+                        ProjectError::Cache {
+                            path: u.cache_file(&self.cache_dir),
+                            message: e.to_string(),
+                        }
+                    })?;
+                    cds.push(sun_rows(c, local));
+                }
+            }
+        }
+        let stacked = |parts: Vec<Matrix>| -> Result<Option<Matrix>, ProjectError> {
+            Ok(match parts.len() {
+                0 => None,
+                1 => parts.into_iter().next(),
+                _ => Some(Matrix::stack_rows(&parts)?),
+            })
+        };
+        Ok(Block {
+            first: range.start,
+            len: range.len(),
+            dc: stacked(dc)?,
+            v: stacked(v)?,
+            vd: stacked(vd)?,
+            cds: if cds.is_empty() {
+                None
+            } else {
+                Some(stack_sun_rows(cds)?)
+            },
+        })
     }
 
     fn matrix_unit(
@@ -668,7 +853,7 @@ impl Plan {
     fn add_sun_term(
         &self,
         e: &mut Matrix,
-        cds: &[WindowSunCoefficients],
+        cds: &WindowSunCoefficients,
         ts: &Transmissions,
         cols: &[usize],
     ) {
@@ -695,11 +880,7 @@ impl Plan {
             let factor = |w: u32, p: u32, c: usize| -> f64 {
                 ts.sun[w as usize][states[w as usize]][p as usize * nsuns + c]
             };
-            let mut first = 0;
-            for part in cds {
-                part.apply(e, first, hours, &factor);
-                first += part.senders();
-            }
+            cds.apply(e, 0, hours, &factor);
         }
     }
 
@@ -708,26 +889,41 @@ impl Plan {
     /// (Cds . Ssun, what ASE counts).
     fn hourly(
         &self,
-        grid: usize,
+        block: &Block,
         res: &Results,
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
+        let missing = |what: &str| {
+            daylight_matrix::MatrixError::dimensions(format!(
+                "no {what} rows for senders {}..{}",
+                block.first,
+                block.first + block.len
+            ))
+        };
         Ok(match self.method.method {
             Method::TwoPhase => {
                 let sky = res.sky.as_ref().expect("the sky unit comes first");
-                let dc = stack(&res.dc[grid])?;
-                (backend.multiply(&dc, &sky.select_columns(cols))?, None)
+                let dc = block.dc.as_ref().ok_or_else(|| missing("DC"))?;
+                let every =
+                    cols.len() == sky.cols() && cols.iter().enumerate().all(|(j, &c)| j == c);
+                if every {
+                    (backend.multiply(dc, sky)?, None)
+                } else {
+                    (backend.multiply(dc, &sky.select_columns(cols))?, None)
+                }
             }
             Method::ThreePhase => {
-                let v = stack(&res.v[grid])?;
-                (self.phases(&[(&v, &res.ds, 1.0)], ts, cols, backend)?, None)
+                let v = block.v.as_ref().ok_or_else(|| missing("V"))?;
+                (self.phases(&[(v, &res.ds, 1.0)], ts, cols, backend)?, None)
             }
             _ => {
-                let (v, vd) = (stack(&res.v[grid])?, stack(&res.vd[grid])?);
+                let v = block.v.as_ref().ok_or_else(|| missing("V"))?;
+                let vd = block.vd.as_ref().ok_or_else(|| missing("Vd"))?;
+                let cds = block.cds.as_ref().ok_or_else(|| missing("Cds"))?;
                 let mut e = self.phases(
-                    &[(&v, &res.ds, 1.0), (&vd, &res.dsd, -1.0)],
+                    &[(v, &res.ds, 1.0), (vd, &res.dsd, -1.0)],
                     ts,
                     cols,
                     backend,
@@ -735,7 +931,7 @@ impl Plan {
                 // The direct sun is gathered once: added to E and kept
                 // alone (for ASE).
                 let mut esun = Matrix::zeros(e.rows(), cols.len(), 3);
-                self.add_sun_term(&mut esun, &res.cds[grid], ts, cols);
+                self.add_sun_term(&mut esun, cds, ts, cols);
                 for (x, y) in e.data_mut().iter_mut().zip(esun.data()) {
                     *x += y;
                 }
@@ -750,39 +946,15 @@ impl Plan {
         grid: usize,
         res: &Results,
         ts: &Transmissions,
-        backend: &dyn Backend,
+        (backend, tracer): (&dyn Backend, &dyn TraceBackend),
         out: &mut super::publish::Results,
+        obs: &mut dyn Observer,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
         let mut written = Vec::new();
         match &g.kind {
             GridKind::Sensors => {
-                let steps: Vec<usize> = (0..self.weather.records.len()).collect();
-                let (e, direct) = self.hourly(grid, res, ts, &steps, backend)?;
-                if let Some(direct) = direct {
-                    // The direct sun alone, for ASE (IES LM-83).
-                    let name = format!("{}.direct.ill.mtx", g.name);
-                    io::write(
-                        out.staged(&name),
-                        &direct.to_photometric()?.transpose(),
-                        &self.header("direct-sun illuminance in lux (Cds . Ssun), hours x sensors"),
-                        Format::Float,
-                    )?;
-                    written.push(out.published(&name).display().to_string());
-                }
-                let e = e.to_photometric()?;
-                let ill = e.transpose(); // hours x sensors, as .ill files
-                let mtx = format!("{}.ill.mtx", g.name);
-                io::write(
-                    out.staged(&mtx),
-                    &ill,
-                    &self.header("illuminance in lux, hours x sensors"),
-                    Format::Float,
-                )?;
-                let csv = format!("{}.ill.csv", g.name);
-                write_atomic(&out.staged(&csv), self.csv(&ill, &steps).as_bytes())?;
-                written.push(out.published(&mtx).display().to_string());
-                written.push(out.published(&csv).display().to_string());
+                return self.sensor_products(grid, res, ts, (backend, tracer), out, obs);
             }
             GridKind::View {
                 xres,
@@ -794,7 +966,10 @@ impl Plan {
                 if hours.is_empty() {
                     return Ok(written);
                 }
-                let (e, _) = self.hourly(grid, res, ts, hours, backend)?;
+                // One block of every pixel (issue 16 makes them bands).
+                let block = self.load_block(grid, 0..g.senders.len(), tracer, obs)?;
+                let (e, _) = self.hourly(&block, res, ts, hours, backend)?;
+                drop(block);
                 for (j, &rec) in hours.iter().enumerate() {
                     let r = &self.weather.records[rec];
                     let ext = match format {
@@ -826,24 +1001,137 @@ impl Plan {
         Ok(written)
     }
 
-    /// `month,day,hour,<sensor 0>,...` with one line per time step, lux.
-    fn csv(&self, ill: &Matrix, hours: &[usize]) -> String {
+    /// The annual illuminance of a sensor grid, a block of sensors at a
+    /// time: `<grid>.ill.mtx` (hours x sensors, lux), in five-phase
+    /// `<grid>.direct.ill.mtx` (the direct sun alone, for ASE), each block
+    /// a band of their columns written in place, and the CSV (if
+    /// `output.csv` writes it for this grid) from the finished matrix.
+    fn sensor_products(
+        &self,
+        grid: usize,
+        res: &Results,
+        ts: &Transmissions,
+        (backend, tracer): (&dyn Backend, &dyn TraceBackend),
+        out: &mut super::publish::Results,
+        obs: &mut dyn Observer,
+    ) -> Result<Vec<String>, ProjectError> {
+        let g = &self.grids[grid];
+        let n = g.senders.len();
+        let steps: Vec<usize> = (0..self.weather.records.len()).collect();
+        let five = self.method.method == Method::FivePhase;
+        let mtx = format!("{}.ill.mtx", g.name);
+        let direct_name = format!("{}.direct.ill.mtx", g.name);
+        let mut ill = io::BlockWriter::create(
+            out.staged(&mtx),
+            steps.len(),
+            n,
+            1,
+            &self.header("illuminance in lux, hours x sensors"),
+            Format::Float,
+        )?;
+        let mut direct = if five {
+            Some(io::BlockWriter::create(
+                out.staged(&direct_name),
+                steps.len(),
+                n,
+                1,
+                &self.header("direct-sun illuminance in lux (Cds . Ssun), hours x sensors"),
+                Format::Float,
+            )?)
+        } else {
+            None
+        };
+        let size = self.resources.block_sensors.clamp(1, n.max(1));
+        let blocks = n.div_ceil(size);
+        if blocks > 1 {
+            obs.start(
+                &format!("{}: {blocks} blocks of {size} sensors", g.name),
+                blocks as u64,
+            );
+        }
+        for (i, first) in (0..n).step_by(size).enumerate() {
+            if obs.cancelled() {
+                return Err(ProjectError::Cancelled);
+            }
+            let range = first..(first + size).min(n);
+            let block = self.load_block(grid, range.clone(), tracer, obs)?;
+            let (e, esun) = self.hourly(&block, res, ts, &steps, backend)?;
+            drop(block);
+            let e = e.to_photometric()?;
+            let esun = esun.map(|m| m.to_photometric()).transpose()?;
+            ill.write_block(0, first, range.len(), e.transpose().data())?;
+            if let (Some(w), Some(d)) = (direct.as_mut(), esun.as_ref()) {
+                w.write_block(0, first, range.len(), d.transpose().data())?;
+            }
+            obs.sensor_block(&SensorBlock {
+                grid: &g.name,
+                first,
+                sensors: range.len(),
+                steps: steps.len(),
+                illuminance: e.data(),
+                direct: esun.as_ref().map(Matrix::data),
+            });
+            if blocks > 1 {
+                obs.progress(i as u64 + 1);
+            }
+        }
+        let mut written = Vec::new();
+        if let Some(w) = direct {
+            w.finish()?;
+            written.push(out.published(&direct_name).display().to_string());
+        }
+        let csv = format!("{}.ill.csv", g.name);
+        let with_csv = self.csv.writes(n);
+        if with_csv {
+            self.write_csv(&out.staged(&csv), &mut ill, n, &steps)?;
+        }
+        ill.finish()?;
+        written.push(out.published(&mtx).display().to_string());
+        if with_csv {
+            written.push(out.published(&csv).display().to_string());
+        }
+        Ok(written)
+    }
+
+    /// `month,day,hour,<sensor 0>,...` with one line per time step, lux,
+    /// read back from the hours x sensors matrix a row at a time.
+    fn write_csv(
+        &self,
+        path: &Path,
+        ill: &mut io::BlockWriter,
+        sensors: usize,
+        hours: &[usize],
+    ) -> Result<(), ProjectError> {
+        use std::fmt::Write as _;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp);
         let mut s = String::from("month,day,hour");
-        for i in 0..ill.cols() {
-            s += &format!(",s{i}");
+        for i in 0..sensors {
+            let _ = write!(s, ",s{i}");
         }
         s.push('\n');
-        for t in 0..ill.rows() {
-            let r = hours.get(t).map(|&i| &self.weather.records[i]);
-            match r {
-                Some(r) => s += &format!("{},{},{}", r.month, r.day, r.hour),
-                None => s += &format!(",,{t}"),
-            }
-            for v in ill.row(t) {
-                s += &format!(",{v:.1}");
+        let mut row = Vec::new();
+        for (t, &rec) in hours.iter().enumerate() {
+            let r = &self.weather.records[rec];
+            let _ = write!(s, "{},{},{}", r.month, r.day, r.hour);
+            ill.read_row(t, &mut row)?;
+            for v in &row {
+                let _ = write!(s, ",{v:.1}");
             }
             s.push('\n');
+            w.write_all(s.as_bytes()).map_err(io_err(path))?;
+            s.clear();
         }
-        s
+        w.write_all(s.as_bytes()).map_err(io_err(path))?;
+        let tmp = w.into_inner().map_err(|e| ProjectError::Io {
+            path: path.to_path_buf(),
+            source: e.into_error(),
+        })?;
+        tmp.persist(path).map_err(|e| ProjectError::Io {
+            path: path.to_path_buf(),
+            source: e.error,
+        })?;
+        Ok(())
     }
 }

@@ -40,11 +40,13 @@ use daylight_sky::weather::{self, Weather};
 use daylight_sky::{SkyOptions, SunEntry};
 use daylight_trace::{load_scene, Sender, TraceParams, TraceScene, Window};
 
-use super::config::{ImageFormat, Method, SunBsdf};
+use super::config::{CsvOutput, ImageFormat, Method, SunBsdf};
 use super::{Project, ProjectError};
 use crate::backend::Choice;
 
-pub use resources::{default_memory_limit, human, physical_memory, Resources};
+pub use resources::{
+    default_memory_limit, free_disk, human, physical_memory, Resources, StageEstimate,
+};
 
 /// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
 pub(crate) const SUN_SUBDIVISION: usize = 6;
@@ -236,6 +238,7 @@ pub struct Plan {
     pub(super) warnings: Vec<String>,
     pub(super) notes: Vec<String>,
     pub(super) resources: Resources,
+    pub(super) csv: CsvOutput,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -309,6 +312,21 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     }
 
     let grids = grids::read_grids(p, &weather, settings.params)?;
+    for g in &grids {
+        let n = g.grid.senders.len();
+        if g.grid.kind == GridKind::Sensors
+            && c.output.csv == CsvOutput::Auto
+            && !c.output.csv.writes(n)
+        {
+            notes.push(format!(
+                "grid {}: {n} sensors, more than output.csv = \"auto\" writes as CSV ({}): \
+                 {}.ill.mtx only (set output.csv = \"always\" for the CSV)",
+                g.grid.name,
+                super::config::CSV_AUTO_MAX_SENSORS,
+                g.grid.name
+            ));
+        }
+    }
 
     let out_dir = p.dir.join(&c.output.dir);
     let cache_dir = out_dir.join("cache");
@@ -373,35 +391,75 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         notes,
         // Estimated below, from the plan itself.
         resources: Resources::default(),
+        csv: c.output.csv,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,
         None => resources::default_memory_limit(),
     };
-    let r = resources::estimate(&plan, limit);
+    let r = resources::estimate(&plan, limit, sim.block_sensors);
+    let limit_text = format!(
+        "{}{}",
+        human(r.memory_limit),
+        if sim.max_memory_gb.is_none() {
+            format!(", a third of this machine's {}", human(physical_memory()))
+        } else {
+            String::new()
+        }
+    );
+    let totals = format!(
+        "estimated cache {}, results {}",
+        human(r.cache),
+        human(r.results)
+    );
+    let has_sensors = plan.grids.iter().any(|g| g.kind == GridKind::Sensors);
+    if has_sensors && r.block_sensors == 0 {
+        let shared = r
+            .stages
+            .iter()
+            .find(|s| s.name.starts_with("products of"))
+            .map_or(0, |s| s.memory);
+        return Err(ProjectError::Config {
+            path: p.path.clone(),
+            message: format!(
+                "the run needs an estimated {} of memory for what every block of sensors \
+                 shares (the skies, D . S, the scene): not even one sensor's annual products \
+                 fit in simulation.max_memory_gb ({limit_text}); make the sky smaller or raise \
+                 simulation.max_memory_gb ({totals})",
+                human(shared),
+            ),
+        });
+    }
     if r.peak_memory > r.memory_limit {
         let stage = r
             .stages
             .iter()
-            .max_by_key(|s| s.1)
-            .map_or("", |s| s.0.as_str());
+            .max_by_key(|s| s.memory)
+            .map_or("", |s| s.name.as_str());
         return Err(ProjectError::Config {
             path: p.path.clone(),
             message: format!(
                 "the run needs an estimated {} of memory at its peak ({stage}), more than \
-                 simulation.max_memory_gb allows ({}{}); make the sky, the grids or the views \
-                 smaller, or raise simulation.max_memory_gb (estimated cache {}, results {})",
+                 simulation.max_memory_gb allows ({limit_text}); make the sky, the views or \
+                 simulation.block_sensors smaller, or raise simulation.max_memory_gb ({totals})",
                 human(r.peak_memory),
-                human(r.memory_limit),
-                if sim.max_memory_gb.is_none() {
-                    format!(", half of this machine's {}", human(physical_memory()))
-                } else {
-                    String::new()
-                },
-                human(r.cache),
-                human(r.results),
             ),
         });
+    }
+    if let Some(free) = r.disk_free {
+        if r.disk_needed > free {
+            return Err(ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "the run needs an estimated {} of disk ({totals}), more than the {} free \
+                     for {}; set output.dir to a larger disk, output.csv = \"never\", or use \
+                     smaller grids",
+                    human(r.disk_needed),
+                    human(free),
+                    plan.out_dir.display(),
+                ),
+            });
+        }
     }
     plan.resources = r;
     Ok(plan)
@@ -562,7 +620,44 @@ impl Plan {
             self.units.len(),
             total.max(1.0)
         );
+        // A large grid's traced units are one line per grid and kind.
+        let many = self.units.len() > 64;
+        let group = |k: &UnitKind| match k {
+            UnitKind::Dc { grid, .. } => Some((*grid, "DC")),
+            UnitKind::View {
+                grid,
+                direct: false,
+                ..
+            } => Some((*grid, "V")),
+            UnitKind::View {
+                grid, direct: true, ..
+            } => Some((*grid, "Vd")),
+            UnitKind::Sun { grid, .. } => Some((*grid, "Cds")),
+            _ => None,
+        };
+        let mut listed = std::collections::HashSet::new();
         for u in &self.units {
+            if let Some(g) = group(&u.kind).filter(|_| many) {
+                if !listed.insert(g) {
+                    continue;
+                }
+                let mine: Vec<&Unit> = self
+                    .units
+                    .iter()
+                    .filter(|x| group(&x.kind) == Some(g))
+                    .collect();
+                let cached = mine.iter().filter(|x| x.cached).count();
+                let _ = writeln!(
+                    s,
+                    "  [{cached} cached, {} to run] {} {}: {} units, the first {}",
+                    mine.len() - cached,
+                    g.1,
+                    self.grids[g.0].name,
+                    mine.len(),
+                    u.description
+                );
+                continue;
+            }
             let _ = writeln!(
                 s,
                 "  [{}] {} ({})",
@@ -574,11 +669,33 @@ impl Plan {
         let r = self.resources();
         let _ = writeln!(
             s,
+            "estimates per stage (memory at its peak, cache, results):"
+        );
+        for st in &r.stages {
+            let _ = writeln!(
+                s,
+                "  {:>8} {:>8} {:>8}  {}",
+                human(st.memory),
+                human(st.cache),
+                human(st.results),
+                st.name
+            );
+        }
+        let _ = writeln!(
+            s,
             "estimated peak memory {} (limit {}, simulation.max_memory_gb), cache {}, results {}",
             human(r.peak_memory),
             human(r.memory_limit),
             human(r.cache),
             human(r.results)
+        );
+        let _ = writeln!(
+            s,
+            "disk: the run writes an estimated {}{}",
+            human(r.disk_needed),
+            r.disk_free
+                .map(|f| format!(" ({} free for {})", human(f), self.out_dir.display()))
+                .unwrap_or_default()
         );
         let _ = writeln!(s, "outputs in {}:", self.out_dir.display());
         for g in &self.grids {
@@ -586,7 +703,12 @@ impl Plan {
                 GridKind::Sensors => {
                     let _ = writeln!(
                         s,
-                        "  {0}.ill.csv, {0}.ill.mtx (hours x sensors, lux){1}",
+                        "  {0}{1}.ill.mtx (hours x sensors, lux){2}",
+                        if self.csv.writes(g.senders.len()) {
+                            format!("{}.ill.csv, ", g.name)
+                        } else {
+                            String::new()
+                        },
                         g.name,
                         if self.method.method == Method::FivePhase {
                             format!(
@@ -619,8 +741,23 @@ impl Plan {
 
 /// The content hash of `parts` (length-prefixed), as a cache key.
 fn hash(parts: &[&[u8]]) -> String {
+    hash_from(&blake3::Hasher::new(), parts)
+}
+
+/// A hasher that has taken the leading `parts` of keys (length-prefixed).
+fn hasher(parts: &[&[u8]]) -> blake3::Hasher {
     let mut h = blake3::Hasher::new();
     for p in parts {
+        h.update(&(p.len() as u64).to_le_bytes());
+        h.update(p);
+    }
+    h
+}
+
+/// The key of `prefix`'s parts followed by `rest`: `hash(prefix ++ rest)`.
+fn hash_from(prefix: &blake3::Hasher, rest: &[&[u8]]) -> String {
+    let mut h = prefix.clone();
+    for p in rest {
         h.update(&(p.len() as u64).to_le_bytes());
         h.update(p);
     }

@@ -1,13 +1,26 @@
 //! Plan stage: the memory and disk a run will need, estimated from the
-//! plan before anything is traced, and the refusal of a run that cannot
-//! fit the memory setting (`simulation.max_memory_gb`).
+//! plan before anything is traced; the size of the products' blocks of
+//! sensors derived from the memory setting (`simulation.max_memory_gb`);
+//! and the refusal of a run that cannot fit in memory or on disk.
 //!
-//! The estimate follows what the run holds: the sky matrices and each
-//! window's D . S for the whole run, every traced matrix of every grid
-//! (the products read them whole), and the largest product's working set
-//! (the hourly RGB values, the direct sun alone, their photometric and
-//! transposed copies, and the CSV text). Matrices are RGB f32 (12 bytes a
-//! value); a CSV value takes about 9 characters.
+//! The estimate follows what the run holds (run.rs):
+//! - for the whole run, "what every block shares": the program and the
+//!   scene, the senders, the sky matrices, each window's D and D . S, and
+//!   the operands of one product (the stacked D . S, its compacted and
+//!   planar f64 copies, the output band);
+//! - while tracing, one unit at a time (its rows are written to the cache
+//!   and dropped);
+//! - in the products of a sensor grid, one block of sensors at a time: its
+//!   traced rows read back from the cache, and its hourly values (RGB E,
+//!   the direct sun, the partial products, their photometric and
+//!   transposed copies). The block size is the most sensors whose working
+//!   set fits in what the limit leaves over the shared part, so that peak
+//!   memory does not grow with the number of sensors;
+//! - a view is still one block (all its pixels and hours).
+//!
+//! Matrices are RGB f32 (12 bytes a value).
+
+use std::path::Path;
 
 use super::super::config::Method;
 use super::{GridKind, Plan, UnitKind};
@@ -15,24 +28,68 @@ use daylight_trace::FULL_BASIS_PATCHES;
 
 /// Bytes of one RGB f32 value.
 const RGB: u64 = 12;
-/// Bytes of the hourly working set per sensor-hour of a product: E and the
-/// direct sun (RGB), their photometric and transposed copies (f32 each),
-/// and the CSV text (about 9 bytes a value).
-const PRODUCT_PER_VALUE: u64 = 2 * RGB + 4 * 4 + 9;
+/// The program, the scene and its acceleration structure, the tracer's
+/// per-thread state: measured at about 60 MB for the office (peak RSS of a
+/// 1-sensor run less its matrices), taken generously.
+const BASE: u64 = 256_000_000;
+/// Bytes per sensor and hour of a product block, by method: RGB E (12), in
+/// three- and five-phase the partial product of a shading state and its
+/// scatter into E (12 + 12), in five-phase the direct sun alone (12); then
+/// the photometric values and their hours x sensors copy (4 + 4 each for
+/// E and the direct sun).
+const BLOCK_PER_HOUR_TWO: u64 = 12 + 8 + 8;
+const BLOCK_PER_HOUR_THREE: u64 = 12 + 24 + 8;
+const BLOCK_PER_HOUR_FIVE: u64 = 12 + 24 + 12 + 16;
+/// Bytes per pixel and hour of a view's images: RGB E, the partial
+/// products, one image's encoding.
+const VIEW_PER_HOUR: u64 = 12 + 24 + 4;
+/// Rows of the five-phase Cds per sensor in a scene with BSDF windows: a
+/// sensor's own row and one per window patch its sunlight passed through
+/// (up to 145 a window). Measured on the office: 30 a desk with the
+/// three-day test weather (140 desks, 4,221 rows), 26 over the year on
+/// the 20,000-sensor grid of issue 23 (3.5 GB for 557 columns); the
+/// estimate takes 32.
+const CDS_ROWS_PER_SENSOR_BSDF: u64 = 32;
+/// Bytes of a CSV value: `,123.4`, night hours `,0.0`; the 20,000-sensor
+/// office CSV was 4.9 bytes a value.
+const CSV_PER_VALUE: u64 = 6;
+/// Senders per tracing unit (plan/units.rs).
+const UNIT: usize = super::units::SENSORS_PER_UNIT;
+
+/// One stage's estimate.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct StageEstimate {
+    /// The stage, for people.
+    pub name: String,
+    /// Peak memory while it runs, in bytes.
+    pub memory: u64,
+    /// Bytes it adds to the cache (all of its units, cached or not).
+    pub cache: u64,
+    /// Bytes of results it writes.
+    pub results: u64,
+}
 
 /// Estimated resources of a plan.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Resources {
-    /// Peak memory of each stage, in bytes, with its name.
-    pub stages: Vec<(String, u64)>,
-    /// The largest of them.
+    /// Every stage, in order.
+    pub stages: Vec<StageEstimate>,
+    /// The largest stage's memory.
     pub peak_memory: u64,
     /// Bytes the cache will hold when every unit is written.
     pub cache: u64,
     /// Bytes of the results.
     pub results: u64,
+    /// Bytes this run still writes: the units not in the cache and the
+    /// results.
+    pub disk_needed: u64,
+    /// Free bytes on the results folder's disk, where known.
+    pub disk_free: Option<u64>,
     /// The memory setting, in bytes.
     pub memory_limit: u64,
+    /// Sensors per block of the products (`simulation.block_sensors`, or
+    /// derived from the memory setting); 0 when no block fits.
+    pub block_sensors: usize,
 }
 
 /// Physical memory of this machine in bytes (Linux: /proc/meminfo;
@@ -48,73 +105,231 @@ pub fn physical_memory() -> u64 {
         .map_or(16_000_000_000, |kb| kb * 1024)
 }
 
-/// The default memory setting: half of the physical memory.
+/// The default memory setting: a third of the physical memory.
 pub fn default_memory_limit() -> u64 {
-    physical_memory() / 2
+    physical_memory() / 3
 }
 
-/// Estimates the resources of `plan` under a limit of `limit` bytes.
-pub(super) fn estimate(plan: &Plan, limit: u64) -> Resources {
+/// Free bytes for an unprivileged user on the disk that holds `dir` (or
+/// its nearest existing ancestor); `None` where it cannot be asked.
+pub fn free_disk(dir: &Path) -> Option<u64> {
+    let mut d = Some(dir);
+    while let Some(p) = d {
+        if p.exists() {
+            #[cfg(unix)]
+            {
+                let s = rustix::fs::statvfs(p).ok()?;
+                return Some(s.f_bavail.saturating_mul(s.f_frsize));
+            }
+            #[cfg(not(unix))]
+            {
+                return None;
+            }
+        }
+        d = p.parent().filter(|q| !q.as_os_str().is_empty());
+    }
+    #[cfg(unix)]
+    {
+        let s = rustix::fs::statvfs(".").ok()?;
+        Some(s.f_bavail.saturating_mul(s.f_frsize))
+    }
+    #[cfg(not(unix))]
+    {
+        None
+    }
+}
+
+/// Estimates the resources of `plan` under a limit of `limit` bytes, with
+/// `block` sensors per product block if given (else the most that fit).
+pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resources {
     let steps = plan.weather.records.len() as u64;
     let patches = 144 * (plan.sky.subdivision as u64).pow(2) + 2;
-    let five = plan.method.method == Method::FivePhase;
+    let method = plan.method.method;
+    let five = method == Method::FivePhase;
+    let terms = if five { 2 } else { 1 };
     let windows = plan.windows.len() as u64;
     let k = FULL_BASIS_PATCHES as u64;
-    let skies = patches * steps * RGB * if five { 2 } else { 1 };
-    let ds = windows * k * steps * RGB * if five { 2 } else { 1 };
-    let mut traced = 0u64;
-    let mut cache = skies + ds;
-    for u in &plan.units {
-        let bytes = match &u.kind {
-            UnitKind::Dc { senders, .. } => senders.len() as u64 * patches * RGB,
-            UnitKind::View { senders, .. } => senders.len() as u64 * windows * k * RGB,
-            UnitKind::Daylight { .. } => k * patches * RGB,
-            // Per-patch rows: the senders, and in a BSDF scene up to one
-            // row per window patch a sender's sunlight passed.
-            UnitKind::Sun { senders, .. } => {
-                senders.len() as u64 * (plan.suns.len() as u64 + 1) * RGB * (1 + windows.min(1))
+    let suns = plan.suns.len() as u64;
+    let cds_rows = if plan.scene.has_bsdf() {
+        CDS_ROWS_PER_SENSOR_BSDF.min(1 + windows * k)
+    } else {
+        1
+    };
+
+    // What every stage holds: program and scene, senders, skies, D, D . S.
+    let senders: u64 = plan.grids.iter().map(|g| g.senders.len() as u64).sum();
+    let skies = patches * steps * RGB * terms;
+    let d = windows * k * patches * RGB * terms;
+    let ds = windows * k * steps * RGB * terms;
+    let core = BASE + senders * 64 + plan.units.len() as u64 * 256 + skies + d + ds;
+    // One product's operands: the inner dimension K (the sky's patches, or
+    // 145 per term), the right operand stacked, compacted and in planar
+    // f64 (12 + 12 + 24 bytes a value), the output band (32 MB).
+    let inner = if method == Method::TwoPhase {
+        patches
+    } else {
+        k * terms
+    };
+    let shared = core + inner * steps * 48 + 32_000_000;
+
+    // Traced bytes per sender, by grid kind.
+    let traced_per_sender = |kind: &GridKind| -> u64 {
+        match method {
+            Method::TwoPhase => patches * RGB,
+            _ => {
+                let v = windows * k * RGB * terms;
+                let cds = if five && matches!(kind, GridKind::Sensors) {
+                    cds_rows * (suns + 1) * RGB
+                } else if five {
+                    // Views' Cds: a pixel sees a window patch or not.
+                    2 * (suns + 1) * RGB
+                } else {
+                    0
+                };
+                v + cds
             }
-            _ => 0,
+        }
+    };
+    let per_hour = match method {
+        Method::TwoPhase => BLOCK_PER_HOUR_TWO,
+        Method::ThreePhase => BLOCK_PER_HOUR_THREE,
+        _ => BLOCK_PER_HOUR_FIVE,
+    };
+
+    // Sensors per block: the setting, or the most that fit, in whole
+    // tracing units when more than one fits.
+    let sensor_grids = plan
+        .grids
+        .iter()
+        .filter(|g| g.kind == GridKind::Sensors)
+        .map(|g| g.senders.len())
+        .max()
+        .unwrap_or(0);
+    let per_sensor = traced_per_sender(&GridKind::Sensors) + steps * per_hour;
+    let block_sensors = match block {
+        Some(b) => b.min(sensor_grids.max(1)),
+        None => {
+            let fit = (limit.saturating_sub(shared) / per_sensor.max(1)) as usize;
+            let fit = if fit >= UNIT { fit / UNIT * UNIT } else { fit };
+            fit.min(sensor_grids.max(1))
+        }
+    };
+
+    let mut stages = vec![StageEstimate {
+        name: "skies and daylight matrices (S, D, D . S)".into(),
+        memory: core,
+        cache: skies + d + ds,
+        results: 0,
+    }];
+    let mut uncached = 0u64;
+    for (gi, g) in plan.grids.iter().enumerate() {
+        let per = traced_per_sender(&g.kind);
+        let (mut cache, mut units) = (0u64, 0usize);
+        for u in &plan.units {
+            let (grid, senders) = match &u.kind {
+                UnitKind::Dc { grid, senders }
+                | UnitKind::View { grid, senders, .. }
+                | UnitKind::Sun { grid, senders } => (*grid, senders),
+                _ => continue,
+            };
+            if grid != gi {
+                continue;
+            }
+            let bytes = senders.len() as u64
+                * match &u.kind {
+                    UnitKind::Dc { .. } => patches * RGB,
+                    UnitKind::View { .. } => windows * k * RGB,
+                    _ => per - windows * k * RGB * terms,
+                };
+            cache += bytes;
+            units += 1;
+            if !u.cached {
+                uncached += bytes;
+            }
+        }
+        let n = g.senders.len() as u64;
+        let what = match g.kind {
+            GridKind::Sensors => "sensors",
+            GridKind::View { .. } => "pixels",
         };
-        traced += bytes;
-        cache += bytes;
+        stages.push(StageEstimate {
+            name: format!("tracing {} ({units} units, {n} {what})", g.name),
+            // One unit's rows at a time, and the tracer's copy of them.
+            memory: core + 2 * (UNIT as u64).min(n) * per,
+            cache,
+            results: 0,
+        });
     }
-    let mut stages = vec![("sky matrices and D . S".to_string(), skies + ds)];
-    stages.push(("traced matrices".to_string(), skies + ds + traced));
-    let mut results = 0u64;
     for g in &plan.grids {
         let n = g.senders.len() as u64;
-        let (values, written) = match &g.kind {
+        let (memory, results, name) = match &g.kind {
             GridKind::Sensors => {
-                let v = n * steps;
-                // .ill.mtx (and .direct.ill.mtx) f32, and the CSV.
-                (v, v * 4 * if five { 2 } else { 1 } + v * 9)
+                let b = (block_sensors as u64).clamp(1, n.max(1));
+                let blocks = n.div_ceil(b);
+                let mtx = n * steps * 4 + 256;
+                let csv = if plan.csv.writes(g.senders.len()) {
+                    n * steps * CSV_PER_VALUE + n * 8 + steps * 16
+                } else {
+                    0
+                };
+                (
+                    shared + b * per_sensor,
+                    mtx * terms + csv,
+                    format!(
+                        "products of {} ({blocks} block{} of {b} sensors)",
+                        g.name,
+                        if blocks == 1 { "" } else { "s" }
+                    ),
+                )
             }
             GridKind::View { hours, .. } => {
-                let v = n * hours.len() as u64;
-                (v, v * 4)
+                let h = hours.len() as u64;
+                (
+                    shared + n * (traced_per_sender(&g.kind) + h * VIEW_PER_HOUR),
+                    n * h * 4,
+                    format!("images of {} ({n} pixels x {h} hours, one block)", g.name),
+                )
             }
         };
-        results += written;
-        stages.push((
-            format!("products of {}", g.name),
-            skies + ds + traced + values * PRODUCT_PER_VALUE,
-        ));
+        stages.push(StageEstimate {
+            name,
+            memory,
+            cache: 0,
+            results,
+        });
     }
-    let peak_memory = stages.iter().map(|s| s.1).max().unwrap_or(0);
+    let peak_memory = stages.iter().map(|s| s.memory).max().unwrap_or(0);
+    let cache = stages.iter().map(|s| s.cache).sum();
+    let results: u64 = stages.iter().map(|s| s.results).sum();
+    let skies_cached = plan
+        .units
+        .iter()
+        .filter(|u| {
+            matches!(
+                u.kind,
+                UnitKind::Sky(_) | UnitKind::Daylight { .. } | UnitKind::DaylightSky { .. }
+            )
+        })
+        .all(|u| u.cached);
+    let disk_needed = uncached + results + if skies_cached { 0 } else { skies + d + ds };
     Resources {
         stages,
         peak_memory,
         cache,
         results,
+        disk_needed,
+        disk_free: free_disk(&plan.out_dir),
         memory_limit: limit,
+        block_sensors,
     }
 }
 
-/// `bytes` for people: "1.5 GB", "12 MB".
+/// `bytes` for people: "1.5 GB", "12 MB", "0".
 pub fn human(bytes: u64) -> String {
     let b = bytes as f64;
-    if b >= 1e9 {
+    if bytes == 0 {
+        "0".into()
+    } else if b >= 1e9 {
         format!("{:.1} GB", b / 1e9)
     } else if b >= 1e6 {
         format!("{:.0} MB", b / 1e6)

@@ -17,12 +17,12 @@ use super::super::config::Method;
 use super::super::{Project, ProjectError};
 use super::grids::ReadGrid;
 use super::windows::bsdf_file_of;
-use super::{hash, read_bytes, GridKind, PlanWindow, SkyKind, Unit, UnitKind};
+use super::{hash, hash_from, hasher, read_bytes, GridKind, PlanWindow, SkyKind, Unit, UnitKind};
 use crate::backend::Choice;
 
 /// Sensors per tracing unit: units are independent, so a scheduler may
 /// spread them over machines.
-const SENSORS_PER_UNIT: usize = 256;
+pub(super) const SENSORS_PER_UNIT: usize = 256;
 /// Pixels per tracing unit of a view (a tile of scanlines).
 const PIXELS_PER_UNIT: usize = 4096;
 /// Paths per second on two cores at four bounces, measured on the demo
@@ -155,23 +155,31 @@ impl Builder<'_> {
             .collect();
         let sun_text = format!("{suns:?}");
         let has_bsdf = scene.primitives.iter().any(|m| m.kind == "BSDF");
-        let mut push_traced =
-            |kind: UnitKind, key_parts: &[&[u8]], description: String, cost: f64, paths: u64| {
-                let key = hash(key_parts);
-                let mut u = Unit {
-                    kind,
-                    key,
-                    description,
-                    cached: false,
-                    estimate_s: cost,
-                    paths,
-                };
-                u.cached = u.cache_file(cache_dir).exists();
-                if u.cached {
-                    u.estimate_s = 0.0;
-                }
-                units.push(u);
+        // A grid's units share the leading parts of their keys (the scene,
+        // the sensor file): hashed once per grid and kind, each unit's key
+        // goes on from a copy of that state (the same key as hashing every
+        // part; a 1,000,000-sensor file is not hashed 12,000 times).
+        let mut push_traced = |kind: UnitKind,
+                               prefix: &blake3::Hasher,
+                               rest: &[&[u8]],
+                               description: String,
+                               cost: f64,
+                               paths: u64| {
+            let key = hash_from(prefix, rest);
+            let mut u = Unit {
+                kind,
+                key,
+                description,
+                cached: false,
+                estimate_s: cost,
+                paths,
             };
+            u.cached = u.cache_file(cache_dir).exists();
+            if u.cached {
+                u.estimate_s = 0.0;
+            }
+            units.push(u);
+        };
         for (
             gi,
             ReadGrid {
@@ -186,6 +194,15 @@ impl Builder<'_> {
             };
             let gp = g.params;
             let param_text = format!("{gp:?} mf {mf} tracer {tracer_choice:?}");
+            let dc_prefix = hasher(&[b"dc v1", &scene_bytes, bytes]);
+            let v_prefix = hasher(&[b"v v1", &scene_bytes, bytes]);
+            let vd_prefix = hasher(&[b"vd v1", &scene_bytes, bytes]);
+            let cds_prefix = hasher(&[
+                b"cds v2 per window patch",
+                &scene_bytes,
+                &material_bytes,
+                bytes,
+            ]);
             for start in (0..g.senders.len()).step_by(per_unit) {
                 let end = (start + per_unit).min(g.senders.len());
                 let range = format!("{start}..{end}");
@@ -202,13 +219,8 @@ impl Builder<'_> {
                             grid: gi,
                             senders: start..end,
                         },
-                        &[
-                            b"dc v1",
-                            &scene_bytes,
-                            bytes,
-                            range.as_bytes(),
-                            param_text.as_bytes(),
-                        ],
+                        &dc_prefix,
+                        &[range.as_bytes(), param_text.as_bytes()],
                         what("DC"),
                         paths / PATHS_PER_SECOND,
                         paths as u64,
@@ -221,10 +233,8 @@ impl Builder<'_> {
                         senders: start..end,
                         direct: false,
                     },
+                    &v_prefix,
                     &[
-                        b"v v1",
-                        &scene_bytes,
-                        bytes,
                         range.as_bytes(),
                         param_text.as_bytes(),
                         window_text.as_bytes(),
@@ -240,10 +250,8 @@ impl Builder<'_> {
                             senders: start..end,
                             direct: true,
                         },
+                        &vd_prefix,
                         &[
-                            b"vd v1",
-                            &scene_bytes,
-                            bytes,
                             range.as_bytes(),
                             param_text.as_bytes(),
                             window_text.as_bytes(),
@@ -257,11 +265,8 @@ impl Builder<'_> {
                             grid: gi,
                             senders: start..end,
                         },
+                        &cds_prefix,
                         &[
-                            b"cds v2 per window patch",
-                            &scene_bytes,
-                            &material_bytes,
-                            bytes,
                             range.as_bytes(),
                             param_text.as_bytes(),
                             sun_text.as_bytes(),
@@ -293,6 +298,7 @@ impl Builder<'_> {
                     window: wi,
                     direct: false,
                 },
+                &hasher(&[]),
                 &[b"d v1", &scene_bytes, text.as_bytes()],
                 format!(
                     "D {}: {FULL_BASIS_PATCHES} patches x {} paths, -ab {}",
@@ -309,6 +315,7 @@ impl Builder<'_> {
                         window: wi,
                         direct: true,
                     },
+                    &hasher(&[]),
                     &[b"dd v1", &scene_bytes, text.as_bytes()],
                     format!("Dd {}: black outside", w.window.name()),
                     FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,

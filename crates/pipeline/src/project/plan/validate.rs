@@ -76,6 +76,12 @@ pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
             ));
         }
     }
+    if sim.block_sensors == Some(0) {
+        return Err(bad(
+            "simulation.block_sensors = 0".into(),
+            "expected at least 1 sensor per block".into(),
+        ));
+    }
     for (i, v) in c.views.iter().enumerate() {
         let [x, y] = v.resolution;
         let pixels = x.checked_mul(y);
