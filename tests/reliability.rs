@@ -114,6 +114,34 @@ fn an_empty_sensor_file_is_refused_naming_it() {
 }
 
 #[test]
+fn a_bad_sensor_line_is_refused_naming_the_file_and_line() {
+    // Checked when the plan reads the grid: before anything is traced.
+    for (line, want) in [
+        (
+            "1 2 0.8 0 0",
+            "expected 6 numbers (x y z dx dy dz), found 5",
+        ),
+        (
+            "1 2 0.8 0 0 1 7",
+            "expected 6 numbers (x y z dx dy dz), found 7",
+        ),
+        ("1 2 nan 0 0 1", "not a finite number: \"nan\""),
+        ("1 2 0.8 0 0 inf", "not a finite number: \"inf\""),
+        ("1 two 0.8 0 0 1", "not a finite number: \"two\""),
+        ("1 2 0.8 0 0 0", "zero direction"),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        demo(dir.path(), "", "", "");
+        std::fs::write(
+            dir.path().join("sensors.pts"),
+            format!("# desks\n1 1 0.8 0 0 1\n\n{line}\n2 2 0.8 0 0 1\n"),
+        )
+        .unwrap();
+        refused(dir.path(), &["sensors.pts:4", want]);
+    }
+}
+
+#[test]
 fn the_plan_prints_its_memory_and_disk_estimate() {
     let dir = tempfile::tempdir().unwrap();
     demo(dir.path(), "", "", "");
@@ -122,6 +150,9 @@ fn the_plan_prints_its_memory_and_disk_estimate() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("estimated peak memory"), "{out}");
     assert!(out.contains("simulation.max_memory_gb"), "{out}");
+    assert!(out.contains("estimates per stage"), "{out}");
+    assert!(out.contains("products of desk (1 block of"), "{out}");
+    assert!(out.contains("disk: the run writes an estimated"), "{out}");
 }
 
 #[test]
