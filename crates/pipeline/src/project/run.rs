@@ -1057,8 +1057,10 @@ impl Plan {
             let block = self.load_block(grid, range.clone(), tracer, obs)?;
             let (e, esun) = self.hourly(&block, res, ts, &steps, backend)?;
             drop(block);
-            let e = e.to_photometric()?;
-            let esun = esun.map(|m| m.to_photometric()).transpose()?;
+            // The RGB values are dropped as soon as their lux are made.
+            let photometric = |m: Matrix| m.to_photometric();
+            let e = photometric(e)?;
+            let esun = esun.map(photometric).transpose()?;
             ill.write_block(0, first, range.len(), e.transpose().data())?;
             if let (Some(w), Some(d)) = (direct.as_mut(), esun.as_ref()) {
                 w.write_block(0, first, range.len(), d.transpose().data())?;

@@ -32,14 +32,13 @@ const RGB: u64 = 12;
 /// per-thread state: measured at about 60 MB for the office (peak RSS of a
 /// 1-sensor run less its matrices), taken generously.
 const BASE: u64 = 256_000_000;
-/// Bytes per sensor and hour of a product block, by method: RGB E (12), in
-/// three- and five-phase the partial product of a shading state and its
-/// scatter into E (12 + 12), in five-phase the direct sun alone (12); then
-/// the photometric values and their hours x sensors copy (4 + 4 each for
-/// E and the direct sun).
-const BLOCK_PER_HOUR_TWO: u64 = 12 + 8 + 8;
-const BLOCK_PER_HOUR_THREE: u64 = 12 + 24 + 8;
-const BLOCK_PER_HOUR_FIVE: u64 = 12 + 24 + 12 + 16;
+/// Bytes per sensor and hour of a product block, by method: RGB E (12);
+/// in three- and five-phase a shading state's partial product or its
+/// scatter into E (12); in five-phase the direct sun alone (12); then the
+/// lux and their hours x sensors copy (4 + 4).
+const BLOCK_PER_HOUR_TWO: u64 = 12 + 8;
+const BLOCK_PER_HOUR_THREE: u64 = 12 + 12 + 8;
+const BLOCK_PER_HOUR_FIVE: u64 = 12 + 12 + 12 + 8;
 /// Bytes per pixel and hour of a view's images: RGB E, the partial
 /// products, one image's encoding.
 const VIEW_PER_HOUR: u64 = 12 + 24 + 4;
@@ -205,7 +204,9 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
         .map(|g| g.senders.len())
         .max()
         .unwrap_or(0);
-    let per_sensor = traced_per_sender(&GridKind::Sensors) + steps * per_hour;
+    // A block's traced rows are held twice while read: the units' rows
+    // and the block's stacked copy.
+    let per_sensor = 2 * traced_per_sender(&GridKind::Sensors) + steps * per_hour;
     let block_sensors = match block {
         Some(b) => b.min(sensor_grids.max(1)),
         None => {
