@@ -257,3 +257,55 @@ fn a_grid_whose_shared_part_does_not_fit_is_refused_naming_the_setting() {
         "{e}"
     );
 }
+
+#[test]
+fn a_half_precision_cache_rounds_far_below_the_monte_carlo_noise() {
+    // The same grid three times: float cache, half cache (same seed), and
+    // float with another seed. Half precision must move the results by a
+    // small fraction of what another seed moves them.
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office_grid(dir.path(), 40, "", "csv = \"never\"");
+    let run = |out: &str, half: bool, seed: u64| -> Vec<f32> {
+        let mut p = Project::from_config(&cfg).unwrap();
+        if half {
+            p.simulation_mut().cache_precision = daylight::project::config::CachePrecision::Half;
+        }
+        p.simulation_mut().seed = Some(seed);
+        p.set_output_dir(out);
+        let plan = p.plan().unwrap();
+        plan.run(&mut Blocks::default()).unwrap();
+        let (m, _) = io::read(dir.path().join(out).join("floor.ill.mtx")).unwrap();
+        m.data().to_vec()
+    };
+    let float = run("float", false, 1);
+    let half = run("half", true, 1);
+    let other = run("seed2", false, 2);
+    let rms = |a: &[f32], b: &[f32]| -> f64 {
+        let s: f64 = a.iter().zip(b).map(|(x, y)| ((x - y) as f64).powi(2)).sum();
+        (s / a.len() as f64).sqrt()
+    };
+    let (rounding, noise) = (rms(&half, &float), rms(&other, &float));
+    assert!(noise > 0.0, "another seed changes the results");
+    assert!(rounding > 0.0, "half precision is not float");
+    assert!(
+        rounding < 0.02 * noise,
+        "half precision moves E by {rounding} lux rms, another seed by {noise}"
+    );
+    // The half cache files say so and are half the size.
+    let size = |out: &str, stem: &str| -> u64 {
+        std::fs::read_dir(dir.path().join(out).join("cache"))
+            .unwrap()
+            .map(|e| e.unwrap())
+            .filter(|e| e.file_name().to_string_lossy().starts_with(stem))
+            .map(|e| e.metadata().unwrap().len())
+            .sum()
+    };
+    for stem in ["v-", "vd-", "cds-"] {
+        let (f, h) = (size("float", stem), size("half", stem));
+        // Half the data; the headers are the same.
+        assert!(
+            h * 100 <= f * 55 && h * 2 > f * 9 / 10,
+            "{stem}: {h} bytes half, {f} float"
+        );
+    }
+}

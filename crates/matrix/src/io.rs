@@ -37,6 +37,12 @@ pub enum Format {
     Float,
     /// 64-bit IEEE floats.
     Double,
+    /// 16-bit IEEE floats (binary16, `FORMAT=half`): not one of Radiance's
+    /// formats, the cache's compact one for coefficients whose Monte
+    /// Carlo noise is far above half precision's 2^-11 (numpy reads the
+    /// data as `float16`). Values beyond 65504 do not fit and are refused
+    /// as non-finite when written.
+    Half,
 }
 
 impl Format {
@@ -46,6 +52,7 @@ impl Format {
             Format::Ascii => "ascii",
             Format::Float => "float",
             Format::Double => "double",
+            Format::Half => "half",
         }
     }
 
@@ -55,6 +62,7 @@ impl Format {
             "ascii" | "a" => Some(Format::Ascii),
             "float" | "f" => Some(Format::Float),
             "double" | "d" => Some(Format::Double),
+            "half" | "h" => Some(Format::Half),
             _ => None,
         }
     }
@@ -158,7 +166,7 @@ fn read_impl(mut r: impl BufRead, len: Option<u64>) -> Result<(Matrix, Header), 
     let verified = available.is_some();
     let values = match format {
         Format::Ascii => read_ascii(&mut r, &header, header_lines, ncomp, claimed, verified)?,
-        Format::Float | Format::Double => {
+        Format::Float | Format::Double | Format::Half => {
             read_binary(&mut r, &header, format, ncomp, claimed, verified)?
         }
     };
@@ -199,6 +207,7 @@ fn claimed_values(
         Format::Ascii => n64.saturating_mul(2).saturating_sub(1),
         Format::Float => n64.checked_mul(4).ok_or_else(|| err(None))?,
         Format::Double => n64.checked_mul(8).ok_or_else(|| err(None))?,
+        Format::Half => n64.checked_mul(2).ok_or_else(|| err(None))?,
     };
     // the bytes must be addressable here as well
     if usize::try_from(needed).is_err() || n.checked_mul(8).is_none() {
@@ -207,7 +216,7 @@ fn claimed_values(
     if let Some(a) = available {
         let wrong = match format {
             Format::Ascii => needed > a,
-            Format::Float | Format::Double => needed != a,
+            Format::Float | Format::Double | Format::Half => needed != a,
         };
         if wrong {
             return Err(err(Some(needed)));
@@ -463,7 +472,7 @@ fn read_binary(
     claimed: Option<usize>,
     verified: bool,
 ) -> Result<Vec<f32>, MatrixError> {
-    let size = if format == Format::Float { 4 } else { 8 };
+    let size = format_size(format) as usize;
     let big = h.big_endian.unwrap_or(cfg!(target_endian = "big"));
     let first_bad = |values: &[f32]| -> Result<(), MatrixError> {
         match values.iter().position(|v| !v.is_finite()) {
@@ -548,6 +557,8 @@ fn read_binary(
     let mut bad = None;
     for c in bytes.chunks_exact(size) {
         let v = match (size, big) {
+            (2, false) => half::f16::from_le_bytes(c.try_into().unwrap()).to_f64(),
+            (2, true) => half::f16::from_be_bytes(c.try_into().unwrap()).to_f64(),
             (4, false) => f32::from_le_bytes(c.try_into().unwrap()) as f64,
             (4, true) => f32::from_be_bytes(c.try_into().unwrap()) as f64,
             (_, false) => f64::from_le_bytes(c.try_into().unwrap()),
@@ -792,6 +803,9 @@ impl BlockWriter {
                 .in_file(&self.path));
             }
         }
+        if self.format == Format::Half {
+            check_half(values, width, self.ncomp, first_row).map_err(|e| e.in_file(&self.path))?;
+        }
         let size = format_size(self.format);
         let path = &self.path;
         let f = self.tmp.as_file_mut();
@@ -802,8 +816,7 @@ impl BlockWriter {
                 Format::Float => bytemuck::cast_slice(row),
                 _ => {
                     self.bytes.clear();
-                    self.bytes
-                        .extend(row.iter().flat_map(|v| (*v as f64).to_ne_bytes()));
+                    encode_wide(self.format, row, &mut self.bytes);
                     &self.bytes
                 }
             };
@@ -839,6 +852,11 @@ impl BlockWriter {
                     .chunks_exact(4)
                     .map(|b| f32::from_ne_bytes(b.try_into().expect("4 bytes"))),
             ),
+            Format::Half => out.extend(
+                self.bytes
+                    .chunks_exact(2)
+                    .map(|b| half::f16::from_ne_bytes(b.try_into().expect("2 bytes")).to_f32()),
+            ),
             _ => out.extend(
                 self.bytes
                     .chunks_exact(8)
@@ -867,8 +885,44 @@ impl BlockWriter {
 fn format_size(format: Format) -> u64 {
     match format {
         Format::Double => 8,
+        Format::Half => 2,
         _ => 4,
     }
+}
+
+/// Appends `values` to `out` as native-endian doubles or half floats.
+fn encode_wide(format: Format, values: &[f32], out: &mut Vec<u8>) {
+    match format {
+        Format::Half => out.extend(
+            values
+                .iter()
+                .flat_map(|v| half::f16::from_f32(*v).to_ne_bytes()),
+        ),
+        _ => out.extend(values.iter().flat_map(|v| (*v as f64).to_ne_bytes())),
+    }
+}
+
+/// The first value of `values` that half precision cannot hold (beyond
+/// 65504 in magnitude), as [`check_finite`] reports a non-finite one.
+fn check_half(
+    values: &[f32],
+    cols: usize,
+    ncomp: usize,
+    first_row: usize,
+) -> Result<(), MatrixError> {
+    let Some(i) = values
+        .iter()
+        .position(|v| !half::f16::from_f32(*v).is_finite())
+    else {
+        return Ok(());
+    };
+    let w = cols * ncomp;
+    let position = (w != 0).then(|| (first_row + i / w, (i % w) / ncomp, i % ncomp));
+    Err(MatrixError::new(ErrorKind::NonFinite {
+        value: format!("{} (beyond half precision's 65504)", values[i]),
+        index: first_row * w + i,
+        position,
+    }))
 }
 
 /// Writes `bytes` at byte `at` of `f`.
@@ -943,6 +997,9 @@ impl<W: Write> RowWriter<W> {
             )));
         }
         check_finite(values, self.cols, self.ncomp, self.rows_done)?;
+        if self.format == Format::Half {
+            check_half(values, self.cols, self.ncomp, self.rows_done)?;
+        }
         self.rows_left -= nrows;
         self.rows_done += nrows;
         match self.format {
@@ -950,10 +1007,9 @@ impl<W: Write> RowWriter<W> {
             // more than the product itself), native-endian as the header's
             // BigEndian line says.
             Format::Float => self.out.write_all(bytemuck::cast_slice(values))?,
-            Format::Double => {
+            Format::Double | Format::Half => {
                 self.bytes.clear();
-                self.bytes
-                    .extend(values.iter().flat_map(|v| (*v as f64).to_ne_bytes()));
+                encode_wide(self.format, values, &mut self.bytes);
                 self.out.write_all(&self.bytes)?;
             }
             Format::Ascii => {
@@ -1209,6 +1265,49 @@ mod tests {
             "no temporary left"
         );
         assert!(BlockWriter::create(&path, 1, 1, 1, &h, Format::Ascii).is_err());
+    }
+
+    #[test]
+    fn half_floats_round_trip_to_half_precision_and_refuse_what_does_not_fit() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("h.mtx");
+        let m = Matrix::from_fn::<3>(3, 4, |r, c| {
+            [
+                (r * 4 + c) as f32 * 0.1234567,
+                1e-3 / (1.0 + c as f32),
+                -(r as f32) * 17.0,
+            ]
+        });
+        write(&path, &m, &Header::with_command("x"), Format::Half).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let text = String::from_utf8_lossy(&bytes);
+        assert!(text.contains("FORMAT=half\n"), "{text}");
+        let (back, h) = read(&path).unwrap();
+        assert_eq!(h.format, Some(Format::Half));
+        for (a, b) in m.data().iter().zip(back.data()) {
+            // binary16: 11 significant bits, relative error at most 2^-11
+            // for normal numbers (above 6.1e-5).
+            assert!(
+                (a - b).abs() <= a.abs() * 2f32.powi(-11),
+                "{a} read back as {b}"
+            );
+        }
+        // The same values through the block writer, the same bytes.
+        let blocks = dir.path().join("hb.mtx");
+        let mut w = BlockWriter::create(&blocks, 3, 4, 3, &Header::with_command("x"), Format::Half)
+            .unwrap();
+        w.write_block(0, 0, 4, m.data()).unwrap();
+        w.finish().unwrap();
+        assert_eq!(std::fs::read(&blocks).unwrap(), bytes);
+        let big = Matrix::from_vec(1, 1, 1, vec![70000.0]).unwrap();
+        let e = write(
+            dir.path().join("big.mtx"),
+            &big,
+            &Header::default(),
+            Format::Half,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("65504"), "{e}");
     }
 
     #[test]

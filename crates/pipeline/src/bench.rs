@@ -226,6 +226,7 @@ pub fn time_against_dctimestep(
         Format::Ascii => "-oa",
         Format::Float => "-of",
         Format::Double => "-od",
+        Format::Half => return Err("dctimestep writes no half floats (FORMAT=half)".into()),
     };
     let ours_out = dir.join("ours.mtx");
     let theirs_out = dir.join("dctimestep.mtx");

@@ -179,6 +179,23 @@ pub struct Simulation {
     /// `max_memory_gb` allows. Each sensor's results are the same, bit for
     /// bit, whatever the block size; only memory and time change.
     pub block_sensors: Option<usize>,
+    /// The precision of the grids' traced coefficients (DC, V, Vd, Cds) in
+    /// the cache: float (default) or half (binary16: half the cache, a
+    /// relative rounding of at most 2^-11 = 0.05% per coefficient, far
+    /// below the Monte Carlo noise; README, "Large grids").
+    #[serde(default)]
+    pub cache_precision: CachePrecision,
+}
+
+/// `simulation.cache_precision`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum CachePrecision {
+    /// 32-bit floats, as Radiance writes them.
+    #[default]
+    Float,
+    /// 16-bit floats (`FORMAT=half`).
+    Half,
 }
 
 /// The BSDF of the five-phase sun term (`simulation.sun_bsdf`).

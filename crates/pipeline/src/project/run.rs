@@ -490,9 +490,35 @@ impl Plan {
                 }
             }
         }
-        let m = self.compute(u, tracer, obs)?;
-        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        let mut m = self.compute(u, tracer, obs)?;
+        self.write_cache(u, &mut m)?;
         Ok(false)
+    }
+
+    /// Writes a computed unit to the cache: a grid's traced rows in half
+    /// precision where `simulation.cache_precision = "half"` asks for it
+    /// (and every value fits), `m` then rounded the same way, so that a
+    /// run's products see the same values whether they read the cache or
+    /// not; everything else as floats.
+    fn write_cache(&self, u: &Unit, m: &mut Matrix) -> Result<(), ProjectError> {
+        let grid_rows = matches!(
+            u.kind,
+            UnitKind::Dc { .. } | UnitKind::View { .. } | UnitKind::Sun { .. }
+        );
+        let half = self.cache_precision == super::config::CachePrecision::Half
+            && grid_rows
+            && m.data().iter().all(|v| v.abs() <= 65504.0);
+        let format = if half {
+            for v in m.data_mut() {
+                *v = half::f16::from_f32(*v).to_f32();
+            }
+            Format::Half
+        } else {
+            Format::Float
+        };
+        let path = u.cache_file(&self.cache_dir);
+        io::write(&path, m, &self.header(&u.description), format)?;
+        Ok(())
     }
 
     /// The traced coefficients of senders `range` of grid `grid`: the rows
@@ -570,15 +596,14 @@ impl Plan {
         tracer: &dyn TraceBackend,
         obs: &mut dyn Observer,
     ) -> Result<(Matrix, bool), ProjectError> {
-        let path = u.cache_file(&self.cache_dir);
         if let Some(m) = self.cached(u) {
             return Ok((m, true));
         }
         // What the GPU tracer does not trace (antimatter, a tensor tree
         // deeper than its walk) the tracer's `auto` policy sends to the
         // CPU: the same matrix in expectation.
-        let m = self.compute(u, tracer, obs)?;
-        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        let mut m = self.compute(u, tracer, obs)?;
+        self.write_cache(u, &mut m)?;
         Ok((m, false))
     }
 

@@ -40,7 +40,7 @@ use daylight_sky::weather::{self, Weather};
 use daylight_sky::{SkyOptions, SunEntry};
 use daylight_trace::{load_scene, Sender, TraceParams, TraceScene, Window};
 
-use super::config::{CsvOutput, ImageFormat, Method, SunBsdf};
+use super::config::{CachePrecision, CsvOutput, ImageFormat, Method, SunBsdf};
 use super::{Project, ProjectError};
 use crate::backend::Choice;
 
@@ -239,6 +239,7 @@ pub struct Plan {
     pub(super) notes: Vec<String>,
     pub(super) resources: Resources,
     pub(super) csv: CsvOutput,
+    pub(super) cache_precision: CachePrecision,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -392,6 +393,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         // Estimated below, from the plan itself.
         resources: Resources::default(),
         csv: c.output.csv,
+        cache_precision: sim.cache_precision,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,

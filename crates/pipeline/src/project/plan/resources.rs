@@ -22,7 +22,7 @@
 
 use std::path::Path;
 
-use super::super::config::Method;
+use super::super::config::{CachePrecision, Method};
 use super::{GridKind, Plan, UnitKind};
 use daylight_trace::FULL_BASIS_PATCHES;
 
@@ -222,6 +222,12 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
         cache: skies + d + ds,
         results: 0,
     }];
+    // Half-precision cache files: 6 bytes an RGB value instead of 12.
+    let cache_shrink = if plan.cache_precision == CachePrecision::Half {
+        2
+    } else {
+        1
+    };
     let mut uncached = 0u64;
     for (gi, g) in plan.grids.iter().enumerate() {
         let per = traced_per_sender(&g.kind);
@@ -241,7 +247,8 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
                     UnitKind::Dc { .. } => patches * RGB,
                     UnitKind::View { .. } => windows * k * RGB,
                     _ => per - windows * k * RGB * terms,
-                };
+                }
+                / cache_shrink;
             cache += bytes;
             units += 1;
             if !u.cached {

@@ -13,7 +13,7 @@ use daylight_sky::weather::Weather;
 use daylight_sky::SkyOptions;
 use daylight_trace::{TraceParams, FULL_BASIS_PATCHES};
 
-use super::super::config::Method;
+use super::super::config::{CachePrecision, Method};
 use super::super::{Project, ProjectError};
 use super::grids::ReadGrid;
 use super::windows::bsdf_file_of;
@@ -193,7 +193,16 @@ impl Builder<'_> {
                 GridKind::View { .. } => PIXELS_PER_UNIT,
             };
             let gp = g.params;
-            let param_text = format!("{gp:?} mf {mf} tracer {tracer_choice:?}");
+            // Half-precision rows are other values: their own keys (the
+            // float keys are as before).
+            let param_text = format!(
+                "{gp:?} mf {mf} tracer {tracer_choice:?}{}",
+                if c.simulation.cache_precision == CachePrecision::Half {
+                    " cache half"
+                } else {
+                    ""
+                }
+            );
             let dc_prefix = hasher(&[b"dc v1", &scene_bytes, bytes]);
             let v_prefix = hasher(&[b"v v1", &scene_bytes, bytes]);
             let vd_prefix = hasher(&[b"vd v1", &scene_bytes, bytes]);
