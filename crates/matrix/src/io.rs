@@ -37,12 +37,16 @@ pub enum Format {
     Float,
     /// 64-bit IEEE floats.
     Double,
-    /// 16-bit IEEE floats (binary16, `FORMAT=half`): not one of Radiance's
-    /// formats, the cache's compact one for coefficients whose Monte
-    /// Carlo noise is far above half precision's 2^-11 (numpy reads the
-    /// data as `float16`). Values beyond 65504 do not fit and are refused
-    /// as non-finite when written.
-    Half,
+    /// 16-bit brain floats (bfloat16, `FORMAT=bfloat16`: the upper half of
+    /// an f32, rounded to nearest): not one of Radiance's formats, the
+    /// cache's compact one for coefficients whose Monte Carlo noise is far
+    /// above its relative rounding of at most 2^-8 (0.4%). It keeps f32's
+    /// range, so the tiny coefficients of a sun (1e-7 and below, subnormal
+    /// in IEEE binary16) keep their relative precision, and integers up to
+    /// 256 are exact. numpy reads it through `ml_dtypes.bfloat16`, or as
+    /// `uint16` shifted into the high half of a `uint32` viewed as
+    /// `float32`.
+    BFloat16,
 }
 
 impl Format {
@@ -52,7 +56,7 @@ impl Format {
             Format::Ascii => "ascii",
             Format::Float => "float",
             Format::Double => "double",
-            Format::Half => "half",
+            Format::BFloat16 => "bfloat16",
         }
     }
 
@@ -62,7 +66,7 @@ impl Format {
             "ascii" | "a" => Some(Format::Ascii),
             "float" | "f" => Some(Format::Float),
             "double" | "d" => Some(Format::Double),
-            "half" | "h" => Some(Format::Half),
+            "bfloat16" | "bf16" => Some(Format::BFloat16),
             _ => None,
         }
     }
@@ -166,7 +170,7 @@ fn read_impl(mut r: impl BufRead, len: Option<u64>) -> Result<(Matrix, Header), 
     let verified = available.is_some();
     let values = match format {
         Format::Ascii => read_ascii(&mut r, &header, header_lines, ncomp, claimed, verified)?,
-        Format::Float | Format::Double | Format::Half => {
+        Format::Float | Format::Double | Format::BFloat16 => {
             read_binary(&mut r, &header, format, ncomp, claimed, verified)?
         }
     };
@@ -207,7 +211,7 @@ fn claimed_values(
         Format::Ascii => n64.saturating_mul(2).saturating_sub(1),
         Format::Float => n64.checked_mul(4).ok_or_else(|| err(None))?,
         Format::Double => n64.checked_mul(8).ok_or_else(|| err(None))?,
-        Format::Half => n64.checked_mul(2).ok_or_else(|| err(None))?,
+        Format::BFloat16 => n64.checked_mul(2).ok_or_else(|| err(None))?,
     };
     // the bytes must be addressable here as well
     if usize::try_from(needed).is_err() || n.checked_mul(8).is_none() {
@@ -216,7 +220,7 @@ fn claimed_values(
     if let Some(a) = available {
         let wrong = match format {
             Format::Ascii => needed > a,
-            Format::Float | Format::Double | Format::Half => needed != a,
+            Format::Float | Format::Double | Format::BFloat16 => needed != a,
         };
         if wrong {
             return Err(err(Some(needed)));
@@ -557,8 +561,8 @@ fn read_binary(
     let mut bad = None;
     for c in bytes.chunks_exact(size) {
         let v = match (size, big) {
-            (2, false) => half::f16::from_le_bytes(c.try_into().unwrap()).to_f64(),
-            (2, true) => half::f16::from_be_bytes(c.try_into().unwrap()).to_f64(),
+            (2, false) => half::bf16::from_le_bytes(c.try_into().unwrap()).to_f64(),
+            (2, true) => half::bf16::from_be_bytes(c.try_into().unwrap()).to_f64(),
             (4, false) => f32::from_le_bytes(c.try_into().unwrap()) as f64,
             (4, true) => f32::from_be_bytes(c.try_into().unwrap()) as f64,
             (_, false) => f64::from_le_bytes(c.try_into().unwrap()),
@@ -803,7 +807,7 @@ impl BlockWriter {
                 .in_file(&self.path));
             }
         }
-        if self.format == Format::Half {
+        if self.format == Format::BFloat16 {
             check_half(values, width, self.ncomp, first_row).map_err(|e| e.in_file(&self.path))?;
         }
         let size = format_size(self.format);
@@ -852,10 +856,10 @@ impl BlockWriter {
                     .chunks_exact(4)
                     .map(|b| f32::from_ne_bytes(b.try_into().expect("4 bytes"))),
             ),
-            Format::Half => out.extend(
+            Format::BFloat16 => out.extend(
                 self.bytes
                     .chunks_exact(2)
-                    .map(|b| half::f16::from_ne_bytes(b.try_into().expect("2 bytes")).to_f32()),
+                    .map(|b| half::bf16::from_ne_bytes(b.try_into().expect("2 bytes")).to_f32()),
             ),
             _ => out.extend(
                 self.bytes
@@ -885,7 +889,7 @@ impl BlockWriter {
 fn format_size(format: Format) -> u64 {
     match format {
         Format::Double => 8,
-        Format::Half => 2,
+        Format::BFloat16 => 2,
         _ => 4,
     }
 }
@@ -893,17 +897,18 @@ fn format_size(format: Format) -> u64 {
 /// Appends `values` to `out` as native-endian doubles or half floats.
 fn encode_wide(format: Format, values: &[f32], out: &mut Vec<u8>) {
     match format {
-        Format::Half => out.extend(
+        Format::BFloat16 => out.extend(
             values
                 .iter()
-                .flat_map(|v| half::f16::from_f32(*v).to_ne_bytes()),
+                .flat_map(|v| half::bf16::from_f32(*v).to_ne_bytes()),
         ),
         _ => out.extend(values.iter().flat_map(|v| (*v as f64).to_ne_bytes())),
     }
 }
 
-/// The first value of `values` that half precision cannot hold (beyond
-/// 65504 in magnitude), as [`check_finite`] reports a non-finite one.
+/// The first value of `values` that bfloat16 cannot hold (rounding to
+/// infinity: within 2^-8 of f32's largest), as [`check_finite`] reports
+/// a non-finite one.
 fn check_half(
     values: &[f32],
     cols: usize,
@@ -912,14 +917,14 @@ fn check_half(
 ) -> Result<(), MatrixError> {
     let Some(i) = values
         .iter()
-        .position(|v| !half::f16::from_f32(*v).is_finite())
+        .position(|v| !half::bf16::from_f32(*v).is_finite())
     else {
         return Ok(());
     };
     let w = cols * ncomp;
     let position = (w != 0).then(|| (first_row + i / w, (i % w) / ncomp, i % ncomp));
     Err(MatrixError::new(ErrorKind::NonFinite {
-        value: format!("{} (beyond half precision's 65504)", values[i]),
+        value: format!("{} (beyond bfloat16's range)", values[i]),
         index: first_row * w + i,
         position,
     }))
@@ -997,7 +1002,7 @@ impl<W: Write> RowWriter<W> {
             )));
         }
         check_finite(values, self.cols, self.ncomp, self.rows_done)?;
-        if self.format == Format::Half {
+        if self.format == Format::BFloat16 {
             check_half(values, self.cols, self.ncomp, self.rows_done)?;
         }
         self.rows_left -= nrows;
@@ -1007,7 +1012,7 @@ impl<W: Write> RowWriter<W> {
             // more than the product itself), native-endian as the header's
             // BigEndian line says.
             Format::Float => self.out.write_all(bytemuck::cast_slice(values))?,
-            Format::Double | Format::Half => {
+            Format::Double | Format::BFloat16 => {
                 self.bytes.clear();
                 encode_wide(self.format, values, &mut self.bytes);
                 self.out.write_all(&self.bytes)?;
@@ -1268,46 +1273,66 @@ mod tests {
     }
 
     #[test]
-    fn half_floats_round_trip_to_half_precision_and_refuse_what_does_not_fit() {
+    fn bfloat16_round_trips_to_its_precision_and_refuses_what_does_not_fit() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("h.mtx");
+        // Sun coefficients are tiny (1e-9 here): bfloat16 keeps their
+        // relative precision, and the integer indices exactly.
         let m = Matrix::from_fn::<3>(3, 4, |r, c| {
             [
                 (r * 4 + c) as f32 * 0.1234567,
-                1e-3 / (1.0 + c as f32),
-                -(r as f32) * 17.0,
+                1e-9 / (1.0 + c as f32),
+                -(r as f32) * 17.0 - c as f32,
             ]
         });
-        write(&path, &m, &Header::with_command("x"), Format::Half).unwrap();
+        write(&path, &m, &Header::with_command("x"), Format::BFloat16).unwrap();
         let bytes = std::fs::read(&path).unwrap();
         let text = String::from_utf8_lossy(&bytes);
-        assert!(text.contains("FORMAT=half\n"), "{text}");
+        assert!(text.contains("FORMAT=bfloat16\n"), "{text}");
         let (back, h) = read(&path).unwrap();
-        assert_eq!(h.format, Some(Format::Half));
+        assert_eq!(h.format, Some(Format::BFloat16));
         for (a, b) in m.data().iter().zip(back.data()) {
-            // binary16: 11 significant bits, relative error at most 2^-11
-            // for normal numbers (above 6.1e-5).
+            // 8 significant bits, rounded to nearest: at most 2^-8.
             assert!(
-                (a - b).abs() <= a.abs() * 2f32.powi(-11),
+                (a - b).abs() <= a.abs() * 2f32.powi(-8),
                 "{a} read back as {b}"
             );
         }
+        for r in 0..3 {
+            for c in 0..4 {
+                assert_eq!(
+                    back.element(r, c)[2],
+                    m.element(r, c)[2],
+                    "integers are exact"
+                );
+            }
+        }
         // The same values through the block writer, the same bytes.
         let blocks = dir.path().join("hb.mtx");
-        let mut w = BlockWriter::create(&blocks, 3, 4, 3, &Header::with_command("x"), Format::Half)
-            .unwrap();
+        let mut w = BlockWriter::create(
+            &blocks,
+            3,
+            4,
+            3,
+            &Header::with_command("x"),
+            Format::BFloat16,
+        )
+        .unwrap();
         w.write_block(0, 0, 4, m.data()).unwrap();
+        let mut row = Vec::new();
+        w.read_row(1, &mut row).unwrap();
+        assert_eq!(row, back.row(1));
         w.finish().unwrap();
         assert_eq!(std::fs::read(&blocks).unwrap(), bytes);
-        let big = Matrix::from_vec(1, 1, 1, vec![70000.0]).unwrap();
+        let big = Matrix::from_vec(1, 1, 1, vec![f32::MAX]).unwrap();
         let e = write(
             dir.path().join("big.mtx"),
             &big,
             &Header::default(),
-            Format::Half,
+            Format::BFloat16,
         )
         .unwrap_err();
-        assert!(e.to_string().contains("65504"), "{e}");
+        assert!(e.to_string().contains("bfloat16"), "{e}");
     }
 
     #[test]

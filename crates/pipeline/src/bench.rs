@@ -226,7 +226,7 @@ pub fn time_against_dctimestep(
         Format::Ascii => "-oa",
         Format::Float => "-of",
         Format::Double => "-od",
-        Format::Half => return Err("dctimestep writes no half floats (FORMAT=half)".into()),
+        Format::BFloat16 => return Err("dctimestep writes no bfloat16".into()),
     };
     let ours_out = dir.join("ours.mtx");
     let theirs_out = dir.join("dctimestep.mtx");

@@ -180,9 +180,9 @@ pub struct Simulation {
     /// bit, whatever the block size; only memory and time change.
     pub block_sensors: Option<usize>,
     /// The precision of the grids' traced coefficients (DC, V, Vd, Cds) in
-    /// the cache: float (default) or half (binary16: half the cache, a
-    /// relative rounding of at most 2^-11 = 0.05% per coefficient, far
-    /// below the Monte Carlo noise; README, "Large grids").
+    /// the cache: float (default) or half (16-bit bfloat16: half the
+    /// cache, a relative rounding of at most 2^-8 = 0.4% per coefficient,
+    /// far below the Monte Carlo noise; README, "Large grids").
     #[serde(default)]
     pub cache_precision: CachePrecision,
 }
@@ -194,7 +194,7 @@ pub enum CachePrecision {
     /// 32-bit floats, as Radiance writes them.
     #[default]
     Float,
-    /// 16-bit floats (`FORMAT=half`).
+    /// 16-bit floats (matrix `FORMAT=bfloat16`).
     Half,
 }
 

@@ -495,11 +495,11 @@ impl Plan {
         Ok(false)
     }
 
-    /// Writes a computed unit to the cache: a grid's traced rows in half
-    /// precision where `simulation.cache_precision = "half"` asks for it
-    /// (and every value fits), `m` then rounded the same way, so that a
-    /// run's products see the same values whether they read the cache or
-    /// not; everything else as floats.
+    /// Writes a computed unit to the cache: a grid's traced rows as
+    /// bfloat16 where `simulation.cache_precision = "half"` asks for it (and
+    /// every value fits), `m` then rounded the same way, so that a run's
+    /// products see the same values whether they read the cache or not;
+    /// everything else as floats.
     fn write_cache(&self, u: &Unit, m: &mut Matrix) -> Result<(), ProjectError> {
         let grid_rows = matches!(
             u.kind,
@@ -507,12 +507,14 @@ impl Plan {
         );
         let half = self.cache_precision == super::config::CachePrecision::Half
             && grid_rows
-            && m.data().iter().all(|v| v.abs() <= 65504.0);
+            && m.data()
+                .iter()
+                .all(|v| half::bf16::from_f32(*v).is_finite());
         let format = if half {
             for v in m.data_mut() {
-                *v = half::f16::from_f32(*v).to_f32();
+                *v = half::bf16::from_f32(*v).to_f32();
             }
-            Format::Half
+            Format::BFloat16
         } else {
             Format::Float
         };
