@@ -799,11 +799,11 @@ impl BlockWriter {
             if let Some(j) = row.iter().position(|v| !v.is_finite()) {
                 let r = first_row + i;
                 let c = first_col + j / self.ncomp;
-                return Err(MatrixError::new(ErrorKind::NonFinite {
-                    value: row[j].to_string(),
-                    index: (r * self.cols + c) * self.ncomp + j % self.ncomp,
-                    position: Some((r, c, j % self.ncomp)),
-                })
+                return Err(non_finite(
+                    row[j].to_string(),
+                    (r * self.cols + c) * self.ncomp + j % self.ncomp,
+                    Some((r, c, j % self.ncomp)),
+                )
                 .in_file(&self.path));
             }
         }
@@ -923,11 +923,11 @@ fn check_half(
     };
     let w = cols * ncomp;
     let position = (w != 0).then(|| (first_row + i / w, (i % w) / ncomp, i % ncomp));
-    Err(MatrixError::new(ErrorKind::NonFinite {
-        value: format!("{} (beyond bfloat16's range)", values[i]),
-        index: first_row * w + i,
+    Err(non_finite(
+        format!("{} (beyond bfloat16's range)", values[i]),
+        first_row * w + i,
         position,
-    }))
+    ))
 }
 
 /// Writes `bytes` at byte `at` of `f`.
@@ -1251,10 +1251,7 @@ mod tests {
         assert!(
             matches!(
                 e.kind,
-                ErrorKind::NonFinite {
-                    position: Some((1, 2, 0)),
-                    ..
-                }
+                ErrorKind::NonFinite(ref b) if b.position == Some((1, 2, 0))
             ),
             "{e}"
         );
@@ -1346,7 +1343,7 @@ mod tests {
         let bytes = std::fs::read(&path).unwrap();
         std::fs::write(&path, &bytes[..bytes.len() - 4]).unwrap();
         let e = read_header_of(&path).unwrap_err();
-        assert!(matches!(e.kind, ErrorKind::Size { .. }), "{e}");
+        assert!(matches!(e.kind, ErrorKind::Size(_)), "{e}");
     }
 
     #[test]
