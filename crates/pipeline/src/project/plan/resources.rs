@@ -44,10 +44,10 @@ const BLOCK_PER_HOUR_FIVE: u64 = 12 + 12 + 12 + 8;
 const VIEW_PER_HOUR: u64 = 12 + 24 + 4;
 /// Rows of the five-phase Cds per sensor in a scene with BSDF windows: a
 /// sensor's own row and one per window patch its sunlight passed through
-/// (up to 145 a window). Measured on the office: 30 a desk with the
-/// three-day test weather (140 desks, 4,221 rows), 26 over the year on
-/// the 20,000-sensor grid of issue 23 (3.5 GB for 557 columns); the
-/// estimate takes 32.
+/// (up to 145 a window). Measured on the office over the year: 30 a
+/// sensor on average over a 2,000-sensor floor grid (0.40 GB of Cds for
+/// 557 columns), up to 65 within a metre of the window, 30 for the 140
+/// desks; the estimate takes 32.
 const CDS_ROWS_PER_SENSOR_BSDF: u64 = 32;
 /// Bytes of a CSV value: `,123.4`, night hours `,0.0`; the 20,000-sensor
 /// office CSV was 4.9 bytes a value.
