@@ -57,9 +57,11 @@ const STACK_SIZE: u32 = 64u;
 const FAR: f32 = 3.40282347e38;
 const F32_EPSILON: f32 = 1.1920929e-7;
 const SIGN_BIT: u32 = 0x80000000u;
-// How far a triangle reaches past its edges (crates/accel/src/bvh.rs).
+// How far a triangle reaches past its edges (crates/accel/src/bvh.rs), in
+// barycentric units: scale-free.
 const EDGE_TOLERANCE: f32 = 1e-6;
 
+// 1 / x for a component of a unit direction (F32_EPSILON is not a length).
 fn safe_inverse(x: f32) -> f32 {
     if abs(x) <= F32_EPSILON {
         let s = select(1.0, -1.0, (bitcast<u32>(x) & SIGN_BIT) != 0u);

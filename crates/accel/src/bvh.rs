@@ -203,7 +203,8 @@ impl Accel {
 
 /// How far, in barycentric units, a triangle reaches past its edges: a few
 /// f32 roundings of the coordinates (about 1e-7 each), a few micrometres
-/// on a metre-sized polygon.
+/// on a metre-sized polygon. Barycentric coordinates are ratios of
+/// lengths, so this does not depend on the model's unit or size.
 pub(crate) const EDGE_TOLERANCE: f32 = 1e-6;
 
 /// Möller-Trumbore as obvhs's `Triangle::intersect`, with one change: the

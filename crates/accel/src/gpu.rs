@@ -222,6 +222,8 @@ fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     ]
 }
 
+/// 1 / x for a component of a unit direction (dimensionless: the epsilon
+/// is not a length).
 fn safe_inverse(x: f32) -> f32 {
     if x.abs() <= f32::EPSILON {
         let s = if x.to_bits() & 0x8000_0000 != 0 {

@@ -19,4 +19,4 @@ pub mod text;
 pub mod triangulate;
 
 pub use bvh::{Accel, Hit, Quality, Ray};
-pub use mesh::{mesh_scene, Mesh, Tessellation, Triangle, NO_MATERIAL};
+pub use mesh::{mesh_scene, mesh_scene_at, Mesh, Tessellation, Triangle, NO_MATERIAL};

@@ -3,8 +3,10 @@
 //!
 //! Tessellation is inscribed (vertices on the true surface) with as many
 //! segments around as it takes to keep the sagitta (largest gap between a
-//! chord and its arc) at or below [`Tessellation::max_sagitta`], in scene
-//! units. Every triangle keeps the index of the primitive it came from and
+//! chord and its arc) at or below [`Tessellation::relative_sagitta`] times
+//! the circle's radius: the same shape whatever the model's unit (a
+//! sagitta in scene units would make a 1 m sphere in millimetres millions
+//! of triangles). Every triangle keeps the index of the primitive it came from and
 //! of the material that ends its modifier chain; winding follows the
 //! surface's outward (front) side, inward for bubble, tube and cup, as
 //! Radiance orients them. `source` primitives are distant and have no
@@ -32,8 +34,9 @@ pub struct Triangle {
 /// Tessellation settings for curved surfaces.
 #[derive(Clone, Copy, Debug)]
 pub struct Tessellation {
-    /// Largest allowed sagitta, in scene units.
-    pub max_sagitta: f64,
+    /// Largest allowed sagitta as a fraction of the circle's radius (a
+    /// length ratio: scale-free).
+    pub relative_sagitta: f64,
     /// Fewest segments around a circle.
     pub min_segments: usize,
     /// Most segments around a circle.
@@ -41,10 +44,11 @@ pub struct Tessellation {
 }
 
 impl Default for Tessellation {
-    /// 1 mm sagitta, 8 to 512 segments.
+    /// A sagitta of 1/1000 of the radius (1 mm on a 1 m radius: 71
+    /// segments around), 8 to 512 segments.
     fn default() -> Self {
         Tessellation {
-            max_sagitta: 1e-3,
+            relative_sagitta: 1e-3,
             min_segments: 8,
             max_segments: 512,
         }
@@ -52,15 +56,33 @@ impl Default for Tessellation {
 }
 
 impl Tessellation {
-    /// Segments around a circle of radius `r`.
+    /// Segments around a circle of radius `r` (the same for every
+    /// radius but zero: the sagitta is relative).
     pub fn segments(&self, r: f64) -> usize {
-        let r = r.abs();
-        let n = if r <= self.max_sagitta {
+        let rel = self.relative_sagitta;
+        let n = if r == 0.0 || rel >= 1.0 {
             self.min_segments
+        } else if rel <= 0.0 {
+            self.max_segments
         } else {
-            (PI / (1.0 - self.max_sagitta / r).acos()).ceil() as usize
+            (PI / (1.0 - rel).acos()).ceil() as usize
         };
         n.clamp(self.min_segments, self.max_segments)
+    }
+}
+
+impl Mesh {
+    /// The smallest box holding every triangle: (min, max) corners, `None`
+    /// without triangles.
+    pub fn bounds(&self) -> Option<([f64; 3], [f64; 3])> {
+        let mut it = self.triangles.iter().flat_map(|t| t.v);
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), p| {
+            (
+                [0, 1, 2].map(|k| lo[k].min(p[k])),
+                [0, 1, 2].map(|k| hi[k].max(p[k])),
+            )
+        }))
     }
 }
 
@@ -293,6 +315,15 @@ fn sphere(o: &mut Out<'_>, c: V3, r: f64, t: &Tessellation) {
 
 /// Triangulates every surface of the scene.
 pub fn mesh_scene(scene: &Scene, tess: &Tessellation) -> Mesh {
+    mesh_scene_at(scene, tess, [0.0; 3])
+}
+
+/// As [`mesh_scene`], every position first moved by minus `origin` (in
+/// f64): the triangles of the scene recentred on `origin`. Polygons are
+/// triangulated in the moved coordinates, so that a model at 4e6 m is cut
+/// into the same triangles as the same model at 0 (ear clipping decides on
+/// signed areas, whose rounding grows with the coordinates).
+pub fn mesh_scene_at(scene: &Scene, tess: &Tessellation, origin: [f64; 3]) -> Mesh {
     let mut m = Mesh::default();
     for (i, p) in scene.primitives.iter().enumerate() {
         if p.category() != Some(Category::Surface) {
@@ -308,10 +339,12 @@ pub fn mesh_scene(scene: &Scene, tess: &Tessellation) -> Mesh {
             flip: inward,
         };
         let r = &p.reals;
-        let v3 = |k: usize| [r[k], r[k + 1], r[k + 2]];
+        // A position (moved) and a direction (as given).
+        let v3 = |k: usize| sub([r[k], r[k + 1], r[k + 2]], origin);
+        let d3 = |k: usize| [r[k], r[k + 1], r[k + 2]];
         match p.kind.as_str() {
             "polygon" => {
-                let verts: Vec<V3> = p.vertices().collect();
+                let verts: Vec<V3> = p.vertices().map(|v| sub(v, origin)).collect();
                 for [a, b, c] in triangulate(&verts) {
                     o.tri(verts[a], verts[b], verts[c]);
                 }
@@ -337,7 +370,7 @@ pub fn mesh_scene(scene: &Scene, tess: &Tessellation) -> Mesh {
                 m.shapes.push((i as u32, shape));
             }
             "ring" if r.len() == 8 => {
-                let n = v3(3);
+                let n = d3(3);
                 let l = len(n);
                 if l > 0.0 {
                     annulus(
@@ -373,13 +406,41 @@ mod tests {
     #[test]
     fn segments_meet_sagitta() {
         let t = Tessellation::default();
-        for r in [0.01, 0.1, 1.0, 10.0] {
+        // 1 mm at 1 m, as the absolute 1 mm sagitta before it.
+        assert_eq!(t.segments(1.0), 71);
+        for r in [1e-5, 0.01, 0.1, 1.0, 10.0, 1e4, 1e7] {
             let n = t.segments(r);
             let s = r * (1.0 - (PI / n as f64).cos());
-            assert!(
-                s <= t.max_sagitta * 1.000001 || n == t.max_segments,
-                "{r} {n} {s}"
-            );
+            assert!(s <= t.relative_sagitta * r * 1.000001, "{r} {n} {s}");
+            // Scale-free: a sphere in millimetres has the facets of the
+            // same sphere in metres.
+            assert_eq!(n, t.segments(r * 1000.0));
         }
+    }
+
+    #[test]
+    fn meshing_at_an_origin_moves_triangles_shapes_and_bounds() {
+        let scene = daylight_scene::parse_str(
+            "void plastic m 0 0 5 .5 .5 .5 0 0\n\
+             m sphere s 0 0 4 1 2 3 0.5\n\
+             m polygon p 0 0 9 0 0 0 1 0 0 0 1 0\n",
+            std::path::Path::new("t.rad"),
+            &Default::default(),
+        )
+        .unwrap();
+        let m = mesh_scene(&scene, &Tessellation::default());
+        let (lo, hi) = m.bounds().unwrap();
+        let m = mesh_scene_at(&scene, &Tessellation::default(), [4e6, -10.0, -0.25]);
+        let (lo2, hi2) = m.bounds().unwrap();
+        for k in 0..3 {
+            let d = [-4e6, 10.0, 0.25][k];
+            assert!((lo2[k] - (lo[k] + d)).abs() < 1e-9, "{k}");
+            assert!((hi2[k] - (hi[k] + d)).abs() < 1e-9, "{k}");
+        }
+        assert!(m.shapes.iter().any(|(_, s)| *s
+            == Shape::Sphere {
+                c: [1.0 - 4e6, 12.0, 3.25],
+                r: 0.5
+            }));
     }
 }

@@ -85,7 +85,7 @@ fn run_case(line: &str, root: &Path, dir: &Path) -> Stats {
     let files: Vec<PathBuf> = files.split_whitespace().map(|f| root.join(f)).collect();
     let scene: Scene = parse_files(&files, &ParseOptions::default()).unwrap();
     let tess = Tessellation {
-        max_sagitta: 2e-5,
+        relative_sagitta: 2e-5,
         min_segments: 8,
         max_segments: 4096,
     };

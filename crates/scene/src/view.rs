@@ -9,7 +9,9 @@
 use crate::error::{ErrorKind, Result, SceneError};
 use std::path::Path;
 
-/// Radiance's `FTINY`.
+/// Radiance's `FTINY`, used as `view.c` uses it: on angles (degrees) and on
+/// the aft clipping distance, where below it means "no aft plane" (an
+/// absolute length there, as in Radiance; the only one in view setup).
 const FTINY: f64 = 1e-6;
 
 /// The projection of a view.
