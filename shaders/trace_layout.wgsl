@@ -5,7 +5,7 @@
 // (crates/trace/src/gpu.rs): Params is GpuParams, Shade GpuShade,
 // Material GpuMaterial and Item GpuItem, each `#[repr(C)]` with the same
 // size and member offsets; NO_BIN, PASS and WINDOW are gpu.rs's,
-// MAX_DEPTH and RAY_EPSILON tracer.rs's, KLEMS_RINGS and KLEMS_PATCHES the
+// MAX_DEPTH and OFFSET_RELATIVE tracer.rs's, KLEMS_RINGS and KLEMS_PATCHES the
 // Klems full basis (daylight_bsdf::klems). A CPU test (gpu.rs,
 // `layouts_and_constants_match_the_wgsl`) compares them all through
 // naga's layouter.
@@ -57,9 +57,8 @@ struct Shade {
     material: u32,      // bytes 12..16  index into `materials`
     bin: u32,           // bytes 16..20  receiver bin; NO_BIN none; PASS
                         //               passed through; WINDOW | w window w
-    pad0: u32,          // bytes 20..32  padding
-    pad1: u32,
-    pad2: u32,
+    extent: array<f32, 3>, // bytes 20..32  largest magnitude of each vertex
+                        //               coordinate (hit_magnitude)
 }
 
 // 48 bytes; Rust twin GpuMaterial (gpu_material writes it). kind: 0 invisible, 1 emitter, 2 black, 3 ward, 4 trans,
@@ -110,8 +109,49 @@ const WINDOW: u32 = 0x80000000u;
 const PI: f32 = 3.14159265358979;
 // Paths end after this many events of any kind (tracer.rs MAX_DEPTH).
 const MAX_DEPTH: u32 = 256u;
-// Distance a new ray starts from the surface it leaves (tracer.rs).
-const RAY_EPSILON: f32 = 1e-4;
+// How far a new ray's origin moves off the surface it leaves, relative to
+// the magnitudes that found the hit point (tracer.rs OFFSET_RELATIVE, which
+// says why): 2^-17.
+const OFFSET_RELATIVE: f32 = 7.62939453125e-6;
+
+// The origin of a ray leaving a surface at p toward the side n points to:
+// p + n 2^-17 magnitude, as tracer.rs offset_origin. Rays so moved test hits
+// from t = 0.
+fn offset_origin(p: vec3<f32>, n: vec3<f32>, magnitude: f32) -> vec3<f32> {
+    return p + n * (OFFSET_RELATIVE * magnitude);
+}
+
+// The size the rounding error of hit point p on the triangle of `s` across
+// its plane, found by a ray from o, is relative to: sum_k |n_k| m_k with
+// m_k = max(|o_k|, |p_k|, |v_k|), at least 2^-10 max_k m_k (tracer.rs
+// TraceScene::hit_magnitude, which says why).
+fn hit_magnitude(s: Shade, o: vec3<f32>, p: vec3<f32>) -> f32 {
+    let e = vec3<f32>(s.extent[0], s.extent[1], s.extent[2]);
+    let m = max(max(abs(o), abs(p)), e);
+    return max(dot(abs(s.normal), m), max(max(m.x, m.y), m.z) / 1024.0);
+}
+
+// Whether the origin of a ray that hit a triangle of normal n at distance t
+// along unit dir lies on its plane within the bound `magnitude` gives: a
+// sender's point on a surface, whose hits there are passed through
+// (tracer.rs TraceScene::lies_on).
+fn lies_on(n: vec3<f32>, t: f32, dir: vec3<f32>, magnitude: f32) -> bool {
+    return t * abs(dot(n, dir)) <= OFFSET_RELATIVE * magnitude;
+}
+
+// n (a geometric normal) turned to the side that dir goes to.
+fn toward(n: vec3<f32>, dir: vec3<f32>) -> vec3<f32> {
+    return select(n, -n, dot(n, dir) < 0.0);
+}
+
+// The side a path scattered at a hit moves off toward: the normal on the
+// side of new_dir plus the arrival direction turned to that side, so that
+// at an edge or corner the new origin is inside the neighbouring surface
+// too (tracer.rs leave, which says why).
+fn leave(n: vec3<f32>, dir: vec3<f32>, new_dir: vec3<f32>) -> vec3<f32> {
+    let s = toward(n, new_dir);
+    return s + toward(dir, s);
+}
 // The Klems full basis of the window receivers and senders: rings and
 // patches (daylight_bsdf::klems::FULL_RINGS, FULL_PATCHES).
 const KLEMS_RINGS: u32 = 9u;

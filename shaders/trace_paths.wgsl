@@ -33,21 +33,28 @@ struct End {
     rays: u32,
 }
 
-// Follows one path of unit start weight (tracer.rs TraceScene::path).
+// Follows one path of unit start weight from a sender's point (tracer.rs
+// TraceScene::path): surfaces the point lies on are passed (lies_on).
 fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, Rng>) -> End {
     var end: End;
     end.bin = NO_BIN;
     end.w = vec3<f32>(0.0);
     end.rays = 0u;
     var origin = origin0;
+    var off = vec3<f32>(0.0);
+    var magnitude = 0.0;
+    var start = true;
     var dir = dir0;
     var w = vec3<f32>(1.0);
     var diffuse_events = diffuse0;
     let black = params.black != 0u;
     for (var depth = 0u; depth < MAX_DEPTH; depth++) {
+        if any(off != vec3<f32>(0.0)) {
+            origin = offset_origin(origin, off, magnitude);
+        }
         var ray: Ray;
         ray.origin = origin;
-        ray.tmin = RAY_EPSILON;
+        ray.tmin = 0.0;
         ray.dir = dir;
         ray.tmax = FAR;
         var hit: Hit;
@@ -66,9 +73,18 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
         }
         let shade = shades[hit.triangle];
         let pos = origin + dir * hit.t;
+        magnitude = hit_magnitude(shade, origin, pos);
+        if start && lies_on(shade.normal, hit.t, dir, magnitude) {
+            // A surface the sender lies on: not seen.
+            origin = pos;
+            off = toward(shade.normal, dir);
+            continue;
+        }
+        start = false;
         if shade.bin == PASS {
             // A sending window's own surface: straight on, nothing else.
             origin = pos;
+            off = toward(shade.normal, dir);
             continue;
         }
         if shade.bin != NO_BIN {
@@ -218,6 +234,7 @@ fn follow(origin0: vec3<f32>, dir0: vec3<f32>, diffuse0: u32, r: ptr<function, R
             w /= survive;
         }
         origin = pos;
+        off = leave(shade.normal, dir, new_dir);
         dir = new_dir;
     }
     return end;

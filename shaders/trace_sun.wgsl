@@ -22,6 +22,8 @@ struct Receiving {
     factor: vec3<f32>,
     // The direction a view ray arrived in (zero for a sensor).
     arrived: vec3<f32>,
+    // The magnitude its shadow rays' offset is relative to.
+    magnitude: f32,
     ok: bool,
 }
 
@@ -32,12 +34,14 @@ fn receiving_point(s: Item) -> Receiving {
     r.normal = normalize_or_zero(s.dir);
     r.factor = vec3<f32>(1.0);
     r.arrived = vec3<f32>(0.0);
+    r.magnitude = 0.0;
     if s.kind == 0u {
         r.ok = true;
         return r;
     }
-    var o = s.origin;
     var d = normalize_or_zero(s.dir);
+    var o = s.origin;
+    var start = true;
     var w = vec3<f32>(1.0);
     if params.geometry == 0u || all(d == vec3<f32>(0.0)) {
         return r;
@@ -45,7 +49,7 @@ fn receiving_point(s: Item) -> Receiving {
     for (var depth = 0u; depth < MAX_DEPTH; depth++) {
         var ray: Ray;
         ray.origin = o;
-        ray.tmin = RAY_EPSILON;
+        ray.tmin = 0.0;
         ray.dir = d;
         ray.tmax = FAR;
         let hit = trace(ray, false);
@@ -54,10 +58,17 @@ fn receiving_point(s: Item) -> Receiving {
         }
         let shade = shades[hit.triangle];
         let pos = o + d * hit.t;
+        let magnitude = hit_magnitude(shade, o, pos);
         var n = shade.normal;
         if dot(n, d) > 0.0 {
             n = -n;
         }
+        if start && lies_on(n, hit.t, d, magnitude) {
+            // The surface the view point lies on (sun.rs receiving_point).
+            o = offset_origin(pos, -n, magnitude);
+            continue;
+        }
+        start = false;
         let m = materials[shade.material];
         switch m.kind {
             case 0u: {}
@@ -73,6 +84,7 @@ fn receiving_point(s: Item) -> Receiving {
                 r.normal = n;
                 r.factor = w * m.c0 / PI;
                 r.arrived = d;
+                r.magnitude = magnitude;
                 r.ok = true;
                 return r;
             }
@@ -80,23 +92,26 @@ fn receiving_point(s: Item) -> Receiving {
                 return r;
             }
         }
-        o = pos;
+        // Through (n faces the arrival side) or, off a mirror, back
+        // (sun.rs receiving_point).
+        o = offset_origin(pos, toward(n, d), magnitude);
     }
     return r;
 }
 
-fn transmittance(point: vec3<f32>, dir: vec3<f32>, first_tmin: f32) -> vec3<f32> {
+// From a point already moved off its surface (offset_origin), or from a
+// sender's point (sender: surfaces it lies on are passed).
+fn transmittance(point: vec3<f32>, dir: vec3<f32>, sender: bool) -> vec3<f32> {
     var o = point;
+    var start = sender;
     var tau = vec3<f32>(1.0);
     if params.geometry == 0u {
         return tau;
     }
-    var tmin = first_tmin;
     for (var depth = 0u; depth < MAX_DEPTH; depth++) {
         var ray: Ray;
         ray.origin = o;
-        ray.tmin = tmin;
-        tmin = RAY_EPSILON;
+        ray.tmin = 0.0;
         ray.dir = dir;
         ray.tmax = FAR;
         let hit = trace(ray, false);
@@ -104,6 +119,14 @@ fn transmittance(point: vec3<f32>, dir: vec3<f32>, first_tmin: f32) -> vec3<f32>
             return tau;
         }
         let shade = shades[hit.triangle];
+        let pos = o + dir * hit.t;
+        let magnitude = hit_magnitude(shade, o, pos);
+        let next = offset_origin(pos, toward(shade.normal, dir), magnitude);
+        if start && lies_on(shade.normal, hit.t, dir, magnitude) {
+            o = next;
+            continue;
+        }
+        start = false;
         let m = materials[shade.material];
         switch m.kind {
             case 0u: {}
@@ -120,7 +143,7 @@ fn transmittance(point: vec3<f32>, dir: vec3<f32>, first_tmin: f32) -> vec3<f32>
         if max3(tau) <= 0.0 {
             return vec3<f32>(0.0);
         }
-        o += dir * hit.t;
+        o = next;
     }
     return vec3<f32>(0.0);
 }
@@ -137,18 +160,18 @@ fn sun_coefficients(@builtin(global_invocation_id) gid: vec3<u32>,
     var v = vec3<f32>(0.0);
     let sun = sky[i % params.bins];
     let c = dot(rp.normal, sun.xyz);
-    // A surface point's shadow rays start off the surface, toward the
-    // side and the eye it is seen from, and test from a sixteenth of
-    // RAY_EPSILON (as the CPU's sun.rs): from a wall-ceiling edge itself
-    // they would skip the neighbouring surface and let the sun in.
+    // Shadow rays start at a sensor's point (not seeing the surface it lies
+    // on); a surface point's leave toward the side and the eye it is seen
+    // from (the normal minus the arrival direction, as the CPU's sun.rs):
+    // from a wall-ceiling edge, the normal alone could start behind the
+    // neighbouring surface.
+    let sensor = all(rp.arrived == vec3<f32>(0.0));
     var start = rp.pos;
-    var tmin = RAY_EPSILON;
-    if any(rp.arrived != vec3<f32>(0.0)) {
-        start = rp.pos + (rp.normal - rp.arrived) * RAY_EPSILON;
-        tmin = RAY_EPSILON / 16.0;
+    if !sensor {
+        start = offset_origin(rp.pos, rp.normal - rp.arrived, rp.magnitude);
     }
     if rp.ok && c > 0.0 {
-        v = rp.factor * transmittance(start, sun.xyz, tmin) * (c * sun.w);
+        v = rp.factor * transmittance(start, sun.xyz, sensor) * (c * sun.w);
     }
     sums[i * 3u] = v.x;
     sums[i * 3u + 1u] = v.y;

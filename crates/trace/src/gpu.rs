@@ -193,8 +193,10 @@ pub struct GpuShade {
     pub material: u32,
     /// Receiver bin, `u32::MAX` for none (bytes 16..20).
     pub bin: u32,
-    /// Padding to 32 bytes (bytes 20..32).
-    pub pad: [u32; 3],
+    /// The largest magnitude of each coordinate of the triangle's
+    /// vertices, which ray offsets from it are relative to
+    /// (`TraceScene::hit_magnitude`; bytes 20..32).
+    pub extent: [f32; 3],
 }
 
 /// A tracer material, the twin of `Material` in
@@ -362,7 +364,7 @@ impl GpuTracer {
                     Sender::Ray { origin, dir } => (origin, dir, 1, 1.0 / n as f64),
                 };
                 let e = GpuItem {
-                    origin: f3(&origin),
+                    origin: f3(&scene.local(origin).to_array()),
                     kind,
                     dir: f3(&dir),
                     sender: (first + s) as u32,
@@ -423,6 +425,7 @@ impl GpuTracer {
         for (t, &c) in tris.iter().zip(cdf) {
             for (i, v) in t.iter().enumerate() {
                 let w = if i == 0 { c as f32 } else { 0.0 };
+                let v = scene.local(v.to_array());
                 table.push([v.x as f32, v.y as f32, v.z as f32, w]);
             }
         }
@@ -635,7 +638,7 @@ impl GpuTracer {
                 normal: scene.normals[i].as_vec3().to_array(),
                 material: scene.tri_material[i],
                 bin: NO_BIN,
-                pad: [0; 3],
+                extent: scene.tri_extent[i].as_vec3().to_array(),
             })
             .collect();
         let geometry = !flat.nodes.is_empty() as u32;
@@ -674,7 +677,7 @@ impl GpuTracer {
                         Sender::Ray { origin, dir } => (origin, dir, 1),
                     };
                     GpuItem {
-                        origin: f3(&origin),
+                        origin: f3(&scene.local(origin).to_array()),
                         kind,
                         dir: f3(&dir),
                         ..GpuItem::default()
@@ -735,7 +738,7 @@ fn shades(scene: &TraceScene, rec: &Receivers) -> Vec<GpuShade> {
                 normal: scene.normals[i].as_vec3().to_array(),
                 material: scene.tri_material[i],
                 bin,
-                pad: [0; 3],
+                extent: scene.tri_extent[i].as_vec3().to_array(),
             }
         })
         .collect()
@@ -974,7 +977,7 @@ mod tests {
             normal,
             material,
             bin,
-            pad
+            extent
         });
         let material = rust_layout!(GpuMaterial {
             c0,
@@ -1007,7 +1010,7 @@ mod tests {
             assert_eq!(w.u32("PASS"), PASS);
             assert_eq!(w.u32("WINDOW"), WINDOW);
             assert_eq!(w.u32("MAX_DEPTH"), crate::tracer::MAX_DEPTH);
-            assert_eq!(w.f32("RAY_EPSILON"), crate::tracer::RAY_EPSILON);
+            assert_eq!(w.f32("OFFSET_RELATIVE"), crate::tracer::OFFSET_RELATIVE);
             assert_eq!(
                 w.u32("KLEMS_RINGS") as usize,
                 daylight_bsdf::klems::FULL_RINGS

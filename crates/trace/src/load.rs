@@ -1,9 +1,9 @@
 //! Loading scene files straight into a [`TraceScene`]: parse, triangulate,
-//! build the BVH, resolve materials.
+//! recentre, build the BVH, resolve materials.
 
 use std::path::Path;
 
-use daylight_accel::{mesh_scene, Accel, Quality, Tessellation};
+use daylight_accel::{Quality, Tessellation};
 use daylight_scene::{parse_files, ParseOptions, Scene, SceneError};
 
 use crate::material::MaterialError;
@@ -28,8 +28,8 @@ pub fn load_scene<P: AsRef<Path>>(
     opts: &ParseOptions,
 ) -> Result<(Scene, TraceScene), LoadError> {
     let scene = parse_files(paths, opts)?;
-    let mesh = mesh_scene(&scene, &Tessellation::default());
-    let accel = Accel::build(&mesh, Quality::Medium);
-    let t = TraceScene::new(&scene, &mesh, accel)?;
+    // Recentred: the scene's f64 coordinates are moved to the centre of
+    // its bounds before it is triangulated and the BVH rounds it to f32.
+    let t = TraceScene::recentred(&scene, &Tessellation::default(), Quality::Medium)?;
     Ok((scene, t))
 }

@@ -42,7 +42,6 @@
 
 use std::f64::consts::PI;
 
-use daylight_accel::Ray;
 use daylight_bsdf::Bsdf;
 use daylight_matrix::Matrix;
 use glam::DVec3;
@@ -51,8 +50,8 @@ use rayon::prelude::*;
 use crate::material::Material;
 use crate::rng::{Sampler, Stratified};
 use crate::tracer::{
-    cosine_sample, rows_to_matrix, BsdfFrame, Clip, ClipStep, Sender, TraceParams, TraceScene,
-    MAX_DEPTH, RAY_EPSILON,
+    cosine_sample, offset_origin, ray, rows_to_matrix, toward, BsdfFrame, Clip, ClipStep, Sender,
+    TraceParams, TraceScene, MAX_DEPTH,
 };
 use crate::window::Window;
 use daylight_accel::klems::{self, FULL_BASIS_PATCHES};
@@ -179,7 +178,7 @@ impl TraceScene {
                 match *s {
                     Sender::Sensor { origin, normal } => {
                         let nrm = DVec3::from(normal).normalize_or_zero();
-                        let origin = DVec3::from(origin);
+                        let origin = self.local(origin);
                         if others || windows.is_empty() {
                             let grid = Stratified::new(n);
                             for k in 0..n {
@@ -227,7 +226,7 @@ impl TraceScene {
                         let d = DVec3::from(dir).normalize_or_zero();
                         if d != DVec3::ZERO {
                             acc.mode = Mode::Any;
-                            self.bsdf_sun(DVec3::from(origin), d, omega, &mut acc);
+                            self.bsdf_sun(self.local(origin), d, omega, &mut acc);
                         }
                     }
                 }
@@ -239,22 +238,27 @@ impl TraceScene {
     /// Follows a view direction through specular surfaces; where it meets
     /// a BSDF surface, adds every sun's scattered light times `scale` to
     /// `acc` (unweighted, per patch, for the surfaces of its windows).
+    /// `origin` is a sender's point (surfaces it lies on are not seen).
     fn bsdf_sun(&self, origin: DVec3, dir: DVec3, scale: f64, acc: &mut SunAccumulator) {
         let (mut o, mut w) = (origin, DVec3::ONE);
         let mut clip = Clip::default();
+        let mut start = true;
         for _ in 0..MAX_DEPTH {
-            let Some(hit) = self.accel.closest_hit(&Ray::new(
-                o.as_vec3().to_array(),
-                dir.as_vec3().to_array(),
-                RAY_EPSILON,
-            )) else {
+            let Some(hit) = self.accel.closest_hit(&ray(o, dir)) else {
                 return;
             };
             let tri = hit.triangle as usize;
             let pos = o + dir * hit.t as f64;
             let geometric = self.normals[tri];
+            let magnitude = self.hit_magnitude(tri, o, pos);
+            let next = offset_origin(pos, toward(geometric, dir), magnitude);
+            if std::mem::take(&mut start) && self.lies_on(tri, hit.t, dir, magnitude) {
+                o = next;
+                start = true;
+                continue;
+            }
             let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
-                o = pos;
+                o = next;
                 continue;
             };
             match &self.materials[material as usize] {
@@ -284,7 +288,7 @@ impl TraceScene {
                             if c == 0.0 || sun == DVec3::ZERO {
                                 continue;
                             }
-                            let tau = self.transmittance(pos, sun);
+                            let tau = self.transmittance(pos, geometric, magnitude, sun);
                             let v = w * tau * (c * scale);
                             g[j * 3] += v.x;
                             g[j * 3 + 1] += v.y;
@@ -308,7 +312,7 @@ impl TraceScene {
                         if v <= 0.0 {
                             continue;
                         }
-                        let tau = self.transmittance(pos, sun);
+                        let tau = self.transmittance(pos, geometric, magnitude, sun);
                         let c = w * tau * (v * inc.z.abs() * scale);
                         acc.row[j * 3] += c.x;
                         acc.row[j * 3 + 1] += c.y;
@@ -318,7 +322,7 @@ impl TraceScene {
                 }
                 _ => return,
             }
-            o = pos;
+            o = next;
         }
     }
 
@@ -354,20 +358,22 @@ impl TraceScene {
             .enumerate()
             .map(|(i, s)| {
                 let mut row = vec![0f64; suns.len() * 3];
-                let Some((point, normal, reflect, arrived)) = self.receiving_point(s) else {
+                let Some((point, normal, reflect, arrived, magnitude)) = self.receiving_point(s)
+                else {
                     return row;
                 };
-                // A surface point's shadow rays start off the surface,
-                // toward the side and the eye it is seen from, and test
-                // from a sixteenth of RAY_EPSILON: from the edge where a
-                // wall meets the ceiling itself, a ray would skip the
-                // neighbouring surface (closer than RAY_EPSILON) and let
-                // the sun into the corner.
-                let (start, tmin) = if arrived == DVec3::ZERO {
-                    (point, RAY_EPSILON)
+                // Shadow rays start at a sensor's point (not seeing the
+                // surface it lies on); a surface point's leave toward the
+                // side and the eye it is seen from (the normal minus the
+                // arrival direction): from the edge where a wall meets the
+                // ceiling itself, moving along the normal alone could put
+                // the start behind the neighbouring surface and let the sun
+                // into the corner.
+                let sensor = arrived == DVec3::ZERO;
+                let start = if sensor {
+                    point
                 } else {
-                    let e = f64::from(RAY_EPSILON);
-                    (point + (normal - arrived) * e, RAY_EPSILON / 16.0)
+                    offset_origin(point, normal - arrived, magnitude)
                 };
                 for (j, &sun) in suns.iter().enumerate() {
                     if sun == DVec3::ZERO {
@@ -377,7 +383,7 @@ impl TraceScene {
                     if n == 1 {
                         let c = normal.dot(sun);
                         if c > 0.0 {
-                            sum = self.transmittance_from(start, sun, tmin) * c;
+                            sum = self.transmittance_from(start, sun, sensor) * c;
                         }
                     } else {
                         let (a, b) = disk_frame(sun);
@@ -392,7 +398,7 @@ impl TraceScene {
                                 .normalize();
                             let c = normal.dot(d);
                             if c > 0.0 {
-                                sum += self.transmittance_from(start, d, tmin) * c;
+                                sum += self.transmittance_from(start, d, sensor) * c;
                             }
                         }
                         sum /= n as f64;
@@ -409,34 +415,40 @@ impl TraceScene {
     }
 
     /// Where a sender receives sunlight: the point, the normal it faces
-    /// with, the factor from irradiance there to the sender's value, and
-    /// for a view ray the direction it arrived in (zero for a sensor).
-    fn receiving_point(&self, s: &Sender) -> Option<(DVec3, DVec3, DVec3, DVec3)> {
+    /// with, the factor from irradiance there to the sender's value, for a
+    /// view ray the direction it arrived in (zero for a sensor), and the
+    /// magnitude its offset is relative to (a view ray's hit).
+    fn receiving_point(&self, s: &Sender) -> Option<(DVec3, DVec3, DVec3, DVec3, f64)> {
         match *s {
             Sender::Sensor { origin, normal } => Some((
-                DVec3::from(origin),
+                self.local(origin),
                 DVec3::from(normal).normalize_or_zero(),
                 DVec3::ONE,
                 DVec3::ZERO,
+                0.0,
             )),
             Sender::Ray { origin, dir } => {
-                let (mut o, mut d) = (DVec3::from(origin), DVec3::from(dir).normalize_or_zero());
+                let (mut o, mut d) = (self.local(origin), DVec3::from(dir).normalize_or_zero());
                 let mut w = DVec3::ONE;
                 let mut clip = Clip::default();
+                let mut start = true;
                 for _ in 0..MAX_DEPTH {
-                    let hit = self.accel.closest_hit(&Ray::new(
-                        o.as_vec3().to_array(),
-                        d.as_vec3().to_array(),
-                        RAY_EPSILON,
-                    ))?;
+                    let hit = self.accel.closest_hit(&ray(o, d))?;
                     let tri = hit.triangle as usize;
                     let pos = o + d * hit.t as f64;
                     let mut n = self.normals[tri];
                     if n.dot(d) > 0.0 {
                         n = -n;
                     }
+                    let magnitude = self.hit_magnitude(tri, o, pos);
+                    // Not the surface the view point lies on, nor a cut.
+                    if std::mem::take(&mut start) && self.lies_on(tri, hit.t, d, magnitude) {
+                        o = offset_origin(pos, -n, magnitude);
+                        start = true;
+                        continue;
+                    }
                     let ClipStep::Surface(material) = clip.step(self, tri, d) else {
-                        o = pos;
+                        o = offset_origin(pos, -n, magnitude);
                         continue;
                     };
                     match &self.materials[material as usize] {
@@ -450,46 +462,57 @@ impl TraceScene {
                             d = d - n * (2.0 * d.dot(n));
                         }
                         Material::Ward { diffuse, .. } => {
-                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d));
+                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d, magnitude));
                         }
                         Material::Trans { diffuse, .. } => {
-                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d));
+                            return Some((pos, n, w * DVec3::from(*diffuse) / PI, d, magnitude));
                         }
                         Material::Emitter | Material::Black | Material::Bsdf { .. } => return None,
                     }
-                    o = pos;
+                    // Through (n faces the arrival side) or, off a
+                    // mirror, back.
+                    o = offset_origin(pos, toward(n, d), magnitude);
                 }
                 None
             }
         }
     }
 
-    /// Transmittance from `point` toward direction `dir` out of the scene.
-    fn transmittance(&self, point: DVec3, dir: DVec3) -> DVec3 {
-        self.transmittance_from(point, dir, RAY_EPSILON)
+    /// Transmittance from `point`, on a surface of normal `normal` (its
+    /// offset relative to `magnitude`), toward direction `dir` out of the
+    /// scene.
+    fn transmittance(&self, point: DVec3, normal: DVec3, magnitude: f64, dir: DVec3) -> DVec3 {
+        self.transmittance_from(
+            offset_origin(point, toward(normal, dir), magnitude),
+            dir,
+            false,
+        )
     }
 
-    /// As [`TraceScene::transmittance`], the first segment starting at
-    /// `tmin` (a point already moved off its surface needs less).
-    fn transmittance_from(&self, point: DVec3, dir: DVec3, tmin: f32) -> DVec3 {
+    /// As [`TraceScene::transmittance`] from a point already moved off its
+    /// surface ([`offset_origin`]), or from a sender's point (`sender`:
+    /// surfaces it lies on are not seen).
+    fn transmittance_from(&self, point: DVec3, dir: DVec3, sender: bool) -> DVec3 {
         let mut o = point;
         let mut tau = DVec3::ONE;
-        let mut tmin = tmin;
         let mut clip = Clip::default();
+        let mut start = sender;
         for _ in 0..MAX_DEPTH {
-            let hit = self.accel.closest_hit(&Ray::new(
-                o.as_vec3().to_array(),
-                dir.as_vec3().to_array(),
-                tmin,
-            ));
-            tmin = RAY_EPSILON;
-            let Some(hit) = hit else {
+            let Some(hit) = self.accel.closest_hit(&ray(o, dir)) else {
                 return tau;
             };
             let tri = hit.triangle as usize;
             let geometric = self.normals[tri];
+            let pos = o + dir * hit.t as f64;
+            let magnitude = self.hit_magnitude(tri, o, pos);
+            let next = offset_origin(pos, toward(geometric, dir), magnitude);
+            if std::mem::take(&mut start) && self.lies_on(tri, hit.t, dir, magnitude) {
+                o = next;
+                start = true;
+                continue;
+            }
             let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
-                o += dir * hit.t as f64;
+                o = next;
                 continue;
             };
             match &self.materials[material as usize] {
@@ -504,7 +527,7 @@ impl TraceScene {
             if tau.max_element() <= 0.0 {
                 return DVec3::ZERO;
             }
-            o += dir * hit.t as f64;
+            o = next;
         }
         DVec3::ZERO
     }

@@ -2,7 +2,9 @@
 
 use std::f64::consts::PI;
 
-use daylight_accel::{Accel, Mesh, Ray, NO_MATERIAL};
+use daylight_accel::{
+    mesh_scene, mesh_scene_at, Accel, Mesh, Quality, Ray, Tessellation, NO_MATERIAL,
+};
 use daylight_matrix::Matrix;
 use daylight_scene::Scene;
 use daylight_sky::ReinhartSky;
@@ -184,6 +186,17 @@ pub struct TraceScene {
     /// moment) and kept for later calls; indexed as `materials`.
     #[cfg_attr(not(feature = "gpu"), allow(dead_code))]
     pub(crate) packed: Vec<std::sync::OnceLock<PackedRecord>>,
+    /// Where the scene's coordinates were moved from: the traced geometry
+    /// is the scene's minus `origin` (the centre of its bounds, see
+    /// [`TraceScene::recentred`]), and every position that enters the
+    /// tracer (a sender's origin, a window's points) is moved by the same
+    /// offset, in f64, before it is rounded to f32. Directions and results
+    /// do not depend on it.
+    pub(crate) origin: DVec3,
+    /// The largest magnitude of each coordinate of each triangle's
+    /// vertices (as traced): part of what a hit point's rounding error on
+    /// it is relative to ([`TraceScene::hit_magnitude`]).
+    pub(crate) tri_extent: Vec<DVec3>,
 }
 
 /// A BSDF material's packed record for the GPU, or why it has none.
@@ -245,12 +258,132 @@ impl Clip {
 /// against mirror cavities (Radiance's `-lr`); the GPU's is `MAX_DEPTH` in
 /// `shaders/trace_layout.wgsl`.
 pub(crate) const MAX_DEPTH: u32 = 256;
-/// Distance a new ray starts from the surface it leaves (scene units); the
-/// GPU's is `RAY_EPSILON` in `shaders/trace_layout.wgsl`.
-pub(crate) const RAY_EPSILON: f32 = 1e-4;
+/// How far a new ray's origin is moved off the surface it leaves, relative
+/// to the size of the numbers that found the hit point: 2^-17 (64 f32
+/// epsilons) times their magnitude across the triangle's plane,
+/// `sum_k |n_k| max(|o_k|, |p_k|, |v_k|)` over the axes, for the ray's
+/// origin `o`, the hit point `p` and the triangle's vertices `v`
+/// ([`TraceScene::hit_magnitude`], [`offset_origin`]; pbrt-v4 bounds the
+/// error per axis the same way). A hit point computed in f32 (the BVH's
+/// Möller-Trumbore distance `n.(v0 - o) / n.d` from an f32 origin to f32
+/// vertices, then `o + t d`) is off its triangle's plane by a few f32
+/// epsilons times that magnitude whatever the angle (the distance error
+/// grows as 1 / cos, its component across the plane does not), so the
+/// margin is about tenfold. It is local: a ray leaving a 100 m ground
+/// plane at height 0 moves by what the heights give, not the plane's
+/// 100 m, and one leaving a 6 mm pane by micrometres. The bound scales
+/// with the model, so millimetres,
+/// metres and coordinates recentred from 4e6 m give the same rays (the
+/// approach of pbrt-v4's error bounds and of Wächter and Binder, "A Fast
+/// and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems
+/// ch. 6, in a form that reads the same in WGSL). It replaces an absolute
+/// 1e-4 that was below the spacing of f32 coordinates past about 1000
+/// units. The GPU's is `OFFSET_RELATIVE` in `shaders/trace_layout.wgsl`.
+pub(crate) const OFFSET_RELATIVE: f32 = 1.0 / 131072.0;
+
+/// The origin of a ray leaving a surface at `p` toward the side `n` points
+/// to (`n` unit, or any vector that says which way, e.g. a normal minus
+/// the arrival direction): `p + n 2^-17 magnitude`, `magnitude` that of
+/// the numbers that found `p` ([`TraceScene::hit_magnitude`]). Rays so
+/// moved test hits from `t = 0`. The same formula as `offset_origin` in
+/// `shaders/trace_layout.wgsl`.
+///
+/// A ray from a sender's own point (a sensor, a view point, a window's
+/// sample point) has no surface to leave but may lie on one: it starts
+/// where it is, and hits within the same bound of its origin
+/// ([`TraceScene::lies_on`]) are passed through, so that a sensor lying
+/// exactly on a desk sees the room above the desk in any unit.
+pub(crate) fn offset_origin(p: DVec3, n: DVec3, magnitude: f64) -> DVec3 {
+    p + n * (f64::from(OFFSET_RELATIVE) * magnitude)
+}
+
+/// `n` (a geometric normal) turned to the side that `dir` goes to.
+pub(crate) fn toward(n: DVec3, dir: DVec3) -> DVec3 {
+    if n.dot(dir) < 0.0 {
+        -n
+    } else {
+        n
+    }
+}
+
+/// The side a path scattered at a hit moves off toward ([`offset_origin`]):
+/// the normal `n` on the side of the new direction, plus the arrival
+/// direction `dir` turned to that side (back along the arriving ray for a
+/// reflection, on along it for a transmission). At an edge or a corner the
+/// hit point can be on the wrong side of the neighbouring surface by its
+/// rounding (a view ray exactly through the edge where a wall meets the
+/// ceiling); moving along the normal of the surface hit alone would leave
+/// it there, and the reflected path would leave the room. The shader's
+/// `leave` is the same.
+pub(crate) fn leave(n: DVec3, dir: DVec3, new_dir: DVec3) -> DVec3 {
+    let s = toward(n, new_dir);
+    s + toward(dir, s)
+}
+
+/// The f32 ray from `o` along `dir`, testing hits from `t = 0` (an origin
+/// already off its surface, or one in free space).
+pub(crate) fn ray(o: DVec3, dir: DVec3) -> Ray {
+    Ray::new(o.as_vec3().to_array(), dir.as_vec3().to_array(), 0.0)
+}
 
 impl TraceScene {
-    /// Builds the tracer's scene from parsed records and their triangles.
+    /// The tracer's scene of parsed records, triangulated (`tess`) in
+    /// coordinates moved (in f64) so that the centre of the triangles'
+    /// bounds is the origin, and the BVH built over them: the f32 coordinates
+    /// then hold the model's own detail whatever its offset (a model at
+    /// 4e6 m, as one in UTM coordinates arrives, traces as the same model
+    /// at 0). Senders and windows are given in the scene's coordinates as
+    /// ever; the tracer moves them by the same offset ([`TraceScene::origin`]).
+    pub fn recentred(
+        scene: &Scene,
+        tess: &Tessellation,
+        quality: Quality,
+    ) -> Result<TraceScene, MaterialError> {
+        let origin = mesh_scene(scene, tess)
+            .bounds()
+            .map_or(DVec3::ZERO, |(lo, hi)| {
+                (DVec3::from(lo) + DVec3::from(hi)) * 0.5
+            });
+        let mesh = mesh_scene_at(scene, tess, origin.to_array());
+        let accel = Accel::build(&mesh, quality);
+        let mut t = TraceScene::new(scene, &mesh, accel)?;
+        t.origin = origin;
+        Ok(t)
+    }
+
+    /// The offset subtracted from the scene's coordinates before tracing
+    /// (zero for a scene built by [`TraceScene::new`]).
+    pub fn origin(&self) -> [f64; 3] {
+        self.origin.to_array()
+    }
+
+    /// A position of the scene in the traced geometry's coordinates.
+    pub(crate) fn local(&self, p: [f64; 3]) -> DVec3 {
+        DVec3::from(p) - self.origin
+    }
+
+    /// The size that the rounding error of hit point `p` on triangle `tri`
+    /// across its plane, found by a ray from `o`, is relative to:
+    /// `sum_k |n_k| m_k` with `m_k = max(|o_k|, |p_k|, |v_k|)`, and at
+    /// least 2^-10 `max_k m_k` ([`OFFSET_RELATIVE`]; the shader's
+    /// `hit_magnitude`). The floor keeps the offset off zero where the sum
+    /// is exactly zero (a plane y = 0 with every y exactly 0: there f32
+    /// finds t = 0 exactly, and a ray not moved would hit it again).
+    pub(crate) fn hit_magnitude(&self, tri: usize, o: DVec3, p: DVec3) -> f64 {
+        let m = o.abs().max(p.abs()).max(self.tri_extent[tri]);
+        self.normals[tri].abs().dot(m).max(m.max_element() / 1024.0)
+    }
+
+    /// Whether the origin of a ray that hit triangle `tri` at distance
+    /// `t` along unit `dir` lies on that triangle's plane within the
+    /// rounding bound `magnitude` gives ([`offset_origin`]): a sender's
+    /// point on a surface (the shader's `lies_on`).
+    pub(crate) fn lies_on(&self, tri: usize, t: f32, dir: DVec3, magnitude: f64) -> bool {
+        f64::from(t) * self.normals[tri].dot(dir).abs() <= f64::from(OFFSET_RELATIVE) * magnitude
+    }
+
+    /// Builds the tracer's scene from parsed records and their triangles,
+    /// in their own coordinates (no offset: see [`TraceScene::recentred`]).
     /// Every material used by a triangle must be one the tracer supports.
     pub fn new(scene: &Scene, mesh: &Mesh, accel: Accel) -> Result<TraceScene, MaterialError> {
         let mut materials = vec![Material::Invisible];
@@ -279,7 +412,17 @@ impl TraceScene {
             .iter()
             .map(|t| clip_bits.of_chain(scene, t.primitive as usize))
             .collect();
+        let tri_extent: Vec<DVec3> = accel
+            .triangles
+            .iter()
+            .map(|t| {
+                t.v.iter()
+                    .fold(DVec3::ZERO, |m, &v| m.max(DVec3::from(v).abs()))
+            })
+            .collect();
         Ok(TraceScene {
+            origin: DVec3::ZERO,
+            tri_extent,
             packed: materials.iter().map(|_| Default::default()).collect(),
             accel,
             normals,
@@ -350,14 +493,14 @@ impl TraceScene {
                     let nrm = DVec3::from(normal).normalize_or_zero();
                     let (u, v) = grid.sample(k, &mut rng);
                     (
-                        DVec3::from(origin),
+                        self.local(origin),
                         cosine_sample(nrm, u, v),
                         PI / n as f64,
                         1,
                     )
                 }
                 Sender::Ray { origin, dir } => (
-                    DVec3::from(origin),
+                    self.local(origin),
                     DVec3::from(dir).normalize_or_zero(),
                     1.0 / n as f64,
                     0,
@@ -381,9 +524,10 @@ impl TraceScene {
         acc
     }
 
-    /// Follows one path, adding its throughput to the bin where it ends.
-    /// `first_bounce`, if given, is the pair of uniform numbers its first
-    /// diffuse reflection or transmission uses (a stratified cell).
+    /// Follows one path from a sender's point `origin` (in the traced
+    /// geometry's coordinates), adding its throughput to the bin where it
+    /// ends. `first_bounce`, if given, is the pair of uniform numbers its
+    /// first diffuse reflection or transmission uses (a stratified cell).
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn path(
         &self,
@@ -399,13 +543,14 @@ impl TraceScene {
     ) {
         let start_weight = w.max_element();
         let mut clip = Clip::default();
+        // Where the ray leaves from: nothing, from the sender's point.
+        let (mut off, mut magnitude) = (DVec3::ZERO, 0.0);
+        let mut start = true;
         for _ in 0..MAX_DEPTH {
-            let ray = Ray::new(
-                origin.as_vec3().to_array(),
-                dir.as_vec3().to_array(),
-                RAY_EPSILON,
-            );
-            let Some(hit) = self.accel.closest_hit(&ray) else {
+            if off != DVec3::ZERO {
+                origin = offset_origin(origin, off, magnitude);
+            }
+            let Some(hit) = self.accel.closest_hit(&ray(origin, dir)) else {
                 if let Some(b) = rec.sky_bin(dir) {
                     add(acc, b, w);
                 }
@@ -413,13 +558,23 @@ impl TraceScene {
             };
             let tri = hit.triangle as usize;
             let pos = origin + dir * hit.t as f64;
+            magnitude = self.hit_magnitude(tri, origin, pos);
+            // A surface the sender lies on: not seen.
+            if start && self.lies_on(tri, hit.t, dir, magnitude) {
+                origin = pos;
+                off = toward(self.normals[tri], dir);
+                continue;
+            }
+            start = false;
             let ClipStep::Surface(material) = clip.step(self, tri, dir) else {
                 origin = pos;
+                off = toward(self.normals[tri], dir);
                 continue;
             };
             let prim = self.tri_primitive[tri];
             if rec.passes(prim) {
                 origin = pos;
+                off = toward(self.normals[tri], dir);
                 continue;
             }
             if let Some(bin) = rec.window_bin(prim, dir) {
@@ -560,6 +715,7 @@ impl TraceScene {
                 w /= survive;
             }
             origin = pos;
+            off = leave(geometric, dir, new_dir);
             dir = new_dir;
         }
     }

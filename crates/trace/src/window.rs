@@ -108,7 +108,9 @@ impl Window {
             let nu = n.normalize();
             let c = v.iter().copied().sum::<DVec3>() / v.len() as f64;
             let size = v.iter().map(|p| (*p - c).length()).fold(0.0, f64::max);
-            let tolerance = 1e-3 * size.max(1e-9);
+            // Relative to the polygon's size (scale-free); a polygon of
+            // size 0 has no area and was skipped above.
+            let tolerance = 1e-3 * size;
             if let Some((k, d)) = v
                 .iter()
                 .map(|p| (*p - c).dot(nu).abs())
@@ -310,7 +312,7 @@ impl TraceScene {
                     // path goes the other way.
                     let travel = f[0] * (st * phi.cos()) + f[1] * (st * phi.sin()) + f[2] * ct;
                     let (pu, pv) = grid.sample(place[k as usize], &mut rng);
-                    let origin = window.point(pu, pv);
+                    let origin = self.local(window.point(pu, pv).to_array());
                     self.path(
                         origin,
                         -travel,

@@ -215,7 +215,7 @@ fn antimatter_cuts_a_hole_that_passes_its_projected_solid_angle() {
     };
     // The top opening limits the beam: E = pi L a^2 / (a^2 + h^2) with
     // h = 1.01, less the inscribed polygon's area (the tessellation's
-    // segments at this radius: 50, 0.26%).
+    // segments at any radius: 71, 0.13%).
     let (a, h) = (0.5f64, 1.01f64);
     let k = Tessellation::default().segments(a) as f64;
     let want = PI * a * a / (a * a + h * h) * (k / (2.0 * PI) * (2.0 * PI / k).sin());
