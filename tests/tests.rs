@@ -18,6 +18,8 @@ mod gpu_kernels;
 mod bsdf_cli;
 // Numerical stability suite of issue 9, cross-crate cases (`stability_*`).
 mod stability;
+// Numerically hard cases of issue 22: any unit, any coordinates (`hard_*`).
+mod hard_cases;
 // `daylight metrics | glare | report` against evalglare and hand counts.
 mod metrics_cli;
 // `daylight matrix dc` on the CPU and GPU tracers.
