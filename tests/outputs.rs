@@ -3,7 +3,13 @@
 //! tests/fixtures/office-outputs.txt holds the blake3 hash of every output
 //! file of `scenes/office/daylight.toml` (CPU products and tracer, the
 //! temporary folder's path replaced by `<dir>`), written by this same test
-//! run on that older commit with `DAYLIGHT_WRITE_OUTPUT_HASHES=1`.
+//! run on that older commit with `DAYLIGHT_WRITE_OUTPUT_HASHES=1`, and
+//! written again (the same way) when issue 22 changed the tracer's numbers
+//! on purpose: the scene recentred and ray offsets relative to the hit
+//! point's rounding instead of 1e-4 m. Against the outputs before that,
+//! desks.ill.mtx moved by 0.16% relative RMSE over the lit sensor-hours
+//! (mean +0.009%) and desks.direct.ill.mtx by 0.55% (mean -0.004%; sun
+//! rays grazing the window's edges).
 
 use std::path::Path;
 
