@@ -306,9 +306,7 @@ fn hard_sensor_on_a_surface_sees_the_sky_not_the_surface() {
     };
     for (s, t) in FLOOR_MOVES {
         let (scene, senders) = floor_scene(s, t);
-        let m = CpuTracer
-            .trace(&scene, &senders, &open_sky(), &params)
-            .unwrap();
+        let m = CpuTracer.trace(&scene, &senders, &open_sky(), &params);
         for (i, e) in sky_sums(&m).into_iter().enumerate() {
             // Every path escapes: pi exactly, up to f32 rounding.
             assert!(
@@ -357,9 +355,7 @@ fn hard_sun_at_a_tenth_of_a_degree() {
             origin: [t[0], t[1], 0.5 * s + t[2]],
             normal: [0.0, -1.0, 0.0],
         });
-        let m = CpuTracer
-            .sun_coefficients(&scene, &senders, &[sun])
-            .unwrap();
+        let m = CpuTracer.sun_coefficients(&scene, &senders, &[sun]);
         for (i, r) in (0..m.rows()).enumerate() {
             let want = if i < 3 { alt.sin() } else { alt.cos() } * omega;
             let got = f64::from(m.row(r)[0]);
@@ -437,7 +433,7 @@ fn hard_view_matrix_in_any_unit() {
     let v = |s: f64| {
         let (scene, senders, window) = office_view_scaled(dir.path(), s);
         let (rec, _) = open_sky().with_window(window);
-        let m = CpuTracer.trace(&scene, &senders, &rec, &params).unwrap();
+        let m = CpuTracer.trace(&scene, &senders, &rec, &params);
         m.data().iter().map(|&x| f64::from(x)).collect::<Vec<f64>>()
     };
     let want = v(1.0);
