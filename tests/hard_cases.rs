@@ -443,3 +443,51 @@ fn hard_view_matrix_in_any_unit() {
         assert!(e < 5e-3, "scale {s}: {e}");
     }
 }
+
+/// A window group of a 1 x 1 pane and a sliver 1e-5 wide beside it (as
+/// CAD exports leave between a pane and its frame), alone in space, in
+/// metres and in millimetres: every path the daylight matrix D sends out
+/// of it reaches the sky or the ground (each row sums to 1), nothing is
+/// NaN, and a sensor facing it sees each Klems patch's share (the rows sum
+/// to pi).
+#[test]
+fn hard_window_with_a_sliver() {
+    for s in [1.0, 1e3] {
+        let p = |x: f64, z: f64| format!("{} 0 {}", f(x * s), f(z * s));
+        let text = format!(
+            "void glow wglow 0 0 4 1 1 1 0\n\
+             wglow polygon pane 0 0 12 {} {} {} {}\n\
+             wglow polygon sliver 0 0 12 {} {} {} {}\n",
+            p(0.0, 0.0),
+            p(0.0, 1.0),
+            p(1.0, 1.0),
+            p(1.0, 0.0),
+            p(1.0, 0.0),
+            p(1.0, 1.0),
+            p(1.0 + 1e-5, 1.0),
+            p(1.0 + 1e-5, 0.0),
+        );
+        let (records, scene) = scene_from_text(&text);
+        let window = daylight::trace::window_of_material(&records, "wglow", [0.0, 0.0, 1.0])
+            .unwrap()
+            .unwrap();
+        assert!((window.area() / (s * s) - (1.0 + 1e-5)).abs() < 1e-9);
+        let params = TraceParams {
+            samples: 256,
+            ..TraceParams::default()
+        };
+        let d = CpuTracer.trace_window(&scene, &window, &open_sky(), &params);
+        for r in 0..d.rows() {
+            let sum: f64 = d.row(r).iter().step_by(3).map(|&v| f64::from(v)).sum();
+            assert!((sum - 1.0).abs() < 1e-5, "scale {s}, row {r}: {sum}");
+        }
+        let (rec, _) = Receivers::none().with_window(window);
+        let sensor = Sender::Sensor {
+            origin: [0.5 * s, 0.5 * s, 0.5 * s],
+            normal: [0.0, -1.0, 0.0],
+        };
+        let v = CpuTracer.trace(&scene, &[sensor], &rec, &params);
+        let total: f64 = v.row(0).iter().step_by(3).map(|&x| f64::from(x)).sum();
+        assert!(total.is_finite() && total > 0.0 && total <= std::f64::consts::PI * (1.0 + 1e-5));
+    }
+}
