@@ -268,13 +268,145 @@ pub struct GridMetrics {
     pub ase: Option<f64>,
 }
 
+/// The metrics of one sensor from its series `e` (lux per step) and, for
+/// ASE, its direct-sun-only series, over the occupied steps `occ`: a
+/// sensor's metrics depend on no other sensor, so a grid can be evaluated
+/// a block of sensors at a time and summarised at the end
+/// ([`GridMetrics::from_sensors`]).
+pub fn sensor_metrics(
+    e: &[f32],
+    direct: Option<&[f32]>,
+    occ: &[usize],
+    t: &Thresholds,
+) -> SensorMetrics {
+    let n = occ.len().max(1) as f64;
+    let (mut da, mut cda, mut lo, mut mid, mut hi) = (0usize, 0.0f64, 0, 0, 0);
+    for &i in occ {
+        let v = e[i] as f64;
+        if v >= t.da {
+            da += 1;
+        }
+        cda += (v / t.da).clamp(0.0, 1.0);
+        if v < t.udi_low {
+            lo += 1;
+        } else if v <= t.udi_high {
+            mid += 1;
+        } else {
+            hi += 1;
+        }
+    }
+    let ase_hours = direct.map(|d| occ.iter().filter(|&&i| d[i] as f64 >= t.ase_lux).count());
+    let da = da as f64 / n;
+    SensorMetrics {
+        da,
+        cda: cda / n,
+        udi_below: lo as f64 / n,
+        udi_within: mid as f64 / n,
+        udi_above: hi as f64 / n,
+        sda_pass: da >= t.sda_fraction,
+        ase_hours,
+    }
+}
+
+/// Mean, minimum, maximum and uniformity (minimum over mean) of values.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Stats {
+    /// Mean.
+    pub mean: f64,
+    /// Minimum.
+    pub min: f64,
+    /// Maximum.
+    pub max: f64,
+    /// Minimum over mean (0 when the mean is 0).
+    pub uniformity: f64,
+}
+
+impl Stats {
+    /// The statistics of `values` (all zero for none).
+    pub fn of(values: impl IntoIterator<Item = f64>) -> Stats {
+        let (mut n, mut sum, mut min, mut max) = (0usize, 0.0, f64::INFINITY, f64::NEG_INFINITY);
+        for v in values {
+            n += 1;
+            sum += v;
+            min = min.min(v);
+            max = max.max(v);
+        }
+        if n == 0 {
+            return Stats {
+                mean: 0.0,
+                min: 0.0,
+                max: 0.0,
+                uniformity: 0.0,
+            };
+        }
+        let mean = sum / n as f64;
+        Stats {
+            mean,
+            min,
+            max,
+            uniformity: if mean > 0.0 { min / mean } else { 0.0 },
+        }
+    }
+}
+
+/// Checks the thresholds' ranges.
+pub fn check_thresholds(t: &Thresholds) -> Result<()> {
+    let bands = t.da > 0.0 && t.da.is_finite() && t.udi_low >= 0.0 && t.udi_low < t.udi_high;
+    if !(bands && t.udi_high.is_finite()) {
+        return Err(MetricsError::parameter(format!(
+            "thresholds: DA {} lux must be > 0 and UDI {} < {} lux",
+            t.da, t.udi_low, t.udi_high
+        )));
+    }
+    let shares = t.sda_fraction > 0.0 && t.sda_fraction <= 1.0;
+    if !(shares && t.ase_lux > 0.0 && t.ase_lux.is_finite()) {
+        return Err(MetricsError::parameter(format!(
+            "thresholds: the sDA fraction {} must be in (0, 1] and the ASE level {} lux > 0",
+            t.sda_fraction, t.ase_lux
+        )));
+    }
+    Ok(())
+}
+
+/// The area share of the sensors for which `pass` holds: the sum of their
+/// areas over the sum of all areas (every sensor weighs 1 without areas).
+pub fn area_share(areas: Option<&[f64]>, n: usize, pass: impl Fn(usize) -> bool) -> f64 {
+    let (mut yes, mut all) = (0.0, 0.0);
+    for s in 0..n {
+        let a = areas.map_or(1.0, |a| a[s]);
+        all += a;
+        if pass(s) {
+            yes += a;
+        }
+    }
+    if all > 0.0 {
+        yes / all
+    } else {
+        0.0
+    }
+}
+
 /// Computes every metric of a grid from its total illuminance and, for
-/// ASE, its direct-sun-only illuminance (same shape).
+/// ASE, its direct-sun-only illuminance (same shape); every sensor weighs
+/// the same (see [`grid_metrics_weighted`] for cell areas).
 pub fn grid_metrics(
     total: &Annual,
     direct: Option<&Annual>,
     schedule: &Schedule,
     t: &Thresholds,
+) -> Result<GridMetrics> {
+    grid_metrics_weighted(total, direct, schedule, t, None)
+}
+
+/// [`grid_metrics`] with each sensor's cell area (m2) as its weight in the
+/// metrics that are shares of area (sDA, ASE); DA, cDA and UDI stay
+/// means over sensors, as honeybee and frads report them.
+pub fn grid_metrics_weighted(
+    total: &Annual,
+    direct: Option<&Annual>,
+    schedule: &Schedule,
+    t: &Thresholds,
+    areas: Option<&[f64]>,
 ) -> Result<GridMetrics> {
     if schedule.len() != total.steps() {
         return Err(MetricsError::dimensions(format!(
@@ -294,75 +426,67 @@ pub fn grid_metrics(
             )));
         }
     }
-    if t.da <= 0.0 || t.udi_low >= t.udi_high {
-        return Err(MetricsError::parameter(format!(
-            "thresholds: DA {} lux must be > 0 and UDI {} < {} lux",
-            t.da, t.udi_low, t.udi_high
-        )));
-    }
+    check_thresholds(t)?;
     let occ = schedule.occupied_steps();
     if occ.is_empty() {
         return Err(MetricsError::parameter("the schedule has no occupied hour"));
     }
-    let n = occ.len() as f64;
     let sensors: Vec<SensorMetrics> = (0..total.sensors())
-        .map(|s| {
-            let e = total.sensor(s);
-            let (mut da, mut cda, mut lo, mut mid, mut hi) = (0usize, 0.0f64, 0, 0, 0);
-            for &i in &occ {
-                let v = e[i] as f64;
-                if v >= t.da {
-                    da += 1;
-                }
-                cda += (v / t.da).clamp(0.0, 1.0);
-                if v < t.udi_low {
-                    lo += 1;
-                } else if v <= t.udi_high {
-                    mid += 1;
-                } else {
-                    hi += 1;
-                }
-            }
-            let ase_hours = direct.map(|d| {
-                let e = d.sensor(s);
-                occ.iter().filter(|&&i| e[i] as f64 >= t.ase_lux).count()
-            });
-            let da = da as f64 / n;
-            SensorMetrics {
-                da,
-                cda: cda / n,
-                udi_below: lo as f64 / n,
-                udi_within: mid as f64 / n,
-                udi_above: hi as f64 / n,
-                sda_pass: da >= t.sda_fraction,
-                ase_hours,
-            }
-        })
+        .map(|s| sensor_metrics(total.sensor(s), direct.map(|d| d.sensor(s)), &occ, t))
         .collect();
-    let m = sensors.len().max(1) as f64;
-    let mean = |f: fn(&SensorMetrics) -> f64| sensors.iter().map(f).sum::<f64>() / m;
-    let sda = sensors.iter().filter(|s| s.sda_pass).count() as f64 / m;
-    let ase = direct.map(|_| {
-        sensors
-            .iter()
-            .filter(|s| s.ase_hours.unwrap_or(0) > t.ase_hours)
-            .count() as f64
-            / m
-    });
-    Ok(GridMetrics {
-        occupied_hours: occ.len(),
-        da: mean(|s| s.da),
-        cda: mean(|s| s.cda),
-        udi_below: mean(|s| s.udi_below),
-        udi_within: mean(|s| s.udi_within),
-        udi_above: mean(|s| s.udi_above),
-        sda,
-        ase,
-        sensors,
-    })
+    GridMetrics::from_sensors(sensors, occ.len(), areas, t)
 }
 
 impl GridMetrics {
+    /// The grid's values from its sensors' metrics (computed block by
+    /// block with [`sensor_metrics`] if need be), `areas` weighting sDA and
+    /// ASE (one per sensor, m2; equal weights without).
+    pub fn from_sensors(
+        sensors: Vec<SensorMetrics>,
+        occupied_hours: usize,
+        areas: Option<&[f64]>,
+        t: &Thresholds,
+    ) -> Result<GridMetrics> {
+        if let Some(a) = areas {
+            if a.len() != sensors.len() {
+                return Err(MetricsError::dimensions(format!(
+                    "{} cell areas for {} sensors",
+                    a.len(),
+                    sensors.len()
+                )));
+            }
+            if let Some((i, v)) = a
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+            {
+                return Err(MetricsError::parameter(format!(
+                    "cell area of sensor {i} is {v}: expected a finite area >= 0"
+                )));
+            }
+        }
+        let m = sensors.len().max(1) as f64;
+        let mean = |f: fn(&SensorMetrics) -> f64| sensors.iter().map(f).sum::<f64>() / m;
+        let n = sensors.len();
+        let sda = area_share(areas, n, |s| sensors[s].sda_pass);
+        let ase = sensors.first().and_then(|s| s.ase_hours).map(|_| {
+            area_share(areas, n, |s| {
+                sensors[s].ase_hours.unwrap_or(0) > t.ase_hours
+            })
+        });
+        Ok(GridMetrics {
+            occupied_hours,
+            da: mean(|s| s.da),
+            cda: mean(|s| s.cda),
+            udi_below: mean(|s| s.udi_below),
+            udi_within: mean(|s| s.udi_within),
+            udi_above: mean(|s| s.udi_above),
+            sda,
+            ase,
+            sensors,
+        })
+    }
+
     /// Writes one line per sensor: `sensor,da,cda,udi_below,udi_within,udi_above,sda_pass,ase_hours`
     /// (percent, as the CLI prints).
     pub fn write_csv(&self, path: impl AsRef<Path>) -> Result<()> {
@@ -470,6 +594,15 @@ mod tests {
         let g2 = grid_metrics(&total, None, &sched, &t2).unwrap();
         assert_eq!(g2.sensors[1].da, 0.75);
         assert_eq!(g2.ase, None);
+        // Cell areas weigh sDA and ASE (sensor 0 passes both, 3 m2 of 4),
+        // not the means.
+        let w =
+            grid_metrics_weighted(&total, Some(&direct), &sched, &t, Some(&[3.0, 1.0])).unwrap();
+        assert_eq!((w.sda, w.ase, w.da), (0.75, Some(0.75), 0.375));
+        let e = grid_metrics_weighted(&total, None, &sched, &t, Some(&[1.0])).unwrap_err();
+        assert!(e.to_string().contains("1 cell areas for 2 sensors"), "{e}");
+        let s = Stats::of([2.0, 4.0, 6.0]);
+        assert_eq!((s.mean, s.min, s.max, s.uniformity), (4.0, 2.0, 6.0, 0.5));
     }
 
     #[test]

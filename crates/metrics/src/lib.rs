@@ -2,6 +2,8 @@
 //!
 //! - [`illuminance`]: DA, cDA, UDI, sDA and ASE per sensor and per grid,
 //!   with occupancy schedules ([`schedule`]).
+//! - [`compliance`]: IES LM-83 sDA with operated blinds, LEED v4.1
+//!   Daylight Option 1 points, EN 17037 daylight provision levels.
 //! - [`glare`]: evalglare's glare evaluation of a luminance picture
 //!   ([`hdr`] reads Radiance pictures), and [`annual`] glare for every
 //!   hour of a year straight from a view's coefficient matrix and a sky
@@ -26,6 +28,7 @@
 #![warn(missing_docs)]
 
 pub mod annual;
+pub mod compliance;
 pub mod error;
 pub mod glare;
 pub mod hdr;
