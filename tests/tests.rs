@@ -32,6 +32,8 @@ mod outputs;
 mod examples;
 // Meaningless or oversized settings refused before tracing (issue 20).
 mod reliability;
+// `[metrics]` in a run: LM-83 blinds, LEED, EN 17037, the honeybee layout and the report.
+mod compliance;
 // A closed standard output ends commands quietly (`daylight ... | head -1`).
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).

@@ -27,6 +27,8 @@ pub struct Config {
     /// Where results go.
     #[serde(default)]
     pub output: Output,
+    /// Annual metrics and compliance computed by the run (none without).
+    pub metrics: Option<Metrics>,
 }
 
 /// `[site]`.
@@ -69,6 +71,12 @@ pub struct SensorGrid {
     pub name: String,
     /// A .pts file: x y z dx dy dz per line.
     pub file: String,
+    /// Floor area of each sensor's cell (m2), the same for all: the weight
+    /// of a sensor in the metrics that are shares of area.
+    pub area: Option<f64>,
+    /// A file of one cell area per sensor (m2, one per line, in the .pts
+    /// order), instead of `area`.
+    pub areas: Option<String>,
 }
 
 /// A window group: the polygons of one scene material, the BSDF data used
@@ -252,6 +260,10 @@ pub struct Output {
     /// Resolve the direct sun (five-phase): for ASE, glare and sun patches.
     #[serde(default)]
     pub direct_sun: bool,
+    /// `daylight` (the default) or `honeybee`: also the results folder
+    /// honeybee-radiance-postprocess reads.
+    #[serde(default)]
+    pub layout: OutputLayout,
 }
 
 impl Default for Output {
@@ -259,8 +271,98 @@ impl Default for Output {
         Output {
             dir: default_dir(),
             direct_sun: false,
+            layout: OutputLayout::Daylight,
         }
     }
+}
+
+/// `output.layout`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum OutputLayout {
+    /// Our own files only.
+    #[default]
+    Daylight,
+    /// Also grids_info.json, sun-up-hours.txt, study_info.json,
+    /// grid_states.json, dynamic_schedule.json and
+    /// `<window>/<state>/{total,direct}/<grid>.npy`, as honeybee-radiance
+    /// writes them.
+    Honeybee,
+}
+
+/// `[metrics]`: what the run computes from the sensor grids' illuminance.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Metrics {
+    /// Occupied clock hours `[start, end)` of every day (default 8 to 18,
+    /// LM-83's). Ignored with `occupancy_file`.
+    #[serde(default = "default_occupancy")]
+    pub occupancy: [u32; 2],
+    /// A file of one 0/1 value per weather time step.
+    pub occupancy_file: Option<String>,
+    /// DA, cDA and sDA illuminance, lux (300).
+    #[serde(default = "default_da")]
+    pub da: f64,
+    /// UDI bounds, lux ([100, 3000]).
+    #[serde(default = "default_udi")]
+    pub udi: [f64; 2],
+    /// sDA: the fraction of occupied hours at `da` or more (0.5).
+    #[serde(default = "default_sda_fraction")]
+    pub sda_fraction: f64,
+    /// ASE direct-sun illuminance, lux (1000).
+    #[serde(default = "default_ase_lux")]
+    pub ase_lux: f64,
+    /// ASE: the occupied hours a sensor may reach `ase_lux` (250).
+    #[serde(default = "default_ase_hours")]
+    pub ase_hours: usize,
+    /// `scheduled` (default: the windows' own states) or `lm83`: the blinds
+    /// operated as IES LM-83 prescribes (needs `output.direct_sun`).
+    #[serde(default)]
+    pub blinds: BlindsMode,
+    /// LEED v4.1 Daylight Option 1 points.
+    #[serde(default)]
+    pub leed: bool,
+    /// EN 17037 daylight provision levels.
+    #[serde(default)]
+    pub en17037: bool,
+    /// EN 17037's daylight hours as a file of 0/1 values, one per weather
+    /// time step (default: the half of the steps with the highest diffuse
+    /// horizontal irradiance).
+    pub daylight_hours: Option<String>,
+    /// The sensor whose illuminance gets a temporal map (0).
+    #[serde(default)]
+    pub temporal_sensor: usize,
+}
+
+/// `metrics.blinds`.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum BlindsMode {
+    /// Each window group in the states its schedule gives.
+    #[default]
+    Scheduled,
+    /// IES LM-83: a group's blinds close (its second state) when more than
+    /// 2% of the grid gets at least 1000 lux of direct sun.
+    Lm83,
+}
+
+fn default_occupancy() -> [u32; 2] {
+    [8, 18]
+}
+fn default_da() -> f64 {
+    300.0
+}
+fn default_udi() -> [f64; 2] {
+    [100.0, 3000.0]
+}
+fn default_sda_fraction() -> f64 {
+    0.5
+}
+fn default_ase_lux() -> f64 {
+    1000.0
+}
+fn default_ase_hours() -> usize {
+    250
 }
 
 fn default_dir() -> String {

@@ -21,8 +21,11 @@
 //! the products.
 
 pub mod config;
+mod honeybee;
+mod metrics;
 mod plan;
 mod publish;
+mod report;
 mod run;
 
 use std::path::{Path, PathBuf};

@@ -68,7 +68,13 @@ impl Results {
         if !self.staged.iter().any(|n| n == name) {
             self.staged.push(name.to_string());
         }
-        self.staging.join(name)
+        let p = self.staging.join(name);
+        if let Some(d) = p.parent() {
+            // Results in folders (report/, the honeybee layout): made as
+            // named; an error shows when the file is written.
+            let _ = fs::create_dir_all(d);
+        }
+        p
     }
 
     /// Where an output named `name` is once published.
@@ -105,6 +111,9 @@ impl Results {
             // Missing: already moved before an interruption.
             if from.exists() {
                 let to = self.dir.join(n);
+                if let Some(d) = to.parent() {
+                    fs::create_dir_all(d).map_err(io_err(d))?;
+                }
                 fs::rename(&from, &to).map_err(io_err(&to))?;
             }
         }

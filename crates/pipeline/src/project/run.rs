@@ -90,7 +90,7 @@ impl Summary {
 }
 
 /// Writes `text` to `path` through a temporary file in the same folder.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
     tmp.write_all(bytes).map_err(io_err(path))?;
@@ -101,16 +101,20 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     Ok(())
 }
 
+/// The shading state of window group `w` at weather record `rec`; `None`
+/// leaves the group's light out (the products of one group alone).
+pub(super) type StateOf<'a> = &'a (dyn Fn(usize, usize) -> Option<usize> + Sync);
+
 /// The matrices the units made, by kind.
 #[derive(Default)]
-struct Results {
+pub(super) struct Results {
     sky: Option<Matrix>,
     sky_direct: Option<Matrix>,
     /// Per grid: row blocks of DC, V, Vd and Cds, in sender order.
     dc: Vec<Vec<Matrix>>,
     v: Vec<Vec<Matrix>>,
     vd: Vec<Vec<Matrix>>,
-    cds: Vec<Vec<WindowSunCoefficients>>,
+    pub(super) cds: Vec<Vec<WindowSunCoefficients>>,
     /// Per window: D and Dd.
     d: Vec<Option<Matrix>>,
     dd: Vec<Option<Matrix>>,
@@ -123,7 +127,7 @@ struct Results {
 /// and for five-phase their BSDF factors for the plan's suns
 /// (`sun[window][state]`, [`daylight_trace::patch_factors`]).
 #[derive(Default)]
-struct Transmissions {
+pub(super) struct Transmissions {
     t: Vec<Vec<Matrix>>,
     sun: Vec<Vec<Vec<f64>>>,
 }
@@ -197,6 +201,10 @@ impl Plan {
         let (backend, tracer) = (engines.products(), engines.tracer());
         // T of every shading state, read once for all the products.
         let mut ts: Option<Transmissions> = None;
+        // The windows' states per record: their schedules, or the blinds
+        // the metrics operate (computed once, before the first product).
+        let mut states: Option<super::metrics::States> = None;
+        let mut metrics = super::metrics::Collector::new(self);
         let skip_factors = self.daylight_skies_cached();
         for u in &self.units {
             if obs.cancelled() {
@@ -210,7 +218,19 @@ impl Plan {
                         ts = Some(self.transmissions()?);
                     }
                     let ts = ts.as_ref().expect("read above");
-                    outputs.extend(self.product(*grid, &res, ts, backend, &mut results)?);
+                    if states.is_none() {
+                        states = Some(super::metrics::States::of(self, &res, ts)?);
+                    }
+                    let st = states.as_ref().expect("made above");
+                    outputs.extend(self.product(
+                        *grid,
+                        &res,
+                        ts,
+                        backend,
+                        &mut results,
+                        st,
+                        &mut metrics,
+                    )?);
                     false
                 }
                 // With every D . S in the cache, the products need neither
@@ -285,6 +305,9 @@ impl Plan {
             }
             obs.finish(&report);
             stages.push(report);
+        }
+        if let Some(st) = &states {
+            outputs.extend(metrics.finish(self, st, &mut results)?);
         }
         let mut summary = Summary {
             config: self.config_path.display().to_string(),
@@ -602,16 +625,17 @@ impl Plan {
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
+        state: StateOf,
     ) -> Result<Matrix, ProjectError> {
         let rows = terms.first().map_or(0, |t| t.0.rows());
         let mut e: Option<Matrix> = None;
-        for (wi, w) in self.windows.iter().enumerate() {
+        for wi in 0..self.windows.len() {
             let patches: Vec<usize> =
                 (wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect();
             for (si, t) in ts.t[wi].iter().enumerate() {
                 // The columns of this state's hours.
                 let mine: Vec<usize> = (0..cols.len())
-                    .filter(|&j| w.schedule[cols[j]] == si)
+                    .filter(|&j| state(wi, cols[j]) == Some(si))
                     .collect();
                 if mine.is_empty() {
                     continue;
@@ -665,12 +689,13 @@ impl Plan {
     /// Adds Cds . Ssun for the sky columns `cols` to `e`: a gather, each
     /// hour's one sun, through each window's BSDF of that hour's shading
     /// state (the per-patch Cds re-weighted, never retraced).
-    fn add_sun_term(
+    pub(super) fn add_sun_term(
         &self,
         e: &mut Matrix,
         cds: &[WindowSunCoefficients],
         ts: &Transmissions,
         cols: &[usize],
+        state: StateOf,
     ) {
         let col_of: std::collections::HashMap<usize, usize> =
             self.suns.iter().enumerate().map(|(i, &p)| (p, i)).collect();
@@ -679,8 +704,10 @@ impl Plan {
         let nsuns = self.suns.len();
         // Hours grouped by the windows' shading states, so that each group
         // is one pass over the coefficients.
-        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<daylight_trace::SunHour>> =
-            Default::default();
+        let mut groups: std::collections::BTreeMap<
+            Vec<Option<usize>>,
+            Vec<daylight_trace::SunHour>,
+        > = Default::default();
         for (j, &rec) in cols.iter().enumerate() {
             let Some(sun) = by_record.get(&rec) else {
                 continue;
@@ -688,12 +715,16 @@ impl Plan {
             let Some(&c) = col_of.get(&sun.patch) else {
                 continue; // culled: behind every window
             };
-            let states: Vec<usize> = self.windows.iter().map(|w| w.schedule[rec]).collect();
+            let states: Vec<Option<usize>> =
+                (0..self.windows.len()).map(|w| state(w, rec)).collect();
             groups.entry(states).or_default().push((j, c, sun.rgb));
         }
         for (states, hours) in &groups {
             let factor = |w: u32, p: u32, c: usize| -> f64 {
-                ts.sun[w as usize][states[w as usize]][p as usize * nsuns + c]
+                match states[w as usize] {
+                    Some(s) => ts.sun[w as usize][s][p as usize * nsuns + c],
+                    None => 0.0,
+                }
             };
             let mut first = 0;
             for part in cds {
@@ -706,13 +737,14 @@ impl Plan {
     /// The hourly values of a grid (RGB radiance or irradiance) for the
     /// sky columns `cols`, and in five-phase the direct sun alone
     /// (Cds . Ssun, what ASE counts).
-    fn hourly(
+    pub(super) fn hourly(
         &self,
         grid: usize,
         res: &Results,
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
+        state: StateOf,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
         Ok(match self.method.method {
             Method::TwoPhase => {
@@ -722,7 +754,10 @@ impl Plan {
             }
             Method::ThreePhase => {
                 let v = stack(&res.v[grid])?;
-                (self.phases(&[(&v, &res.ds, 1.0)], ts, cols, backend)?, None)
+                (
+                    self.phases(&[(&v, &res.ds, 1.0)], ts, cols, backend, state)?,
+                    None,
+                )
             }
             _ => {
                 let (v, vd) = (stack(&res.v[grid])?, stack(&res.vd[grid])?);
@@ -731,11 +766,12 @@ impl Plan {
                     ts,
                     cols,
                     backend,
+                    state,
                 )?;
                 // The direct sun is gathered once: added to E and kept
                 // alone (for ASE).
                 let mut esun = Matrix::zeros(e.rows(), cols.len(), 3);
-                self.add_sun_term(&mut esun, &res.cds[grid], ts, cols);
+                self.add_sun_term(&mut esun, &res.cds[grid], ts, cols, state);
                 for (x, y) in e.data_mut().iter_mut().zip(esun.data()) {
                     *x += y;
                 }
@@ -745,6 +781,7 @@ impl Plan {
     }
 
     /// The outputs of one grid: annual illuminance, or a view's images.
+    #[allow(clippy::too_many_arguments)]
     fn product(
         &self,
         grid: usize,
@@ -752,13 +789,22 @@ impl Plan {
         ts: &Transmissions,
         backend: &dyn Backend,
         out: &mut super::publish::Results,
+        states: &super::metrics::States,
+        metrics: &mut super::metrics::Collector,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
         let mut written = Vec::new();
+        let state = &|w: usize, rec: usize| Some(states.schedule[w][rec]);
         match &g.kind {
             GridKind::Sensors => {
                 let steps: Vec<usize> = (0..self.weather.records.len()).collect();
-                let (e, direct) = self.hourly(grid, res, ts, &steps, backend)?;
+                if self.honeybee {
+                    written.extend(super::honeybee::light_paths(
+                        self, grid, res, ts, backend, out,
+                    )?);
+                }
+                let (e, direct) = self.hourly(grid, res, ts, &steps, backend, state)?;
+                metrics.add(self, grid, &e, direct.as_ref())?;
                 if let Some(direct) = direct {
                     // The direct sun alone, for ASE (IES LM-83).
                     let name = format!("{}.direct.ill.mtx", g.name);
@@ -794,7 +840,7 @@ impl Plan {
                 if hours.is_empty() {
                     return Ok(written);
                 }
-                let (e, _) = self.hourly(grid, res, ts, hours, backend)?;
+                let (e, _) = self.hourly(grid, res, ts, hours, backend, state)?;
                 for (j, &rec) in hours.iter().enumerate() {
                     let r = &self.weather.records[rec];
                     let ext = match format {

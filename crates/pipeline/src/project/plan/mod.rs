@@ -236,6 +236,10 @@ pub struct Plan {
     pub(super) warnings: Vec<String>,
     pub(super) notes: Vec<String>,
     pub(super) resources: Resources,
+    /// The resolved `[metrics]`, if any.
+    pub(in crate::project) metrics: Option<super::metrics::MetricsPlan>,
+    /// `output.layout = "honeybee"`.
+    pub(in crate::project) honeybee: bool,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -309,6 +313,23 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     }
 
     let grids = grids::read_grids(p, &weather, settings.params)?;
+    let counts: Vec<usize> = grids
+        .iter()
+        .take(c.sensors.len())
+        .map(|g| g.grid.senders.len())
+        .collect();
+    let metrics = super::metrics::resolve(p, &weather, &counts)?;
+    if metrics.as_ref().is_some_and(|m| m.blinds)
+        && !scene
+            .primitives
+            .iter()
+            .any(|m| matches!(m.kind.as_str(), "BSDF" | "aBSDF"))
+    {
+        return Err(ProjectError::Config {
+            path: p.path.clone(),
+            message: "metrics.blinds = \"lm83\": the window groups must be BSDF materials, so that each group's direct sun is known apart".into(),
+        });
+    }
 
     let out_dir = p.dir.join(&c.output.dir);
     let cache_dir = out_dir.join("cache");
@@ -373,6 +394,8 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         notes,
         // Estimated below, from the plan itself.
         resources: Resources::default(),
+        metrics,
+        honeybee: c.output.layout == super::config::OutputLayout::Honeybee,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,

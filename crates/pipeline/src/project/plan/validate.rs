@@ -99,5 +99,104 @@ pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
             ));
         }
     }
+    for (i, g) in c.sensors.iter().enumerate() {
+        if let Some(a) = g.area {
+            if !a.is_finite() || a <= 0.0 {
+                return Err(bad(
+                    format!("sensors[{i}].area = {a}"),
+                    "expected a cell area above 0 (m2)".into(),
+                ));
+            }
+        }
+        if g.area.is_some() && g.areas.is_some() {
+            return Err(bad(
+                format!("sensors[{i}].areas"),
+                "give either area (one for all) or areas (a file), not both".into(),
+            ));
+        }
+    }
+    if let Some(m) = &c.metrics {
+        check_metrics(m, c, &bad)?;
+    }
+    Ok(())
+}
+
+/// The `[metrics]` table's ranges, and what it needs from the rest.
+fn check_metrics(
+    m: &super::super::config::Metrics,
+    c: &Config,
+    bad: &dyn Fn(String, String) -> ProjectError,
+) -> Result<(), ProjectError> {
+    let [start, end] = m.occupancy;
+    if start >= end || end > 24 {
+        return Err(bad(
+            format!("metrics.occupancy = [{start}, {end}]"),
+            "expected clock hours [start, end) with 0 <= start < end <= 24".into(),
+        ));
+    }
+    let lux = |key: &str, v: f64| -> Result<(), ProjectError> {
+        if v.is_finite() && v > 0.0 && v < 1e6 {
+            Ok(())
+        } else {
+            Err(bad(
+                format!("metrics.{key} = {v}"),
+                "expected an illuminance above 0 and below 1e6 lux".into(),
+            ))
+        }
+    };
+    lux("da", m.da)?;
+    lux("ase_lux", m.ase_lux)?;
+    let [lo, hi] = m.udi;
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+        return Err(bad(
+            format!("metrics.udi = [{lo}, {hi}]"),
+            "expected lux bounds with 0 <= lower < upper".into(),
+        ));
+    }
+    let f = m.sda_fraction;
+    if !(f > 0.0 && f <= 1.0) {
+        return Err(bad(
+            format!("metrics.sda_fraction = {f}"),
+            "expected a fraction of the occupied hours above 0, at most 1".into(),
+        ));
+    }
+    if m.ase_hours >= 8784 {
+        return Err(bad(
+            format!("metrics.ase_hours = {}", m.ase_hours),
+            "expected fewer hours than a year has".into(),
+        ));
+    }
+    if m.blinds == super::super::config::BlindsMode::Lm83 {
+        if !c.output.direct_sun {
+            return Err(bad(
+                "metrics.blinds = \"lm83\"".into(),
+                "LM-83's blinds are operated from the direct sun alone: set output.direct_sun = true (five-phase)".into(),
+            ));
+        }
+        if c.windows.iter().all(|w| w.states.len() < 2) {
+            return Err(bad(
+                "metrics.blinds = \"lm83\"".into(),
+                "no window group has two states to operate: give one states = [{ name = \"open\", bsdf = ... }, { name = \"closed\", bsdf = ... }]".into(),
+            ));
+        }
+        if let Some(i) = c.windows.iter().position(|w| w.schedule.is_some()) {
+            return Err(bad(
+                format!("windows[{i}].schedule"),
+                "metrics.blinds = \"lm83\" computes the windows' schedule: remove it".into(),
+            ));
+        }
+    }
+    if m.leed && !c.output.direct_sun {
+        return Err(bad(
+            "metrics.leed = true".into(),
+            "LEED Option 1 reports ASE from the direct sun alone: set output.direct_sun = true (five-phase)".into(),
+        ));
+    }
+    if c.sensors.is_empty() {
+        return Err(bad(
+            "metrics".into(),
+            "the metrics are computed on sensor grids: add a [[sensors]] grid".into(),
+        ));
+    }
     Ok(())
 }

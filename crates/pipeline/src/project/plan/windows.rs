@@ -95,7 +95,8 @@ pub(super) fn plan_windows(
         }
         let n = weather.records.len();
         let schedule = match &g.schedule {
-            None if states.len() > 1 => {
+            // LM-83's operated blinds make the schedule (metrics.blinds).
+            None if states.len() > 1 && !operated(p) => {
                 return Err(ProjectError::Config {
                     path: p.path.clone(),
                     message: format!(
@@ -118,6 +119,14 @@ pub(super) fn plan_windows(
         });
     }
     Ok(out)
+}
+
+/// Whether `[metrics]` operates the blinds (LM-83), making the schedule.
+fn operated(p: &Project) -> bool {
+    p.config
+        .metrics
+        .as_ref()
+        .is_some_and(|m| m.blinds == super::super::config::BlindsMode::Lm83)
 }
 
 /// Parses the WINDOW XML a window state names, so that a broken file is

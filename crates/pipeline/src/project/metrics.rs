@@ -1,0 +1,590 @@
+//! The `[metrics]` of a run: the occupancy, thresholds and cell areas
+//! resolved by the plan ([`MetricsPlan`]), the windows' states per hour
+//! (their schedules, or LM-83's operated blinds computed from the direct
+//! sun before the products: [`States`]), and the metrics of each sensor
+//! grid gathered as its product is made ([`Collector`]) and written at
+//! the end: `metrics/summary.csv|json`, `metrics/<grid>.csv` (one line
+//! per sensor), with LM-83 blinds `metrics/<window>.states.csv` (one
+//! state name per weather time step: a `windows[].schedule` file) and
+//! `metrics/failing_hours.csv`, and `report.html` ([`super::report`]).
+//!
+//! Per-sensor metrics depend on no other sensor and the area-weighted
+//! shares are formed at the end (daylight_metrics::illuminance), so a
+//! grid can be gathered a block of sensors at a time; the blinds need
+//! every sensor's direct sun of a grid at each hour.
+
+use daylight_matrix::Matrix;
+use daylight_metrics::compliance::{self, Blinds, BlindsRule, En17037, GroupDirect, Leed};
+use daylight_metrics::illuminance::{self, Annual, GridMetrics, Stats, Thresholds};
+use daylight_metrics::schedule::Schedule;
+use daylight_sky::weather::Weather;
+
+use super::config::BlindsMode;
+use super::plan::{GridKind, Plan};
+use super::run::{Results, StateOf, Transmissions};
+use super::{Project, ProjectError};
+
+/// The `[metrics]` table, resolved.
+pub struct MetricsPlan {
+    pub(super) thresholds: Thresholds,
+    /// Occupied weather time steps.
+    pub(super) occupancy: Schedule,
+    /// EN 17037's daylight hours, when asked for.
+    pub(super) daylight: Option<Schedule>,
+    /// Cell areas of each sensor grid (config order; `None`: equal weights).
+    pub(super) areas: Vec<Option<Vec<f64>>>,
+    pub(super) blinds: bool,
+    pub(super) leed: bool,
+    pub(super) temporal_sensor: usize,
+    /// How the occupancy and the daylight hours were defined, for the report.
+    pub(super) notes: Vec<String>,
+}
+
+fn bad(p: &Project, key: &str, message: String) -> ProjectError {
+    ProjectError::Config {
+        path: p.path.clone(),
+        message: format!("{key}: {message}"),
+    }
+}
+
+/// A schedule file of 0/1 values, one per weather time step.
+fn schedule_file(
+    p: &Project,
+    key: &str,
+    file: &str,
+    steps: usize,
+) -> Result<Schedule, ProjectError> {
+    let path = p.existing(key, file)?;
+    let s = Schedule::read_csv(&path).map_err(|e| bad(p, key, e.to_string()))?;
+    if s.len() != steps {
+        return Err(bad(
+            p,
+            key,
+            format!(
+                "{}: {} values for {steps} weather time steps",
+                path.display(),
+                s.len()
+            ),
+        ));
+    }
+    Ok(s)
+}
+
+/// Resolves `[metrics]` and the sensor grids' cell areas (`sensors`: the
+/// sensor count of each configured grid).
+pub(super) fn resolve(
+    p: &Project,
+    weather: &Weather,
+    sensors: &[usize],
+) -> Result<Option<MetricsPlan>, ProjectError> {
+    let Some(m) = &p.config.metrics else {
+        return Ok(None);
+    };
+    let steps = weather.records.len();
+    let mut notes = Vec::new();
+    let occupancy = match &m.occupancy_file {
+        Some(f) => {
+            notes.push(format!("occupancy: {f} (one 0/1 value per time step)"));
+            schedule_file(p, "metrics.occupancy_file", f, steps)?
+        }
+        None => {
+            let [a, b] = m.occupancy;
+            notes.push(format!(
+                "occupancy: {a}:00 to {b}:00 every day, local standard time (the weather's hours)"
+            ));
+            Schedule::from_flags(
+                weather
+                    .records
+                    .iter()
+                    .map(|r| {
+                        let h = r.hour.floor() as u32;
+                        a <= h && h < b
+                    })
+                    .collect(),
+            )
+        }
+    };
+    if occupancy.occupied_hours() == 0 {
+        return Err(bad(
+            p,
+            "metrics.occupancy",
+            "no occupied time step in the weather's year".into(),
+        ));
+    }
+    let daylight = if p.config.metrics.as_ref().is_some_and(|m| m.en17037) {
+        Some(match &m.daylight_hours {
+            Some(f) => {
+                notes.push(format!("EN 17037 daylight hours: {f}"));
+                schedule_file(p, "metrics.daylight_hours", f, steps)?
+            }
+            None => {
+                let d: Vec<f64> = weather.records.iter().map(|r| r.diffuse).collect();
+                notes.push(format!(
+                    "EN 17037 daylight hours: the {} time steps (half of {steps}) with the highest \
+                     diffuse horizontal irradiance in the weather file",
+                    steps / 2
+                ));
+                compliance::daylight_hours(&d)
+            }
+        })
+    } else {
+        None
+    };
+    let mut areas = Vec::new();
+    for (i, g) in p.config.sensors.iter().enumerate() {
+        let n = sensors[i];
+        areas.push(match (&g.area, &g.areas) {
+            (Some(a), _) => Some(vec![*a; n]),
+            (None, Some(f)) => {
+                let key = format!("sensors[{i}].areas");
+                let path = p.existing(&key, f)?;
+                let text = std::fs::read_to_string(&path).map_err(super::io_err(&path))?;
+                let mut v = Vec::new();
+                for (ln, line) in text.lines().enumerate() {
+                    let t = line.trim();
+                    if t.is_empty() || t.starts_with('#') {
+                        continue;
+                    }
+                    match t.parse::<f64>() {
+                        Ok(a) if a.is_finite() && a >= 0.0 => v.push(a),
+                        _ => {
+                            return Err(bad(
+                                p,
+                                &key,
+                                format!(
+                                    "{}:{}: {t:?} is not a cell area (m2, >= 0)",
+                                    path.display(),
+                                    ln + 1
+                                ),
+                            ))
+                        }
+                    }
+                }
+                if v.len() != n {
+                    return Err(bad(
+                        p,
+                        &key,
+                        format!("{}: {} areas for {n} sensors", path.display(), v.len()),
+                    ));
+                }
+                Some(v)
+            }
+            (None, None) => None,
+        });
+    }
+    if m.temporal_sensor >= sensors.iter().copied().min().unwrap_or(0) {
+        return Err(bad(
+            p,
+            &format!("metrics.temporal_sensor = {}", m.temporal_sensor),
+            format!(
+                "a grid has only {} sensors",
+                sensors.iter().min().unwrap_or(&0)
+            ),
+        ));
+    }
+    Ok(Some(MetricsPlan {
+        thresholds: Thresholds {
+            da: m.da,
+            udi_low: m.udi[0],
+            udi_high: m.udi[1],
+            sda_fraction: m.sda_fraction,
+            ase_lux: m.ase_lux,
+            ase_hours: m.ase_hours,
+        },
+        occupancy,
+        daylight,
+        areas,
+        blinds: m.blinds == BlindsMode::Lm83,
+        leed: m.leed,
+        temporal_sensor: m.temporal_sensor,
+        notes,
+    }))
+}
+
+/// A matrix of RGB irradiance (sensors x steps) as lux.
+fn lux(m: &Matrix) -> Result<Annual, ProjectError> {
+    let e = m.to_photometric()?;
+    Annual::from_sensor_major(e.rows(), e.cols(), e.data().to_vec())
+        .map_err(|e| ProjectError::Matrix(daylight_matrix::MatrixError::dimensions(e.to_string())))
+}
+
+/// The windows' states at every weather record, and with LM-83 blinds how
+/// they were operated.
+pub(super) struct States {
+    /// `schedule[window][record]`: an index into the window's states.
+    pub(super) schedule: Vec<Vec<usize>>,
+    /// Per plan grid (sensor grids), the blinds of LM-83 and the direct
+    /// sun with every group open (for ASE).
+    pub(super) operated: Vec<Option<(Blinds, Annual)>>,
+}
+
+impl States {
+    /// The windows' own schedules, or (with `metrics.blinds = "lm83"`) the
+    /// blinds operated from each group's direct sun, a group closed at an
+    /// hour when any grid closed it.
+    pub(super) fn of(
+        plan: &Plan,
+        res: &Results,
+        ts: &Transmissions,
+    ) -> Result<States, ProjectError> {
+        let mut schedule: Vec<Vec<usize>> =
+            plan.windows.iter().map(|w| w.schedule.clone()).collect();
+        let mut operated: Vec<Option<(Blinds, Annual)>> =
+            (0..plan.grids.len()).map(|_| None).collect();
+        let Some(m) = plan.metrics.as_ref().filter(|m| m.blinds) else {
+            return Ok(States { schedule, operated });
+        };
+        let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
+        let mut closed_by_grid = Vec::new();
+        let mut sensor_grid = 0;
+        for (gi, g) in plan.grids.iter().enumerate() {
+            if g.kind != GridKind::Sensors {
+                continue;
+            }
+            let n = g.senders.len();
+            let sun = |state: StateOf| -> Result<Annual, ProjectError> {
+                let mut e = Matrix::zeros(n, steps.len(), 3);
+                plan.add_sun_term(&mut e, &res.cds[gi], ts, &steps, state);
+                lux(&e)
+            };
+            // The sun through no window group (other glazing) stays, open
+            // or closed: a group of its own that never closes.
+            let none = sun(&|_, _| None)?;
+            let mut own: Vec<(Annual, Annual)> = Vec::new();
+            for (wi, w) in plan.windows.iter().enumerate() {
+                let open = without(&sun(&move |x, _| (x == wi).then_some(0))?, &none);
+                let closed = if w.states.len() > 1 {
+                    without(&sun(&move |x, _| (x == wi).then_some(1))?, &none)
+                } else {
+                    open.clone()
+                };
+                own.push((open, closed));
+            }
+            own.push((none.clone(), none));
+            let groups: Vec<GroupDirect> = own
+                .iter()
+                .map(|(o, c)| GroupDirect { open: o, closed: c })
+                .collect();
+            let areas = m.areas[sensor_grid].as_deref();
+            let blinds =
+                compliance::lm83_blinds(&groups, areas, &m.occupancy, &BlindsRule::default())
+                    .map_err(|e| ProjectError::Config {
+                        path: plan.config_path.clone(),
+                        message: format!("metrics of grid {}: {e}", g.name),
+                    })?;
+            // ASE: every group open.
+            let mut open = own[0].0.clone();
+            for (o, _) in &own[1..] {
+                open = sum(&open, o);
+            }
+            closed_by_grid.push(blinds.closed[..plan.windows.len()].to_vec());
+            operated[gi] = Some((blinds, open));
+            sensor_grid += 1;
+        }
+        let refs: Vec<&[Vec<bool>]> = closed_by_grid.iter().map(Vec::as_slice).collect();
+        let merged = Blinds::merge_closed(&refs);
+        for (wi, w) in plan.windows.iter().enumerate() {
+            if w.states.len() > 1 {
+                schedule[wi] = merged[wi].iter().map(|&c| usize::from(c)).collect();
+            }
+        }
+        Ok(States { schedule, operated })
+    }
+}
+
+/// `a - b` (the light of one group without the light through no group).
+fn without(a: &Annual, b: &Annual) -> Annual {
+    let mut d = Vec::with_capacity(a.sensors() * a.steps());
+    for s in 0..a.sensors() {
+        d.extend(
+            a.sensor(s)
+                .iter()
+                .zip(b.sensor(s))
+                .map(|(x, y)| if *y == 0.0 { *x } else { x - y }),
+        );
+    }
+    Annual::from_sensor_major(a.sensors(), a.steps(), d).expect("same shape")
+}
+
+fn sum(a: &Annual, b: &Annual) -> Annual {
+    let mut d = Vec::with_capacity(a.sensors() * a.steps());
+    for s in 0..a.sensors() {
+        d.extend(a.sensor(s).iter().zip(b.sensor(s)).map(|(x, y)| x + y));
+    }
+    Annual::from_sensor_major(a.sensors(), a.steps(), d).expect("same shape")
+}
+
+/// One sensor grid's results.
+pub(super) struct GridResult {
+    pub(super) name: String,
+    pub(super) grid: usize,
+    pub(super) total: Annual,
+    pub(super) metrics: GridMetrics,
+    pub(super) areas: Option<Vec<f64>>,
+    pub(super) en17037: Option<En17037>,
+    pub(super) failing: Vec<usize>,
+    /// Mean illuminance over the occupied hours, per sensor.
+    pub(super) mean_lux: Vec<f64>,
+}
+
+/// Gathers each sensor grid's illuminance as its product is made.
+pub(super) struct Collector {
+    grids: Vec<(usize, Annual, Option<Annual>)>,
+    on: bool,
+}
+
+impl Collector {
+    /// A collector for `plan` (it keeps nothing without `[metrics]`).
+    pub(super) fn new(plan: &Plan) -> Collector {
+        Collector {
+            grids: Vec::new(),
+            on: plan.metrics.is_some(),
+        }
+    }
+
+    /// Keeps a grid's hourly irradiance (RGB, sensors x steps) and its
+    /// direct sun alone.
+    pub(super) fn add(
+        &mut self,
+        _plan: &Plan,
+        grid: usize,
+        e: &Matrix,
+        direct: Option<&Matrix>,
+    ) -> Result<(), ProjectError> {
+        if self.on {
+            let d = direct.map(lux).transpose()?;
+            self.grids.push((grid, lux(e)?, d));
+        }
+        Ok(())
+    }
+
+    /// Computes and writes the metrics, the honeybee folder's files and the
+    /// report; returns the files written.
+    pub(super) fn finish(
+        self,
+        plan: &Plan,
+        states: &States,
+        out: &mut super::publish::Results,
+    ) -> Result<Vec<String>, ProjectError> {
+        let mut written = Vec::new();
+        if plan.honeybee {
+            written.extend(super::honeybee::folder(plan, states, out)?);
+        }
+        let Some(m) = &plan.metrics else {
+            return Ok(written);
+        };
+        let err = |g: &str, e: daylight_metrics::MetricsError| ProjectError::Config {
+            path: plan.config_path.clone(),
+            message: format!("metrics of grid {g}: {e}"),
+        };
+        let occ = m.occupancy.occupied_steps();
+        let mut results = Vec::new();
+        for (k, (gi, total, direct)) in self.grids.into_iter().enumerate() {
+            let name = plan.grids[gi].name.clone();
+            let areas = m.areas.get(k).cloned().flatten();
+            let (ase_direct, failing) = match &states.operated[gi] {
+                Some((b, open)) => (Some(open.clone()), b.failing.clone()),
+                None => (direct, Vec::new()),
+            };
+            let metrics = illuminance::grid_metrics_weighted(
+                &total,
+                ase_direct.as_ref(),
+                &m.occupancy,
+                &m.thresholds,
+                areas.as_deref(),
+            )
+            .map_err(|e| err(&name, e))?;
+            let en17037 = match &m.daylight {
+                Some(d) => Some(
+                    compliance::en17037(&total, areas.as_deref(), d).map_err(|e| err(&name, e))?,
+                ),
+                None => None,
+            };
+            let mean_lux = (0..total.sensors())
+                .map(|s| {
+                    let e = total.sensor(s);
+                    occ.iter().map(|&i| e[i] as f64).sum::<f64>() / occ.len() as f64
+                })
+                .collect();
+            results.push(GridResult {
+                name,
+                grid: gi,
+                total,
+                metrics,
+                areas,
+                en17037,
+                failing,
+                mean_lux,
+            });
+        }
+        let leed = m.leed.then(|| {
+            compliance::leed_option1(
+                &results
+                    .iter()
+                    .map(|r| compliance::LeedGrid {
+                        name: r.name.clone(),
+                        area: r
+                            .areas
+                            .as_ref()
+                            .map_or(r.total.sensors() as f64, |a| a.iter().sum()),
+                        sda: r.metrics.sda,
+                        ase: r.metrics.ase,
+                        failing_hours: r.failing.len(),
+                    })
+                    .collect::<Vec<_>>(),
+            )
+        });
+        written.extend(write(plan, m, states, &results, leed.as_ref(), out)?);
+        written.extend(super::report::write(
+            plan,
+            m,
+            states,
+            &results,
+            leed.as_ref(),
+            out,
+        )?);
+        Ok(written)
+    }
+}
+
+/// Percent with two decimals.
+fn pct(v: f64) -> String {
+    format!("{:.2}", 100.0 * v)
+}
+
+/// The header of `metrics/summary.csv`.
+const SUMMARY_HEADER: &str = "grid,sensors,area_m2,occupied_hours,da_pct,cda_pct,udi_below_pct,udi_within_pct,udi_above_pct,sda_pct,ase_pct,da_min_pct,da_max_pct,da_uniformity,lux_mean,lux_min,lux_max,lux_uniformity,failing_hours,en17037_level\n";
+
+fn write(
+    plan: &Plan,
+    m: &MetricsPlan,
+    states: &States,
+    results: &[GridResult],
+    leed: Option<&Leed>,
+    out: &mut super::publish::Results,
+) -> Result<Vec<String>, ProjectError> {
+    let mut written = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), ProjectError> {
+        super::run::write_atomic(&out.staged(name), bytes)?;
+        written.push(out.published(name).display().to_string());
+        Ok(())
+    };
+    let mut summary = String::from(SUMMARY_HEADER);
+    let mut json_grids = Vec::new();
+    for r in results {
+        let g = &r.metrics;
+        let n = r.total.sensors();
+        let area = r.areas.as_ref().map_or(n as f64, |a| a.iter().sum());
+        let da = Stats::of(g.sensors.iter().map(|s| s.da));
+        let lx = Stats::of(r.mean_lux.iter().copied());
+        let level = r
+            .en17037
+            .as_ref()
+            .map_or(String::new(), |e| e.level.unwrap_or("none").to_string());
+        summary += &format!(
+            "{},{n},{area:.3},{},{},{},{},{},{},{},{},{},{},{:.3},{:.1},{:.1},{:.1},{:.3},{},{level}\n",
+            r.name,
+            g.occupied_hours,
+            pct(g.da),
+            pct(g.cda),
+            pct(g.udi_below),
+            pct(g.udi_within),
+            pct(g.udi_above),
+            pct(g.sda),
+            g.ase.map_or(String::new(), pct),
+            pct(da.min),
+            pct(da.max),
+            da.uniformity,
+            lx.mean,
+            lx.min,
+            lx.max,
+            lx.uniformity,
+            r.failing.len(),
+        );
+        // One line per sensor.
+        let mut csv = String::from("sensor,x,y,z,area_m2,da_pct,cda_pct,udi_below_pct,udi_within_pct,udi_above_pct,sda_pass,ase_hours,mean_lux\n");
+        for (i, s) in g.sensors.iter().enumerate() {
+            let o = match plan.grids[r.grid].senders[i] {
+                daylight_trace::Sender::Sensor { origin, .. } => origin,
+                _ => [0.0; 3],
+            };
+            csv += &format!(
+                "{i},{},{},{},{},{},{},{},{},{},{},{},{:.1}\n",
+                o[0],
+                o[1],
+                o[2],
+                r.areas.as_ref().map_or(1.0, |a| a[i]),
+                pct(s.da),
+                pct(s.cda),
+                pct(s.udi_below),
+                pct(s.udi_within),
+                pct(s.udi_above),
+                u8::from(s.sda_pass),
+                s.ase_hours.map_or(String::new(), |h| h.to_string()),
+                r.mean_lux[i]
+            );
+        }
+        put(&format!("metrics/{}.csv", r.name), csv.as_bytes())?;
+        json_grids.push(serde_json::json!({
+            "grid": r.name,
+            "sensors": n,
+            "area_m2": area,
+            "occupied_hours": g.occupied_hours,
+            "da": g.da, "cda": g.cda,
+            "udi_below": g.udi_below, "udi_within": g.udi_within, "udi_above": g.udi_above,
+            "sda": g.sda, "ase": g.ase,
+            "da_stats": da, "lux_stats": lx,
+            "failing_hours": r.failing.len(),
+            "en17037": r.en17037,
+        }));
+    }
+    put("metrics/summary.csv", summary.as_bytes())?;
+    let recs = &plan.weather.records;
+    if m.blinds {
+        let mut fail =
+            String::from("grid,month,day,hour,sunlit_share_open_pct,sunlit_share_closed_pct\n");
+        for r in results {
+            if let Some((b, _)) = &states.operated[r.grid] {
+                for &h in &b.failing {
+                    let w = &recs[h];
+                    fail += &format!(
+                        "{},{},{},{},{},{}\n",
+                        r.name,
+                        w.month,
+                        w.day,
+                        w.hour,
+                        pct(b.share_open[h]),
+                        pct(b.share_operated[h])
+                    );
+                }
+            }
+        }
+        put("metrics/failing_hours.csv", fail.as_bytes())?;
+        for (wi, w) in plan.windows.iter().enumerate() {
+            let mut t = String::new();
+            for &s in &states.schedule[wi] {
+                t += &w.states[s].name;
+                t.push('\n');
+            }
+            put(
+                &format!("metrics/{}.states.csv", w.window.name()),
+                t.as_bytes(),
+            )?;
+        }
+    }
+    let json = serde_json::json!({
+        "thresholds": {
+            "da_lux": m.thresholds.da, "udi_lux": [m.thresholds.udi_low, m.thresholds.udi_high],
+            "sda_fraction": m.thresholds.sda_fraction, "ase_lux": m.thresholds.ase_lux,
+            "ase_hours": m.thresholds.ase_hours,
+        },
+        "occupied_hours": m.occupancy.occupied_hours(),
+        "blinds": if m.blinds { "lm83" } else { "scheduled" },
+        "notes": m.notes,
+        "grids": json_grids,
+        "leed_option1": leed,
+    });
+    let text = serde_json::to_string_pretty(&json).expect("plain data serialises");
+    put("metrics/summary.json", text.as_bytes())?;
+    Ok(written)
+}
