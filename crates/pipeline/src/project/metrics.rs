@@ -6,7 +6,7 @@
 //! the end: `metrics/summary.csv|json`, `metrics/<grid>.csv` (one line
 //! per sensor), with LM-83 blinds `metrics/<window>.states.csv` (one
 //! state name per weather time step: a `windows[].schedule` file) and
-//! `metrics/failing_hours.csv`, and `report.html` ([`super::report`]).
+//! `metrics/failing_hours.csv`, with EN 17037 `metrics/daylight_hours.csv`, and `report.html` ([`super::report`]).
 //!
 //! Per-sensor metrics depend on no other sensor and the area-weighted
 //! shares are formed at the end (daylight_metrics::illuminance), so a
@@ -539,6 +539,13 @@ fn write(
         }));
     }
     put("metrics/summary.csv", summary.as_bytes())?;
+    if let Some(d) = &m.daylight {
+        // EN 17037's daylight hours as used: one 0/1 per time step.
+        let t: String = (0..d.len())
+            .map(|i| if d.is_occupied(i) { "1\n" } else { "0\n" })
+            .collect();
+        put("metrics/daylight_hours.csv", t.as_bytes())?;
+    }
     let recs = &plan.weather.records;
     if m.blinds {
         let mut fail =
