@@ -42,8 +42,11 @@ pub fn hashes(dir: &Path) -> String {
     let mut names: Vec<String> = std::fs::read_dir(&results)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        // The summary holds timings; dot files are the folder's bookkeeping.
+        // The summary holds timings; dot files are the folder's bookkeeping;
+        // the metrics and the report (asked for by the config's [metrics]
+        // since issue 17) came after the split and have tests of their own.
         .filter(|n| !n.starts_with("summary.") && !n.starts_with(".") && n != "cache")
+        .filter(|n| !["metrics", "report", "report.html"].contains(&n.as_str()))
         .collect();
     names.sort();
     let here = dir.display().to_string();
@@ -82,6 +85,30 @@ fn the_office_outputs_equal_those_before_the_library_split() {
         return;
     }
     assert_eq!(got, fixture_hashes(), "the office's outputs changed");
+    // The main job ends with a report: every picture it names is there.
+    let results = dir.path().join("results");
+    let html = std::fs::read_to_string(results.join("report.html")).unwrap();
+    let named: Vec<&str> = html
+        .split("<img src=\"")
+        .skip(1)
+        .map(|s| &s[..s.find('"').unwrap()])
+        .collect();
+    for want in [
+        "desks_da.png",
+        "desks_udi.png",
+        "desks_mean_lux.png",
+        "desks_sensor0_temporal.png",
+    ] {
+        assert!(
+            named.contains(&format!("report/{want}").as_str()),
+            "{want}: {named:?}"
+        );
+    }
+    for p in &named {
+        let bytes = std::fs::read(results.join(p)).unwrap_or_else(|e| panic!("{p}: {e}"));
+        assert_eq!(&bytes[..4], b"\x89PNG", "{p}");
+    }
+    assert!(html.contains("EN 17037"), "the office asks for EN 17037");
 }
 
 /// The hashes of the office's outputs before the split.
