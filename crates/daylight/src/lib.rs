@@ -14,7 +14,7 @@
 //! | [`bsdf`] | LBNL WINDOW XML BSDFs: Klems matrices and tensor trees |
 //! | [`trace`] | contribution tracing (the CPU engine and, with `gpu`, the WGSL one) |
 //! | [`matrix`] | Radiance matrix files and the hourly products |
-//! | [`metrics`] | annual metrics (DA, UDI, sDA, ASE), glare as evalglare, pictures |
+//! | [`metrics`] | annual metrics (DA, UDI, sDA, ASE), compliance (LM-83 operated blinds, LEED v4.1 Option 1, EN 17037), glare as evalglare, pictures |
 //! | [`study`] | what accuracy costs in time |
 //! | [`images`] | luminance images out (.hdr, .exr) |
 //! | [`bench`] | the products' benchmark harness |
