@@ -357,6 +357,55 @@ fn time_share(e: &[f32], hours: &[usize], lux: f64) -> f64 {
     hours.iter().filter(|&&i| e[i] as f64 >= lux).count() as f64 / hours.len().max(1) as f64
 }
 
+/// One sensor's part in EN 17037: for each level, whether its illuminance
+/// reaches the target and the minimum for at least half of the daylight
+/// steps `hours` (independent of other sensors, so a grid can be taken a
+/// block of sensors at a time and summed with [`En17037::from_sensors`]).
+pub fn en17037_sensor(e: &[f32], hours: &[usize]) -> [(bool, bool); 3] {
+    EN17037_LEVELS.map(|(_, target, minimum)| {
+        (
+            time_share(e, hours, target) >= 0.5,
+            time_share(e, hours, minimum) >= 0.5,
+        )
+    })
+}
+
+impl En17037 {
+    /// The levels from each sensor's [`en17037_sensor`], `areas` weighting
+    /// the shares, over `daylight_hours` daylight steps.
+    pub fn from_sensors(
+        sensors: &[[(bool, bool); 3]],
+        areas: Option<&[f64]>,
+        daylight_hours: usize,
+    ) -> En17037 {
+        let n = sensors.len();
+        let mut levels = Vec::new();
+        let mut level = None;
+        for (k, (name, target, minimum)) in EN17037_LEVELS.into_iter().enumerate() {
+            let target_share = area_share(areas, n, |s| sensors[s][k].0);
+            let minimum_share = area_share(areas, n, |s| sensors[s][k].1);
+            let l = En17037Level {
+                level: name,
+                target_lux: target,
+                minimum_lux: minimum,
+                target_share,
+                minimum_share,
+                target_passes: target_share >= 0.5,
+                minimum_passes: minimum_share >= 0.95,
+            };
+            if l.target_passes && l.minimum_passes {
+                level = Some(name);
+            }
+            levels.push(l);
+        }
+        En17037 {
+            daylight_hours,
+            levels,
+            level,
+        }
+    }
+}
+
 /// EN 17037's levels for a grid's total illuminance over the daylight
 /// hours `daylight` (see the module doc), `areas` weighting the shares.
 pub fn en17037(total: &Annual, areas: Option<&[f64]>, daylight: &Schedule) -> Result<En17037> {
@@ -367,39 +416,21 @@ pub fn en17037(total: &Annual, areas: Option<&[f64]>, daylight: &Schedule) -> Re
             total.steps()
         )));
     }
+    if areas.is_some_and(|a| a.len() != total.sensors()) {
+        return Err(MetricsError::dimensions(format!(
+            "{} cell areas for {} sensors",
+            areas.map_or(0, <[f64]>::len),
+            total.sensors()
+        )));
+    }
     let hours = daylight.occupied_steps();
     if hours.is_empty() {
         return Err(MetricsError::parameter("no daylight hour"));
     }
-    let n = total.sensors();
-    let mut levels = Vec::new();
-    let mut level = None;
-    for (name, target, minimum) in EN17037_LEVELS {
-        let target_share = area_share(areas, n, |s| {
-            time_share(total.sensor(s), &hours, target) >= 0.5
-        });
-        let minimum_share = area_share(areas, n, |s| {
-            time_share(total.sensor(s), &hours, minimum) >= 0.5
-        });
-        let l = En17037Level {
-            level: name,
-            target_lux: target,
-            minimum_lux: minimum,
-            target_share,
-            minimum_share,
-            target_passes: target_share >= 0.5,
-            minimum_passes: minimum_share >= 0.95,
-        };
-        if l.target_passes && l.minimum_passes {
-            level = Some(name);
-        }
-        levels.push(l);
-    }
-    Ok(En17037 {
-        daylight_hours: hours.len(),
-        levels,
-        level,
-    })
+    let sensors: Vec<[(bool, bool); 3]> = (0..total.sensors())
+        .map(|s| en17037_sensor(total.sensor(s), &hours))
+        .collect();
+    Ok(En17037::from_sensors(&sensors, areas, hours.len()))
 }
 
 /// EN 17037's daylight hours: the half of the steps with the highest
