@@ -36,6 +36,8 @@ mod examples;
 mod reliability;
 // Large grids: block-by-block products, outputs sized for them, the plan's estimates (issue 23).
 mod grids;
+// `[metrics]` in a run: LM-83 blinds, LEED, EN 17037, the honeybee layout and the report.
+mod compliance;
 // A closed standard output ends commands quietly (`daylight ... | head -1`).
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).

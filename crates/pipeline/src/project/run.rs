@@ -127,7 +127,7 @@ impl Summary {
 }
 
 /// Writes `text` to `path` through a temporary file in the same folder.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
+pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
     tmp.write_all(bytes).map_err(io_err(path))?;
@@ -138,10 +138,14 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     Ok(())
 }
 
+/// The shading state of window group `w` at weather record `rec`; `None`
+/// leaves the group's light out (the products of one group alone).
+pub(super) type StateOf<'a> = &'a (dyn Fn(usize, usize) -> Option<usize> + Sync);
+
 /// The matrices every block shares: skies, D and D . S. (The traced
 /// rows of the grids stay in the cache, read a block at a time.)
 #[derive(Default)]
-struct Results {
+pub(super) struct Results {
     sky: Option<Matrix>,
     sky_direct: Option<Matrix>,
     /// Per window: D and Dd.
@@ -156,14 +160,14 @@ struct Results {
 /// and for five-phase their BSDF factors for the plan's suns
 /// (`sun[window][state]`, [`daylight_trace::patch_factors`]).
 #[derive(Default)]
-struct Transmissions {
+pub(super) struct Transmissions {
     t: Vec<Vec<Matrix>>,
     sun: Vec<Vec<Vec<f64>>>,
 }
 
 /// The traced coefficients of a block of a grid's senders: the rows of
 /// the units that cover them, by kind (those of the plan's method).
-struct Block {
+pub(super) struct Block {
     /// The block's first sender.
     first: usize,
     /// Its senders.
@@ -172,7 +176,7 @@ struct Block {
     v: Option<Matrix>,
     vd: Option<Matrix>,
     /// Sun coefficients, senders numbered from the block's first.
-    cds: Option<WindowSunCoefficients>,
+    pub(super) cds: Option<WindowSunCoefficients>,
 }
 
 /// Rows `rows` of `m`.
@@ -292,6 +296,10 @@ impl Plan {
         let (backend, tracer) = (engines.products(), engines.tracer());
         // T of every shading state, read once for all the products.
         let mut ts: Option<Transmissions> = None;
+        // The windows' states per record: their schedules, or the blinds
+        // the metrics operate (computed once, before the first product).
+        let mut states: Option<super::metrics::States> = None;
+        let mut metrics = super::metrics::Collector::new(self);
         let skip_factors = self.daylight_skies_cached();
         for u in &self.units {
             if obs.cancelled() {
@@ -306,7 +314,29 @@ impl Plan {
                     }
                     let ts = ts.as_ref().expect("read above");
                     let engines: (&dyn Backend, &dyn TraceBackend) = (backend, tracer);
-                    outputs.extend(self.product(*grid, &res, ts, engines, &mut results, obs)?);
+                    if states.is_none() {
+                        // The LM-83 blinds need each grid's sun
+                        // coefficients whole (their 2% is of a grid's area).
+                        let mut cds_of = |gi: usize| -> Result<WindowSunCoefficients, ProjectError> {
+                            let n = self.grids[gi].senders.len();
+                            Ok(self
+                                .load_block(gi, 0..n, tracer, &mut *obs)?
+                                .cds
+                                .unwrap_or_else(|| WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3))))
+                        };
+                        states = Some(super::metrics::States::of(self, &res, ts, &mut cds_of)?);
+                    }
+                    let st = states.as_ref().expect("made above");
+                    outputs.extend(self.product(
+                        *grid,
+                        &res,
+                        ts,
+                        engines,
+                        &mut results,
+                        obs,
+                        st,
+                        &mut metrics,
+                    )?);
                     false
                 }
                 // A grid's traced rows go to the cache and are dropped: the
@@ -373,6 +403,9 @@ impl Plan {
             }
             obs.finish(&report);
             stages.push(report);
+        }
+        if let Some(st) = &states {
+            outputs.extend(metrics.finish(self, st, &mut results)?);
         }
         let mut summary = Summary {
             config: self.config_path.display().to_string(),
@@ -814,16 +847,17 @@ impl Plan {
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
+        state: StateOf,
     ) -> Result<Matrix, ProjectError> {
         let rows = terms.first().map_or(0, |t| t.0.rows());
         let mut e: Option<Matrix> = None;
-        for (wi, w) in self.windows.iter().enumerate() {
+        for wi in 0..self.windows.len() {
             let patches: Vec<usize> =
                 (wi * FULL_BASIS_PATCHES..(wi + 1) * FULL_BASIS_PATCHES).collect();
             for (si, t) in ts.t[wi].iter().enumerate() {
                 // The columns of this state's hours.
                 let mine: Vec<usize> = (0..cols.len())
-                    .filter(|&j| w.schedule[cols[j]] == si)
+                    .filter(|&j| state(wi, cols[j]) == Some(si))
                     .collect();
                 if mine.is_empty() {
                     continue;
@@ -877,12 +911,13 @@ impl Plan {
     /// Adds Cds . Ssun for the sky columns `cols` to `e`: a gather, each
     /// hour's one sun, through each window's BSDF of that hour's shading
     /// state (the per-patch Cds re-weighted, never retraced).
-    fn add_sun_term(
+    pub(super) fn add_sun_term(
         &self,
         e: &mut Matrix,
         cds: &WindowSunCoefficients,
         ts: &Transmissions,
         cols: &[usize],
+        state: StateOf,
     ) {
         let col_of: std::collections::HashMap<usize, usize> =
             self.suns.iter().enumerate().map(|(i, &p)| (p, i)).collect();
@@ -891,8 +926,10 @@ impl Plan {
         let nsuns = self.suns.len();
         // Hours grouped by the windows' shading states, so that each group
         // is one pass over the coefficients.
-        let mut groups: std::collections::BTreeMap<Vec<usize>, Vec<daylight_trace::SunHour>> =
-            Default::default();
+        let mut groups: std::collections::BTreeMap<
+            Vec<Option<usize>>,
+            Vec<daylight_trace::SunHour>,
+        > = Default::default();
         for (j, &rec) in cols.iter().enumerate() {
             let Some(sun) = by_record.get(&rec) else {
                 continue;
@@ -900,12 +937,16 @@ impl Plan {
             let Some(&c) = col_of.get(&sun.patch) else {
                 continue; // culled: behind every window
             };
-            let states: Vec<usize> = self.windows.iter().map(|w| w.schedule[rec]).collect();
+            let states: Vec<Option<usize>> =
+                (0..self.windows.len()).map(|w| state(w, rec)).collect();
             groups.entry(states).or_default().push((j, c, sun.rgb));
         }
         for (states, hours) in &groups {
             let factor = |w: u32, p: u32, c: usize| -> f64 {
-                ts.sun[w as usize][states[w as usize]][p as usize * nsuns + c]
+                match states[w as usize] {
+                    Some(s) => ts.sun[w as usize][s][p as usize * nsuns + c],
+                    None => 0.0,
+                }
             };
             cds.apply(e, 0, hours, &factor);
         }
@@ -914,13 +955,14 @@ impl Plan {
     /// The hourly values of a grid (RGB radiance or irradiance) for the
     /// sky columns `cols`, and in five-phase the direct sun alone
     /// (Cds . Ssun, what ASE counts).
-    fn hourly(
+    pub(super) fn hourly(
         &self,
         block: &Block,
         res: &Results,
         ts: &Transmissions,
         cols: &[usize],
         backend: &dyn Backend,
+        state: StateOf,
     ) -> Result<(Matrix, Option<Matrix>), ProjectError> {
         let missing = |what: &str| {
             daylight_matrix::MatrixError::dimensions(format!(
@@ -943,7 +985,10 @@ impl Plan {
             }
             Method::ThreePhase => {
                 let v = block.v.as_ref().ok_or_else(|| missing("V"))?;
-                (self.phases(&[(v, &res.ds, 1.0)], ts, cols, backend)?, None)
+                (
+                    self.phases(&[(v, &res.ds, 1.0)], ts, cols, backend, state)?,
+                    None,
+                )
             }
             _ => {
                 let v = block.v.as_ref().ok_or_else(|| missing("V"))?;
@@ -954,11 +999,12 @@ impl Plan {
                     ts,
                     cols,
                     backend,
+                    state,
                 )?;
                 // The direct sun is gathered once: added to E and kept
                 // alone (for ASE).
                 let mut esun = Matrix::zeros(e.rows(), cols.len(), 3);
-                self.add_sun_term(&mut esun, cds, ts, cols);
+                self.add_sun_term(&mut esun, cds, ts, cols, state);
                 for (x, y) in e.data_mut().iter_mut().zip(esun.data()) {
                     *x += y;
                 }
@@ -968,6 +1014,7 @@ impl Plan {
     }
 
     /// The outputs of one grid: annual illuminance, or a view's images.
+    #[allow(clippy::too_many_arguments)]
     fn product(
         &self,
         grid: usize,
@@ -976,12 +1023,23 @@ impl Plan {
         (backend, tracer): (&dyn Backend, &dyn TraceBackend),
         out: &mut super::publish::Results,
         obs: &mut dyn Observer,
+        states: &super::metrics::States,
+        metrics: &mut super::metrics::Collector,
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
         let mut written = Vec::new();
+        let state = &|w: usize, rec: usize| Some(states.schedule[w][rec]);
         match &g.kind {
             GridKind::Sensors => {
-                return self.sensor_products(grid, res, ts, (backend, tracer), out, obs);
+                return self.sensor_products(
+                    grid,
+                    res,
+                    ts,
+                    (backend, tracer),
+                    out,
+                    obs,
+                    (state, metrics),
+                );
             }
             GridKind::View {
                 xres,
@@ -995,7 +1053,7 @@ impl Plan {
                 }
                 // One block of every pixel (issue 16 makes them bands).
                 let block = self.load_block(grid, 0..g.senders.len(), tracer, obs)?;
-                let (e, _) = self.hourly(&block, res, ts, hours, backend)?;
+                let (e, _) = self.hourly(&block, res, ts, hours, backend, state)?;
                 drop(block);
                 for (j, &rec) in hours.iter().enumerate() {
                     let r = &self.weather.records[rec];
@@ -1041,11 +1099,13 @@ impl Plan {
         (backend, tracer): (&dyn Backend, &dyn TraceBackend),
         out: &mut super::publish::Results,
         obs: &mut dyn Observer,
+        (state, metrics): (StateOf, &mut super::metrics::Collector),
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
         let n = g.senders.len();
         let steps: Vec<usize> = (0..self.weather.records.len()).collect();
         let five = self.method.method == Method::FivePhase;
+        let mut written = Vec::new();
         let mtx = format!("{}.ill.mtx", g.name);
         let direct_name = format!("{}.direct.ill.mtx", g.name);
         let mut ill = io::BlockWriter::create(
@@ -1068,7 +1128,14 @@ impl Plan {
         } else {
             None
         };
-        let size = self.resources.block_sensors.clamp(1, n.max(1));
+        // `[metrics]` and the honeybee layout take a grid whole (its
+        // area shares, its .npy arrays): one block then.
+        let whole = self.metrics.is_some() || self.honeybee;
+        let size = if whole {
+            n.max(1)
+        } else {
+            self.resources.block_sensors.clamp(1, n.max(1))
+        };
         let blocks = n.div_ceil(size);
         if blocks > 1 {
             obs.start(
@@ -1082,8 +1149,16 @@ impl Plan {
             }
             let range = first..(first + size).min(n);
             let block = self.load_block(grid, range.clone(), tracer, obs)?;
-            let (e, esun) = self.hourly(&block, res, ts, &steps, backend)?;
+            if self.honeybee {
+                written.extend(super::honeybee::light_paths(
+                    self, grid, &block, res, ts, backend, out,
+                )?);
+            }
+            let (e, esun) = self.hourly(&block, res, ts, &steps, backend, state)?;
             drop(block);
+            if whole {
+                metrics.add(self, grid, &e, esun.as_ref())?;
+            }
             // The RGB values are dropped as soon as their lux are made.
             let photometric = |m: Matrix| m.to_photometric();
             let e = photometric(e)?;
@@ -1104,7 +1179,6 @@ impl Plan {
                 obs.progress(i as u64 + 1);
             }
         }
-        let mut written = Vec::new();
         if let Some(w) = direct {
             w.finish()?;
             written.push(out.published(&direct_name).display().to_string());

@@ -240,6 +240,10 @@ pub struct Plan {
     pub(super) resources: Resources,
     pub(super) csv: CsvOutput,
     pub(super) cache_precision: CachePrecision,
+    /// The resolved `[metrics]`, if any.
+    pub(in crate::project) metrics: Option<super::metrics::MetricsPlan>,
+    /// `output.layout = "honeybee"`.
+    pub(in crate::project) honeybee: bool,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -328,6 +332,23 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
             ));
         }
     }
+    let counts: Vec<usize> = grids
+        .iter()
+        .take(c.sensors.len())
+        .map(|g| g.grid.senders.len())
+        .collect();
+    let metrics = super::metrics::resolve(p, &weather, &counts)?;
+    if metrics.as_ref().is_some_and(|m| m.blinds)
+        && !scene
+            .primitives
+            .iter()
+            .any(|m| matches!(m.kind.as_str(), "BSDF" | "aBSDF"))
+    {
+        return Err(ProjectError::Config {
+            path: p.path.clone(),
+            message: "metrics.blinds = \"lm83\": the window groups must be BSDF materials, so that each group's direct sun is known apart".into(),
+        });
+    }
 
     let out_dir = p.dir.join(&c.output.dir);
     let cache_dir = out_dir.join("cache");
@@ -394,6 +415,8 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         resources: Resources::default(),
         csv: c.output.csv,
         cache_precision: sim.cache_precision,
+        metrics,
+        honeybee: c.output.layout == super::config::OutputLayout::Honeybee,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,
