@@ -170,23 +170,25 @@ fn csv_auto_leaves_out_large_grids_with_a_notice_and_never_writes_none() {
 
 #[test]
 fn peak_memory_does_not_grow_with_the_grid() {
-    // With 1 GB the products take blocks of what fits: a grid ten times
-    // larger has ten times the results and cache, not the memory. (A year
-    // of weather: 8760 hours a sensor.)
+    // With 0.75 GB the products take blocks of what fits: a grid ten
+    // times larger has ten times the results and cache, not the memory.
+    // (A year of weather: 8760 hours a sensor. The grids stay small
+    // enough, 3 GB of estimated cache and results, that the plan's disk
+    // check passes on a small test machine.)
     let mut peaks = Vec::new();
-    for n in [4_000, 40_000] {
+    for n in [1_000, 10_000] {
         let dir = tempfile::tempdir().unwrap();
         let cfg = office_grid_in(
             dir.path(),
             Weather::Year,
             n,
-            "max_memory_gb = 1",
+            "max_memory_gb = 0.75",
             "csv = \"never\"",
         );
         let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
         let r = plan.resources().clone();
         assert!(r.peak_memory <= r.memory_limit, "{r:?}");
-        assert!(r.block_sensors > 0 && r.block_sensors < 4_000, "{r:?}");
+        assert!(r.block_sensors > 0 && r.block_sensors < 1_000, "{r:?}");
         assert_eq!(r.block_sensors % 256, 0, "whole tracing units: {r:?}");
         let text = plan.describe();
         assert!(text.contains("estimates per stage"), "{text}");
@@ -197,8 +199,8 @@ fn peak_memory_does_not_grow_with_the_grid() {
     // hourly values (hundreds of kB a sensor).
     let growth = peaks[1].peak_memory - peaks[0].peak_memory;
     assert!(
-        growth <= 100 * 36_000,
-        "{growth} bytes more for 36,000 sensors"
+        growth <= 100 * 9_000,
+        "{growth} bytes more for 9,000 sensors"
     );
     assert_eq!(peaks[0].block_sensors, peaks[1].block_sensors);
     assert!(peaks[1].results > 9 * peaks[0].results);

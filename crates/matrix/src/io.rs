@@ -534,8 +534,17 @@ fn read_binary(
     }
     let mut bytes = Vec::new();
     r.read_to_end(&mut bytes)?;
+    // Header numbers are anyone's: products that overflow are refused,
+    // not wrapped (NCOMP=7222222222222222222 once made `size * ncomp` wrap).
+    let too_large = || {
+        MatrixError::dimensions(format!(
+            "the header's sizes ({} values of {size} bytes, NCOMP={ncomp}) overflow",
+            claimed.map_or("?".to_string(), |n| n.to_string())
+        ))
+    };
+    let unit = size.checked_mul(ncomp).ok_or_else(too_large)?;
     if let Some(n) = claimed {
-        let expected = n * size;
+        let expected = n.checked_mul(size).ok_or_else(too_large)?;
         if bytes.len() < expected {
             return Err(MatrixError::new(ErrorKind::Truncated {
                 expected,
@@ -550,9 +559,9 @@ fn read_binary(
                 unit: "bytes",
             }));
         }
-    } else if !bytes.len().is_multiple_of(size * ncomp) {
+    } else if !bytes.len().is_multiple_of(unit) {
         return Err(MatrixError::new(ErrorKind::Truncated {
-            expected: bytes.len().div_ceil(size * ncomp) * size * ncomp,
+            expected: bytes.len().div_ceil(unit).saturating_mul(unit),
             found: bytes.len(),
             unit: "bytes",
         }));
