@@ -317,13 +317,16 @@ impl Plan {
                     if states.is_none() {
                         // The LM-83 blinds need each grid's sun
                         // coefficients whole (their 2% is of a grid's area).
-                        let mut cds_of = |gi: usize| -> Result<WindowSunCoefficients, ProjectError> {
-                            let n = self.grids[gi].senders.len();
-                            Ok(self
-                                .load_block(gi, 0..n, tracer, &mut *obs)?
-                                .cds
-                                .unwrap_or_else(|| WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3))))
-                        };
+                        let mut cds_of =
+                            |gi: usize| -> Result<WindowSunCoefficients, ProjectError> {
+                                let n = self.grids[gi].senders.len();
+                                Ok(self
+                                    .load_block(gi, 0..n, tracer, &mut *obs)?
+                                    .cds
+                                    .unwrap_or_else(|| {
+                                        WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3))
+                                    }))
+                            };
                         states = Some(super::metrics::States::of(self, &res, ts, &mut cds_of)?);
                     }
                     let st = states.as_ref().expect("made above");
@@ -1091,6 +1094,10 @@ impl Plan {
     /// `<grid>.direct.ill.mtx` (the direct sun alone, for ASE), each block
     /// a band of their columns written in place, and the CSV (if
     /// `output.csv` writes it for this grid) from the finished matrix.
+    // The grid, the shared matrices, the engines, the two sinks (files and
+    // observer) and the shading state with its metrics: a struct would
+    // only rename them.
+    #[allow(clippy::too_many_arguments)]
     fn sensor_products(
         &self,
         grid: usize,
