@@ -22,8 +22,8 @@ use daylight_sky::weather::Weather;
 use super::config::BlindsMode;
 use super::plan::{GridKind, Plan};
 use super::run::{Results, StateOf, Transmissions};
-use daylight_trace::WindowSunCoefficients;
 use super::{Project, ProjectError};
+use daylight_trace::WindowSunCoefficients;
 
 /// The `[metrics]` table, resolved.
 pub struct MetricsPlan {
