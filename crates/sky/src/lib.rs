@@ -55,8 +55,7 @@ pub use error::{ErrorKind, SkyError};
 pub use format::OutputFormat;
 pub use patches::{PatchBounds, ReinhartSky};
 pub use skymtx::{
-    sky_matrix, sky_matrix_bytes, sky_matrix_within, sun_compact, Quantity, SkyMatrix, SkyOptions,
-    SunEntry,
+    sky_matrix, sky_matrix_within, sun_compact, Quantity, SkyMatrix, SkyOptions, SunEntry,
 };
 pub use solar::{SolarModel, SunPosition};
 pub use weather::{Coverage, Location, Record, Warning, WarningKind, Weather, WeatherFormat};

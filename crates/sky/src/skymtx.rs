@@ -514,24 +514,6 @@ pub fn sky_matrix(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, Sky
     sky_matrix_within(weather, opts, u64::MAX)
 }
 
-/// The bytes a sky matrix of `weather` with `opts` takes in memory (f32
-/// RGB), computed before anything is allocated; saturates rather than
-/// wraps.
-pub fn sky_matrix_bytes(weather: &Weather, opts: &SkyOptions) -> Result<u64, SkyError> {
-    let layout = Layout::new(opts.subdivision, opts.sine_table)?;
-    Ok(matrix_bytes(layout.sky.len(), step_count(weather, opts)))
-}
-
-fn matrix_bytes(patches: usize, steps: usize) -> u64 {
-    (patches as u64)
-        .saturating_mul(steps as u64)
-        .saturating_mul(12)
-}
-
-fn step_count(weather: &Weather, opts: &SkyOptions) -> usize {
-    step_inputs(weather, opts).len()
-}
-
 /// As [`sky_matrix`], refusing ([`ErrorKind::TooLarge`](crate::ErrorKind))
 /// a matrix larger than `limit_bytes` before allocating it: MF:100 over a
 /// year is 1.46 million patches by 8760 hours, 153 GB.
@@ -540,27 +522,25 @@ pub fn sky_matrix_within(
     opts: &SkyOptions,
     limit_bytes: u64,
 ) -> Result<SkyMatrix, SkyError> {
-    {
-        let layout = Layout::new(opts.subdivision, opts.sine_table)?;
-        let (patches, steps) = (layout.sky.len(), step_count(weather, opts));
-        let bytes = matrix_bytes(patches, steps);
-        if bytes > limit_bytes {
-            const GIB: f64 = (1u64 << 30) as f64;
-            return Err(SkyError::new(crate::ErrorKind::TooLarge {
-                patches,
-                steps,
-                gib: bytes as f64 / GIB,
-                limit_gib: limit_bytes as f64 / GIB,
-            }));
-        }
-    }
-    sky_matrix_unchecked(weather, opts)
-}
-
-fn sky_matrix_unchecked(weather: &Weather, opts: &SkyOptions) -> Result<SkyMatrix, SkyError> {
+    // The layout and the time steps are made once: checked here, then
+    // computed from.
     let layout = Layout::new(opts.subdivision, opts.sine_table)?;
     let steps = step_inputs(weather, opts);
-    let (np, ns) = (layout.sky.len(), steps.len());
+    let (patches, nsteps) = (layout.sky.len(), steps.len());
+    // f32 RGB; saturating, so that a product too large for u64 is refused.
+    let bytes = (patches as u64)
+        .saturating_mul(nsteps as u64)
+        .saturating_mul(12);
+    if bytes > limit_bytes {
+        const GIB: f64 = (1u64 << 30) as f64;
+        return Err(SkyError::new(crate::ErrorKind::TooLarge {
+            patches,
+            steps: nsteps,
+            gib: bytes as f64 / GIB,
+            limit_gib: limit_bytes as f64 / GIB,
+        }));
+    }
+    let (np, ns) = (patches, nsteps);
     let mut matrix = Matrix::zeros(np, ns, 3);
     let tiles: Vec<&[StepInput]> = steps.chunks(TILE).collect();
     // few, large groups: each group ends in a barrier, costly on a busy machine

@@ -21,7 +21,7 @@ use daylight_sky::weather::Weather;
 
 use super::config::BlindsMode;
 use super::plan::{GridKind, Plan};
-use super::run::{Results, StateOf, Transmissions};
+use super::run::{StateOf, Transmissions};
 use super::{Project, ProjectError};
 use daylight_trace::WindowSunCoefficients;
 
@@ -225,11 +225,9 @@ impl States {
     /// hour when any grid closed it.
     pub(super) fn of(
         plan: &Plan,
-        res: &Results,
         ts: &Transmissions,
         cds_of: &mut dyn FnMut(usize) -> Result<WindowSunCoefficients, ProjectError>,
     ) -> Result<States, ProjectError> {
-        let _ = res;
         let mut schedule: Vec<Vec<usize>> =
             plan.windows.iter().map(|w| w.schedule.clone()).collect();
         let mut operated: Vec<Option<(Blinds, Annual)>> =

@@ -327,7 +327,7 @@ impl Plan {
                                         WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3))
                                     }))
                             };
-                        states = Some(super::metrics::States::of(self, &res, ts, &mut cds_of)?);
+                        states = Some(super::metrics::States::of(self, ts, &mut cds_of)?);
                     }
                     let st = states.as_ref().expect("made above");
                     outputs.extend(self.product(
