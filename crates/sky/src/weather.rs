@@ -1035,33 +1035,26 @@ mod tests {
             warn.message
         );
         // a period the header declares, and records that fill it, are whole
-        let january: Vec<String> = text
-            .lines()
-            .take(8 + 744)
-            .map(|l| {
-                if l.starts_with("DATA PERIODS") {
-                    "DATA PERIODS,1,1,Data,Sunday, 1/ 1, 1/31".to_string()
-                } else {
-                    l.to_string()
-                }
-            })
-            .collect();
-        let w = parse(&january.join("\n"), None).unwrap();
+        // The first `records` records under a header declaring January.
+        let january = |records: usize| -> String {
+            let lines: Vec<&str> = text
+                .lines()
+                .take(8 + records)
+                .map(|l| {
+                    if l.starts_with("DATA PERIODS") {
+                        "DATA PERIODS,1,1,Data,Sunday, 1/ 1, 1/31"
+                    } else {
+                        l
+                    }
+                })
+                .collect();
+            lines.join("\n")
+        };
+        let w = parse(&january(744), None).unwrap();
         assert!(w.coverage.is_complete(), "{:?}", w.coverage);
         assert!(partial(&w).is_none());
         // more records than the period holds is partial (mislabelled) too
-        let over: Vec<String> = text
-            .lines()
-            .take(8 + 800)
-            .map(|l| {
-                if l.starts_with("DATA PERIODS") {
-                    "DATA PERIODS,1,1,Data,Sunday, 1/ 1, 1/31".to_string()
-                } else {
-                    l.to_string()
-                }
-            })
-            .collect();
-        let w = parse(&over.join("\n"), None).unwrap();
+        let w = parse(&january(800), None).unwrap();
         let warn = partial(&w).expect("excess records");
         assert_eq!((warn.count, warn.first_line), (56, 8 + 745));
     }
