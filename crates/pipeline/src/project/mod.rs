@@ -116,6 +116,15 @@ pub enum ProjectError {
     },
 }
 
+impl From<crate::files::FileError> for ProjectError {
+    fn from(e: crate::files::FileError) -> Self {
+        ProjectError::Io {
+            path: e.path,
+            source: e.error,
+        }
+    }
+}
+
 /// The error of an I/O failure on `path`.
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ProjectError + '_ {
     move |e| ProjectError::Io {

@@ -126,16 +126,9 @@ impl Summary {
     }
 }
 
-/// Writes `text` to `path` through a temporary file in the same folder.
+/// Writes `bytes` to `path` whole or not at all ([`crate::files::write_atomic`]).
 pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
-    tmp.write_all(bytes).map_err(io_err(path))?;
-    tmp.persist(path).map_err(|e| ProjectError::Io {
-        path: path.to_path_buf(),
-        source: e.error,
-    })?;
-    Ok(())
+    crate::files::write_atomic(path, |f| f.write_all(bytes).map_err(io_err(path)))
 }
 
 /// The shading state of window group `w` at weather record `rec`; `None`
@@ -1213,35 +1206,26 @@ impl Plan {
         hours: &[usize],
     ) -> Result<(), ProjectError> {
         use std::fmt::Write as _;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        let tmp = crate::files::temp_in(dir).map_err(io_err(path))?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, tmp);
-        let mut s = String::from("month,day,hour");
-        for i in 0..sensors {
-            let _ = write!(s, ",s{i}");
-        }
-        s.push('\n');
-        let mut row = Vec::new();
-        for (t, &rec) in hours.iter().enumerate() {
-            let r = &self.weather.records[rec];
-            let _ = write!(s, "{},{},{}", r.month, r.day, r.hour);
-            ill.read_row(t, &mut row)?;
-            for v in &row {
-                let _ = write!(s, ",{v:.1}");
+        crate::files::write_atomic(path, |f| {
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            let mut s = String::from("month,day,hour");
+            for i in 0..sensors {
+                let _ = write!(s, ",s{i}");
             }
             s.push('\n');
-            w.write_all(s.as_bytes()).map_err(io_err(path))?;
-            s.clear();
-        }
-        w.write_all(s.as_bytes()).map_err(io_err(path))?;
-        let tmp = w.into_inner().map_err(|e| ProjectError::Io {
-            path: path.to_path_buf(),
-            source: e.into_error(),
-        })?;
-        tmp.persist(path).map_err(|e| ProjectError::Io {
-            path: path.to_path_buf(),
-            source: e.error,
-        })?;
-        Ok(())
+            let mut row = Vec::new();
+            for (t, &rec) in hours.iter().enumerate() {
+                let r = &self.weather.records[rec];
+                let _ = write!(s, "{},{},{}", r.month, r.day, r.hour);
+                ill.read_row(t, &mut row)?;
+                for v in &row {
+                    let _ = write!(s, ",{v:.1}");
+                }
+                s.push('\n');
+                w.write_all(s.as_bytes()).map_err(io_err(path))?;
+                s.clear();
+            }
+            w.flush().map_err(io_err(path))
+        })
     }
 }
