@@ -372,15 +372,7 @@ fn a_window_bsdf_far_from_reciprocal_is_warned_of_by_plan() {
         "simple_klems_through_trans.xml",
     );
     let text = std::fs::read_to_string(src).unwrap();
-    let at = text.find("Transmission Back").unwrap();
-    let start = at + text[at..].find("<ScatteringData>").unwrap() + "<ScatteringData>".len();
-    let end = start + text[start..].find("</ScatteringData>").unwrap();
-    let halved: Vec<String> = text[start..end]
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|s| !s.is_empty())
-        .map(|v| format!("{}", v.parse::<f64>().unwrap() * 0.5))
-        .collect();
-    let half = format!("{}{}{}", &text[..start], halved.join(" "), &text[end..]);
+    let half = daylight_testkit::scale_scattering(&text, "Transmission Back", 0.5);
     std::fs::write(dir.path().join("half.xml"), half).unwrap();
     let o = daylight(dir.path(), &["plan", "daylight.toml"]);
     assert!(o.status.success(), "{}", stderr(&o));

@@ -127,20 +127,6 @@ mod tests {
         .unwrap()
     }
 
-    /// The same XML with the values of the block `direction` (its first
-    /// `<ScatteringData>`) scaled by `factor`.
-    fn scaled(text: &str, direction: &str, factor: f64) -> String {
-        let at = text.find(direction).expect("direction");
-        let start = at + text[at..].find("<ScatteringData>").unwrap() + "<ScatteringData>".len();
-        let end = start + text[start..].find("</ScatteringData>").unwrap();
-        let values: Vec<String> = text[start..end]
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|s| !s.is_empty())
-            .map(|v| format!("{}", v.parse::<f64>().unwrap() * factor))
-            .collect();
-        format!("{}{}{}", &text[..start], values.join(" "), &text[end..])
-    }
-
     #[test]
     fn a_file_with_both_transmissions_the_same_is_reciprocal() {
         // simple_klems_through_trans.xml gives Tf and Tb as transposes of
@@ -158,7 +144,7 @@ mod tests {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("tests/fixtures/simple_klems_through_trans.xml");
         let text = std::fs::read_to_string(path).unwrap();
-        let half = scaled(&text, "Transmission Back", 0.5);
+        let half = daylight_testkit::scale_scattering(&text, "Transmission Back", 0.5);
         let b = Bsdf::from_bytes("half.xml", half.as_bytes()).unwrap();
         let t = reciprocity(&b)[2];
         assert!(t.pairs > 0);

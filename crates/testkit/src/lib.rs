@@ -302,6 +302,21 @@ pub struct Quiet;
 #[cfg(feature = "project")]
 impl daylight::project::Observer for Quiet {}
 
+/// The WINDOW XML `text` with the values of the first `<ScatteringData>`
+/// after `direction` (e.g. "Transmission Back") scaled by `factor`: a
+/// BSDF made non-reciprocal by a known amount.
+pub fn scale_scattering(text: &str, direction: &str, factor: f64) -> String {
+    let at = text.find(direction).expect("the direction is in the file");
+    let start = at + text[at..].find("<ScatteringData>").unwrap() + "<ScatteringData>".len();
+    let end = start + text[start..].find("</ScatteringData>").unwrap();
+    let values: Vec<String> = text[start..end]
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .map(|v| format!("{}", v.parse::<f64>().unwrap() * factor))
+        .collect();
+    format!("{}{}{}", &text[..start], values.join(" "), &text[end..])
+}
+
 /// Replays the fuzz corpus `fuzz/corpus/<name>` through `check`: every
 /// file as it is, and for the hand-written seeds (inputs libFuzzer found
 /// are named by their 40-digit hash and replayed as they are) up to 200
