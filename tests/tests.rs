@@ -28,6 +28,8 @@ mod matrix_dc;
 mod matrix_cli;
 // The accuracy study on a tiny ladder (`daylight study accuracy`).
 mod study;
+// Annual luminance of views (issue 16): hours, streaming, the hourly table.
+mod views;
 // The office's outputs against those of the code before the library split.
 mod outputs;
 // The programs under examples/, run.

@@ -212,6 +212,24 @@ impl HdrImage {
     }
 }
 
+/// A Radiance picture file of RGBE pixels already encoded (top scanline
+/// first), with the header lines `header` (e.g. `VIEW= ...`) after
+/// `#?RADIANCE`: run-length encoded as [`HdrImage::write_to`] writes it,
+/// for callers that keep pictures as RGBE to save memory.
+pub fn encode_colr(width: usize, height: usize, header: &[String], pixels: &[[u8; 4]]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pixels.len() * 3 + 256);
+    out.extend_from_slice(b"#?RADIANCE\n");
+    for h in header {
+        out.extend_from_slice(h.as_bytes());
+        out.push(b'\n');
+    }
+    out.extend_from_slice(format!("FORMAT=32-bit_rle_rgbe\n\n-Y {height} +X {width}\n").as_bytes());
+    for row in pixels.chunks(width.max(1)).take(height) {
+        write_scanline(&mut out, row);
+    }
+    out
+}
+
 /// The view as `-vt? -vp ... -vd ... -vu ... -vh -vv -vo -va -vs -vl`.
 pub fn view_options(v: &View) -> String {
     format!(

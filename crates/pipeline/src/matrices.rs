@@ -204,6 +204,117 @@ pub fn pixel_senders(setup: &ViewSetup, xres: usize, yres: usize) -> Vec<Sender>
         .collect()
 }
 
+/// Strata per pixel with jitter: 2 x 2.
+pub const JITTER_STRATA: usize = 4;
+
+/// The senders of pixels `pixels` (scanlines from the top, as
+/// [`pixel_senders`]) with jitter `jitter` (0 to 1, as `vwrays -pj`):
+/// [`JITTER_STRATA`] per pixel, pixel by pixel, each at its 2 x 2
+/// stratum's centre moved by up to `jitter` of the stratum each way. The
+/// moves come from a hash of the pixel and stratum, so a pixel's senders
+/// do not depend on which range asked for them.
+pub fn jittered_pixel_senders(
+    setup: &ViewSetup,
+    xres: usize,
+    yres: usize,
+    jitter: f64,
+    pixels: std::ops::Range<usize>,
+) -> Vec<Sender> {
+    let side = 2usize;
+    let mut out = Vec::with_capacity(pixels.len() * JITTER_STRATA);
+    for p in pixels {
+        // Scanline `row` from the top is image y from the bottom.
+        let (row, x) = (p / xres, p % xres);
+        let y = yres - 1 - row;
+        for k in 0..JITTER_STRATA {
+            let (sx, sy) = (k % side, k / side);
+            let h = splitmix(((p as u64) << 8) | k as u64);
+            let u = (h >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
+            let v = ((h >> 16) & 0xff_ffff) as f64 / (1u64 << 24) as f64 - 0.5;
+            let fx = (sx as f64 + 0.5 + jitter * u) / side as f64;
+            let fy = (sy as f64 + 0.5 + jitter * v) / side as f64;
+            out.push(
+                match setup.ray((x as f64 + fx) / xres as f64, (y as f64 + fy) / yres as f64) {
+                    Some(r) => Sender::Ray {
+                        origin: r.origin,
+                        dir: r.dir,
+                    },
+                    None => Sender::Ray {
+                        origin: [0.0; 3],
+                        dir: [0.0; 3],
+                    },
+                },
+            );
+        }
+    }
+    out
+}
+
+/// SplitMix64: a well-mixed 64-bit hash of `x`.
+fn splitmix(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The mean of each run of `k` rows of `m` (a pixel's strata).
+pub fn mean_of_strata(m: &Matrix, k: usize) -> Matrix {
+    let n = m.rows() / k;
+    let mut out = Matrix::zeros(n, m.cols(), m.ncomp());
+    for p in 0..n {
+        let row = out.row_mut(p);
+        for s in 0..k {
+            for (o, v) in row.iter_mut().zip(m.row(p * k + s)) {
+                *o += v;
+            }
+        }
+        row.iter_mut().for_each(|o| *o /= k as f32);
+    }
+    out
+}
+
+/// Per-patch sun coefficients of strata senders merged into their
+/// pixels': the rows of one (pixel, window, patch) summed over the `k`
+/// strata and divided by `k`, each pixel's no-window row first.
+pub fn merge_sun_strata(
+    c: &daylight_trace::WindowSunCoefficients,
+    k: usize,
+) -> daylight_trace::WindowSunCoefficients {
+    use std::collections::BTreeMap;
+    let suns = c.values.cols();
+    let ncomp = c.values.ncomp();
+    // (pixel, window as sorted key with NO_WINDOW first, patch) -> row.
+    let mut rows: BTreeMap<(u32, u64, u32), Vec<f32>> = BTreeMap::new();
+    for (r, id) in c.rows.iter().enumerate() {
+        let w = if id[1] == daylight_trace::NO_WINDOW {
+            0
+        } else {
+            id[1] as u64 + 1
+        };
+        let acc = rows
+            .entry((id[0] / k as u32, w, id[2]))
+            .or_insert_with(|| vec![0.0; suns * ncomp]);
+        for (a, v) in acc.iter_mut().zip(c.values.row(r)) {
+            *a += v;
+        }
+    }
+    let mut values = Matrix::zeros(rows.len(), suns, ncomp);
+    let mut ids = Vec::with_capacity(rows.len());
+    for (i, ((p, w, patch), acc)) in rows.into_iter().enumerate() {
+        let w = if w == 0 {
+            daylight_trace::NO_WINDOW
+        } else {
+            (w - 1) as u32
+        };
+        ids.push([p, w, patch]);
+        for (o, a) in values.row_mut(i).iter_mut().zip(acc) {
+            *o = a / k as f32;
+        }
+    }
+    daylight_trace::WindowSunCoefficients { rows: ids, values }
+}
+
 /// The senders of `s`, read.
 pub fn senders(s: &Senders) -> Result<Vec<Sender>, CoefficientError> {
     Ok(match s {

@@ -506,11 +506,13 @@ fn configured(
         if let Some(r) = s.view_resolution {
             v.resolution = r;
         }
+        let mut specs = v.hours.specs();
         for h in view_hours {
-            if !v.hours.contains(h) {
-                v.hours.push(h.clone());
+            if !specs.contains(h) {
+                specs.push(h.clone());
             }
         }
+        v.hours = config::Hours::Many(specs);
         v.format = config::ImageFormat::Hdr;
     }
     p.set_output_dir(out);

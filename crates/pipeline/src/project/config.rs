@@ -122,15 +122,53 @@ pub struct ViewSpec {
     /// Image size in pixels, x and y.
     #[serde(default = "default_resolution")]
     pub resolution: [usize; 2],
-    /// Hours to write as images, "month/day hour" (hour as in the
-    /// weather file, e.g. "6/21 12").
+    /// The hours computed: `"all"`, `"daylit"`, `"occupied"`, one
+    /// `"month/day hour"` (hour as in the weather file, e.g. "6/21 12"),
+    /// a range (`"6/21 8-18"`, `"1/1-12/31 9,12,15"`), or a list of them.
     #[serde(default)]
-    pub hours: Vec<String>,
+    pub hours: Hours,
+    /// Write an image per hour (default); `false` writes only the hourly
+    /// table (eye illuminance, DGP, luminance statistics).
+    #[serde(default = "yes")]
+    pub images: bool,
     /// Image format: hdr or exr.
     #[serde(default)]
     pub format: ImageFormat,
     /// Paths per pixel (default: the preset's samples / 256, at least 4).
     pub samples: Option<u32>,
+    /// Pixel jitter, 0 to 1 (as `vwrays -pj`): each pixel's paths start at
+    /// stratified positions inside it, each moved at random by up to this
+    /// share of its stratum; 0 (the default) traces pixel centres.
+    #[serde(default)]
+    pub jitter: f64,
+}
+
+/// A view's `hours`: one spec or a list of them.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Hours {
+    /// No hours (the default): the view is traced, nothing is written.
+    #[default]
+    None,
+    /// One spec, e.g. "daylit".
+    One(String),
+    /// A list of specs whose hours are joined.
+    Many(Vec<String>),
+}
+
+impl Hours {
+    /// The specs, as a list.
+    pub fn specs(&self) -> Vec<String> {
+        match self {
+            Hours::None => Vec::new(),
+            Hours::One(s) => vec![s.clone()],
+            Hours::Many(v) => v.clone(),
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_resolution() -> [usize; 2] {
@@ -187,6 +225,12 @@ pub struct Simulation {
     /// `max_memory_gb` allows. Each sensor's results are the same, bit for
     /// bit, whatever the block size; only memory and time change.
     pub block_sensors: Option<usize>,
+    /// Hours per chunk of a view's products (default: the most whose
+    /// pictures fit in `max_memory_gb`).
+    pub view_chunk_hours: Option<usize>,
+    /// Pixels per band of a view's products (default: the most that fit
+    /// beside a chunk's pictures).
+    pub view_band_pixels: Option<usize>,
     /// The precision of the grids' traced coefficients (DC, V, Vd, Cds) in
     /// the cache: float (default) or half (16-bit bfloat16: half the
     /// cache, a relative rounding of at most 2^-8 = 0.4% per coefficient,

@@ -49,7 +49,7 @@ fn bad(p: &Project, key: &str, message: String) -> ProjectError {
 }
 
 /// A schedule file of 0/1 values, one per weather time step.
-fn schedule_file(
+pub(super) fn schedule_file(
     p: &Project,
     key: &str,
     file: &str,

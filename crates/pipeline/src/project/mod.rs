@@ -27,12 +27,13 @@ mod plan;
 mod publish;
 mod report;
 mod run;
+mod views;
 
 use std::path::{Path, PathBuf};
 
 pub use plan::{
     default_memory_limit, free_disk, physical_memory, Grid, GridKind, MethodChoice, Plan,
-    PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind,
+    PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind, ViewBlocks,
 };
 pub use run::{Observer, SensorBlock, StageReport, Summary};
 
@@ -76,6 +77,9 @@ pub enum ProjectError {
     /// The weather file or the sky.
     #[error(transparent)]
     Sky(#[from] daylight_sky::SkyError),
+    /// Glare evaluation or plots of the results.
+    #[error(transparent)]
+    Metrics(#[from] daylight_metrics::MetricsError),
     /// Matrix I/O or products.
     #[error(transparent)]
     Matrix(#[from] daylight_matrix::MatrixError),

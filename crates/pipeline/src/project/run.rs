@@ -10,8 +10,9 @@
 //! per-hour CSV is written from the finished matrix a row at a time. Each
 //! output value depends on its own sensor's rows only, summed in the same
 //! order, so the files are the same bit for bit whatever the block size.
-//! Views are one block for now; their pixel bands (issue 16) are blocks of
-//! senders the same way ([`Plan::load_block`]).
+//! Views go in chunks of hours, each filled a band of pixels at a time
+//! (views.rs), the bands blocks of senders the same way
+//! ([`Plan::load_block`]).
 
 use std::io::Write as _;
 use std::path::Path;
@@ -23,7 +24,7 @@ use daylight_matrix::{Format, Header, Matrix};
 use daylight_sky::{sky_matrix, ReinhartSky};
 use daylight_trace::{CpuTracer, Receivers, TraceBackend, TraceParams, WindowSunCoefficients};
 
-use super::config::{ImageFormat, Method};
+use super::config::Method;
 use super::plan::{GridKind, Plan, SkyKind, Unit, UnitKind, SUN_SUBDIVISION};
 use super::{io_err, ProjectError};
 use daylight_trace::FULL_BASIS_PATCHES;
@@ -555,7 +556,7 @@ impl Plan {
     /// The traced coefficients of senders `range` of grid `grid`: the rows
     /// of every unit that covers them, from the cache (a unit whose file
     /// is unusable is traced again).
-    fn load_block(
+    pub(super) fn load_block(
         &self,
         grid: usize,
         range: std::ops::Range<usize>,
@@ -709,7 +710,8 @@ impl Plan {
             }
             UnitKind::Dc { grid, senders } => {
                 let p = self.grids[*grid].params;
-                self.trace_rows(tracer, *grid, senders.clone(), &sky_rec()?, &p, what, obs)?
+                let s = &self.grids[*grid].senders[senders.clone()];
+                self.trace_rows(tracer, senders.start, s, &sky_rec()?, &p, what, obs)?
             }
             UnitKind::View {
                 grid,
@@ -721,15 +723,28 @@ impl Plan {
                     p.black = true;
                     p.bounces = 1;
                 }
-                self.trace_rows(
-                    tracer,
-                    *grid,
-                    senders.clone(),
-                    &windows_rec(),
-                    &p,
-                    what,
-                    obs,
-                )?
+                match self.strata(*grid, senders.clone())? {
+                    // Each stratum gets its share of the pixel's paths; the
+                    // pixel's row is their mean.
+                    Some(sub) => {
+                        let k = crate::matrices::JITTER_STRATA;
+                        p.samples = (p.samples / k as u32).max(1);
+                        let m = self.trace_rows(
+                            tracer,
+                            senders.start * k,
+                            &sub,
+                            &windows_rec(),
+                            &p,
+                            what,
+                            obs,
+                        )?;
+                        crate::matrices::mean_of_strata(&m, k)
+                    }
+                    None => {
+                        let s = &self.grids[*grid].senders[senders.clone()];
+                        self.trace_rows(tracer, senders.start, s, &windows_rec(), &p, what, obs)?
+                    }
+                }
             }
             UnitKind::Daylight { window, direct } => {
                 let mut p = self.daylight_params;
@@ -741,8 +756,18 @@ impl Plan {
             UnitKind::Sun { grid, senders } => {
                 let layout = ReinhartSky::new(SUN_SUBDIVISION)?;
                 let dirs: Vec<[f64; 3]> = self.suns.iter().map(|&p| layout.direction(p)).collect();
-                let s = &self.grids[*grid].senders[senders.clone()];
+                let strata = self.strata(*grid, senders.clone())?;
+                let s = match &strata {
+                    Some(sub) => &sub[..],
+                    None => &self.grids[*grid].senders[senders.clone()],
+                };
                 let p = self.grids[*grid].params;
+                let merged = |c: WindowSunCoefficients| match &strata {
+                    Some(_) => {
+                        crate::matrices::merge_sun_strata(&c, crate::matrices::JITTER_STRATA)
+                    }
+                    None => c,
+                };
                 if self.scene.has_bsdf() {
                     // Sunlight scattered by BSDF surfaces, kept per window
                     // patch so that the windows' BSDFs are applied in the
@@ -751,12 +776,15 @@ impl Plan {
                     // whichever tracer was asked for (README, `tracer`).
                     let windows: Vec<daylight_trace::Window> =
                         self.windows.iter().map(|w| w.window.clone()).collect();
-                    CpuTracer
-                        .sun_coefficients_by_patch(&self.scene, s, &dirs, &p, &windows)
+                    merged(CpuTracer.sun_coefficients_by_patch(&self.scene, s, &dirs, &p, &windows))
                         .to_matrix()
                 } else {
-                    WindowSunCoefficients::direct(tracer.sun_coefficients(&self.scene, s, &dirs)?)
-                        .to_matrix()
+                    merged(WindowSunCoefficients::direct(tracer.sun_coefficients(
+                        &self.scene,
+                        s,
+                        &dirs,
+                    )?))
+                    .to_matrix()
                 }
             }
             UnitKind::Product { .. } | UnitKind::DaylightSky { .. } => {
@@ -765,20 +793,45 @@ impl Plan {
         })
     }
 
-    /// Rows of a grid's senders, traced in pieces for progress (the rows
-    /// do not depend on the piece size).
+    /// The strata senders of pixels `range` of a view traced with jitter
+    /// (None for sensors and views without jitter).
+    fn strata(
+        &self,
+        grid: usize,
+        range: std::ops::Range<usize>,
+    ) -> Result<Option<Vec<daylight_trace::Sender>>, ProjectError> {
+        Ok(match &self.grids[grid].kind {
+            GridKind::View {
+                xres,
+                yres,
+                view,
+                jitter,
+                ..
+            } if *jitter > 0.0 => Some(crate::matrices::jittered_pixel_senders(
+                &view.setup()?,
+                *xres,
+                *yres,
+                *jitter,
+                range,
+            )),
+            _ => None,
+        })
+    }
+
+    /// Rows of `senders` (the first of them sender `first` of its grid,
+    /// which seeds its paths), traced in pieces for progress (the rows do
+    /// not depend on the piece size).
     #[allow(clippy::too_many_arguments)]
     fn trace_rows(
         &self,
         tracer: &dyn TraceBackend,
-        grid: usize,
-        range: std::ops::Range<usize>,
+        first: usize,
+        senders: &[daylight_trace::Sender],
         rec: &Receivers,
         params: &TraceParams,
         what: &str,
         obs: &mut dyn Observer,
     ) -> Result<Matrix, ProjectError> {
-        let senders = &self.grids[grid].senders[range.clone()];
         // Pieces big enough to keep a GPU busy, small enough for progress.
         let piece = 256;
         let mut m = Matrix::zeros(senders.len(), rec.bins(), 3);
@@ -787,8 +840,7 @@ impl Plan {
             if obs.cancelled() {
                 return Err(ProjectError::Cancelled);
             }
-            let part =
-                tracer.trace_from(&self.scene, range.start + i * piece, chunk, rec, params)?;
+            let part = tracer.trace_from(&self.scene, first + i * piece, chunk, rec, params)?;
             for r in 0..part.rows() {
                 m.row_mut(i * piece + r).copy_from_slice(part.row(r));
             }
@@ -1037,46 +1089,16 @@ impl Plan {
                     (state, metrics),
                 );
             }
-            GridKind::View {
-                xres,
-                yres,
-                hours,
-                format,
-                view_args,
-            } => {
-                if hours.is_empty() {
-                    return Ok(written);
-                }
-                // One block of every pixel (issue 16 makes them bands).
-                let block = self.load_block(grid, 0..g.senders.len(), tracer, obs)?;
-                let (e, _) = self.hourly(&block, res, ts, hours, backend, state)?;
-                drop(block);
-                for (j, &rec) in hours.iter().enumerate() {
-                    let r = &self.weather.records[rec];
-                    let ext = match format {
-                        ImageFormat::Hdr => "hdr",
-                        ImageFormat::Exr => "exr",
-                    };
-                    let name = format!(
-                        "{}_{:02}{:02}_{:02}{:02}.{ext}",
-                        g.name,
-                        r.month,
-                        r.day,
-                        r.hour.floor() as u32,
-                        ((r.hour.fract()) * 60.0).round() as u32
-                    );
-                    let path = out.published(&name);
-                    let pixels: Vec<f32> = (0..e.rows())
-                        .flat_map(|p| e.element(p, j).to_vec())
-                        .collect();
-                    let bytes = crate::images::encode(&pixels, *xres, *yres, *format, view_args)
-                        .map_err(|message| ProjectError::Config {
-                            path: path.clone(),
-                            message,
-                        })?;
-                    write_atomic(&out.staged(&name), &bytes)?;
-                    written.push(path.display().to_string());
-                }
+            GridKind::View { .. } => {
+                written.extend(self.view_products(
+                    grid,
+                    res,
+                    ts,
+                    (backend, tracer),
+                    out,
+                    obs,
+                    state,
+                )?);
             }
         }
         Ok(written)

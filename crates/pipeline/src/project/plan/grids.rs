@@ -27,6 +27,8 @@ pub(super) fn read_grids(
 ) -> Result<Vec<ReadGrid>, ProjectError> {
     let c = &p.config;
     let mut grids = Vec::new();
+    let occupied = occupied_hours(p, weather)?;
+    let occupied = |j: usize| occupied.get(j).copied().unwrap_or(false);
     for (i, g) in c.sensors.iter().enumerate() {
         let path = p.existing(&format!("sensors[{i}].file"), &g.file)?;
         let sensors = read_pts(&path)?;
@@ -59,16 +61,24 @@ pub(super) fn read_grids(
         let setup = view.setup()?;
         // Checked in range by the validation stage.
         let [x, y] = v.resolution;
-        let mut hours = Vec::new();
-        for (j, h) in v.hours.iter().enumerate() {
-            hours.push(record_of(weather, h).ok_or_else(|| ProjectError::Config {
+        let specs = v.hours.specs();
+        let hours = super::hours::records(weather, &specs, &occupied).map_err(|(j, why)| {
+            let at = match &v.hours {
+                super::super::config::Hours::Many(_) => format!("views[{i}].hours[{j}]"),
+                _ => format!("views[{i}].hours"),
+            };
+            ProjectError::Config {
                 path: p.path.clone(),
                 message: format!(
-                    "views[{i}].hours[{j}] = {h:?}: no such time step in {} (expected \"month/day hour\", e.g. \"6/21 12\")",
-                    c.site.weather
+                    "{at} = {:?}: {why} in {}; expected {}",
+                    specs[j],
+                    c.site.weather,
+                    super::hours::FORMS
                 ),
-            })?);
-        }
+            }
+        })?;
+        // Pixel centres: with jitter, the tracing units make each pixel's
+        // strata from its index (run.rs).
         let senders = crate::matrices::pixel_senders(&setup, x, y);
         let samples = v.samples.unwrap_or((params.samples / 256).max(4));
         grids.push(ReadGrid {
@@ -78,13 +88,23 @@ pub(super) fn read_grids(
                     xres: x,
                     yres: y,
                     hours,
+                    images: v.images,
                     format: v.format,
                     view_args: view_args(&path)?,
+                    view: Box::new(view.clone()),
+                    jitter: v.jitter,
                 },
                 senders,
                 params: TraceParams { samples, ..params },
             },
-            key_bytes: format!("{:?} {x}x{y}", read_bytes(&path)?).into_bytes(),
+            // Jitter makes other rows: its own keys (pixel centres keep
+            // the keys they always had).
+            key_bytes: if v.jitter > 0.0 {
+                format!("{:?} {x}x{y} jitter {}", read_bytes(&path)?, v.jitter)
+            } else {
+                format!("{:?} {x}x{y}", read_bytes(&path)?)
+            }
+            .into_bytes(),
         });
     }
     if grids.is_empty() {
@@ -103,13 +123,29 @@ fn view_args(path: &Path) -> Result<String, ProjectError> {
     )))
 }
 
-/// The weather record of "month/day hour".
-fn record_of(weather: &Weather, text: &str) -> Option<usize> {
-    let (md, h) = text.trim().split_once(' ')?;
-    let (m, d) = md.split_once('/')?;
-    let (m, d, h): (u32, u32, f64) = (m.parse().ok()?, d.parse().ok()?, h.trim().parse().ok()?);
-    weather
+/// Whether each weather record is occupied, for `hours = "occupied"`:
+/// `[metrics]`' occupancy (its file, or its clock hours), else 8:00 to
+/// 18:00.
+fn occupied_hours(p: &Project, weather: &Weather) -> Result<Vec<bool>, ProjectError> {
+    let m = p.config.metrics.as_ref();
+    if let Some(f) = m.and_then(|m| m.occupancy_file.as_ref()) {
+        let s = super::super::metrics::schedule_file(
+            p,
+            "metrics.occupancy_file",
+            f,
+            weather.records.len(),
+        )?;
+        return Ok((0..weather.records.len())
+            .map(|j| s.is_occupied(j))
+            .collect());
+    }
+    let [a, b] = m.map_or([8, 18], |m| m.occupancy);
+    Ok(weather
         .records
         .iter()
-        .position(|r| r.month == m && r.day == d && r.hour.floor() == h.floor())
+        .map(|r| {
+            let h = r.hour.floor() as u32;
+            a <= h && h < b
+        })
+        .collect())
 }

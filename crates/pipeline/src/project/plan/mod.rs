@@ -24,6 +24,7 @@
 //! and disk of each stage, and the refusal of what cannot fit).
 
 mod grids;
+mod hours;
 mod resources;
 mod settings;
 mod suns;
@@ -45,7 +46,7 @@ use super::{Project, ProjectError};
 use crate::backend::Choice;
 
 pub use resources::{
-    default_memory_limit, free_disk, human, physical_memory, Resources, StageEstimate,
+    default_memory_limit, free_disk, human, physical_memory, Resources, StageEstimate, ViewBlocks,
 };
 
 /// Reinhart subdivision of the five-phase suns (gendaymtx -5 -m 6).
@@ -164,12 +165,20 @@ pub enum GridKind {
         xres: usize,
         /// Height in pixels.
         yres: usize,
-        /// Weather records written as images.
+        /// Weather records computed (images and the hourly table).
         hours: Vec<usize>,
+        /// Whether an image is written for each hour (else only the table).
+        images: bool,
         /// Image format.
         format: ImageFormat,
         /// The view as rvu options, for the images' VIEW= line.
         view_args: String,
+        /// The view, for the glare geometry of the hourly table.
+        view: Box<daylight_scene::view::View>,
+        /// Pixel jitter (0: pixel centres), as `vwrays -pj`: each pixel
+        /// is traced as [`crate::matrices::JITTER_STRATA`] strata whose
+        /// rows its row is the mean of.
+        jitter: f64,
     },
 }
 
@@ -422,7 +431,12 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         Some(gb) => (gb * 1e9) as u64,
         None => resources::default_memory_limit(),
     };
-    let r = resources::estimate(&plan, limit, sim.block_sensors);
+    let r = resources::estimate(
+        &plan,
+        limit,
+        sim.block_sensors,
+        (sim.view_chunk_hours, sim.view_band_pixels),
+    );
     let limit_text = format!(
         "{}{}",
         human(r.memory_limit),
@@ -454,6 +468,24 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
                 human(shared),
             ),
         });
+    }
+    for vb in &r.views {
+        let g = &plan.grids[vb.grid];
+        let has_hours = matches!(&g.kind, GridKind::View { hours, .. } if !hours.is_empty());
+        if has_hours && (vb.chunk_hours == 0 || vb.band_pixels == 0) {
+            return Err(ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "view {}: one hour's picture of {} pixels ({} a pixel) and a band of its \
+                     coefficients do not fit in simulation.max_memory_gb ({limit_text}) beside \
+                     what the run shares; lower views.resolution or raise \
+                     simulation.max_memory_gb ({totals})",
+                    g.name,
+                    g.senders.len(),
+                    human(vb.picture_bytes),
+                ),
+            });
+        }
     }
     if r.peak_memory > r.memory_limit {
         let stage = r
@@ -745,17 +777,31 @@ impl Plan {
                         }
                     );
                 }
-                GridKind::View { hours, format, .. } => {
-                    let _ = writeln!(
-                        s,
-                        "  {} {} images of {}",
-                        hours.len(),
-                        match format {
-                            ImageFormat::Hdr => ".hdr",
-                            ImageFormat::Exr => ".exr",
-                        },
-                        g.name
-                    );
+                GridKind::View {
+                    hours,
+                    format,
+                    images,
+                    ..
+                } => {
+                    if *images {
+                        let _ = writeln!(
+                            s,
+                            "  {} {} images of {}",
+                            hours.len(),
+                            match format {
+                                ImageFormat::Hdr => ".hdr",
+                                ImageFormat::Exr => ".exr",
+                            },
+                            g.name
+                        );
+                    }
+                    if !hours.is_empty() {
+                        let _ = writeln!(
+                            s,
+                            "  {0}.glare.csv, {0}.glare.mtx (per hour: Ev, DGP, mean and 95th-percentile luminance, glare sources and their solid angle), {0}.dgp.png, {0}.ev.png (temporal maps)",
+                            g.name
+                        );
+                    }
                 }
             }
         }

@@ -16,7 +16,15 @@
 //!   transposed copies). The block size is the most sensors whose working
 //!   set fits in what the limit leaves over the shared part, so that peak
 //!   memory does not grow with the number of sensors;
-//! - a view is still one block (all its pixels and hours).
+//! - in the products of a view, a chunk of hours at a time: the chunk's
+//!   pictures in the output's own precision (RGBE for .hdr, RGB floats
+//!   for .exr, luminance floats for the table alone), filled a band of
+//!   pixels at a time (the band's traced rows read back from the cache and
+//!   multiplied for the chunk's hours), then each hour's picture
+//!   evaluated for the hourly table and encoded, one per thread. The
+//!   chunk and band sizes are the largest that fit the limit
+//!   ([`ViewBlocks`]), so that peak memory depends on neither the
+//!   resolution nor the number of hours beyond one picture per thread.
 //!
 //! Matrices are RGB f32 (12 bytes a value).
 
@@ -39,9 +47,18 @@ const BASE: u64 = 256_000_000;
 const BLOCK_PER_HOUR_TWO: u64 = 12 + 8;
 const BLOCK_PER_HOUR_THREE: u64 = 12 + 12 + 8;
 const BLOCK_PER_HOUR_FIVE: u64 = 12 + 12 + 12 + 8;
-/// Bytes per pixel and hour of a view's images: RGB E, the partial
-/// products, one image's encoding.
-const VIEW_PER_HOUR: u64 = 12 + 24 + 4;
+/// Bytes per pixel and hour of a band of a view's products: RGB E, the
+/// partial products and the direct sun (as a sensor block's).
+const VIEW_PER_HOUR: u64 = BLOCK_PER_HOUR_FIVE;
+/// Bytes per pixel of a view's glare geometry (direction, solid angle,
+/// cosine, validity), held once.
+const VIEW_GEOMETRY: u64 = 48;
+/// Bytes per pixel of one hour's evaluation on one thread: the
+/// luminance picture, the glare evaluation's copy and marks, the encoded
+/// image.
+const VIEW_EVALUATION: u64 = 8 + 8 + 8 + 16;
+/// Pixels per tracing unit (plan/units.rs): bands are whole units.
+const VIEW_UNIT: usize = super::units::PIXELS_PER_UNIT;
 /// Rows of the five-phase Cds per sensor in a scene with BSDF windows: a
 /// sensor's own row and one per window patch its sunlight passed through
 /// (up to 145 a window). Measured on the office over the year: 30 a
@@ -89,6 +106,37 @@ pub struct Resources {
     /// Sensors per block of the products (`simulation.block_sensors`, or
     /// derived from the memory setting); 0 when no block fits.
     pub block_sensors: usize,
+    /// How each view's products are streamed.
+    pub views: Vec<ViewBlocks>,
+}
+
+/// How a view's products are streamed: chunks of hours, each filled a
+/// band of pixels at a time.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct ViewBlocks {
+    /// The view's grid index in the plan.
+    pub grid: usize,
+    /// Hours per chunk (0 when not one hour's pictures fit).
+    pub chunk_hours: usize,
+    /// Pixels per band (0 when not one band fits).
+    pub band_pixels: usize,
+    /// Hours evaluated at once (one per thread, as memory allows).
+    pub parallel_hours: usize,
+    /// Bytes per pixel of a stored picture.
+    pub picture_bytes: u64,
+}
+
+/// Bytes per pixel of a view's stored picture: RGBE for .hdr images, RGB
+/// floats for .exr, a luminance float for the table alone.
+pub(in crate::project) fn picture_bytes(kind: &GridKind) -> u64 {
+    match kind {
+        GridKind::View {
+            images: true,
+            format: super::super::config::ImageFormat::Exr,
+            ..
+        } => 12,
+        _ => 4,
+    }
 }
 
 /// Physical memory of this machine in bytes (Linux: /proc/meminfo;
@@ -139,8 +187,14 @@ pub fn free_disk(dir: &Path) -> Option<u64> {
 }
 
 /// Estimates the resources of `plan` under a limit of `limit` bytes, with
-/// `block` sensors per product block if given (else the most that fit).
-pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resources {
+/// `block` sensors per product block if given (else the most that fit),
+/// and the views' hours per chunk and pixels per band if given.
+pub(super) fn estimate(
+    plan: &Plan,
+    limit: u64,
+    block: Option<usize>,
+    (chunk_hours, band_pixels): (Option<usize>, Option<usize>),
+) -> Resources {
     let steps = plan.weather.records.len() as u64;
     let patches = 144 * (plan.sky.subdivision as u64).pow(2) + 2;
     let method = plan.method.method;
@@ -268,7 +322,8 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
             results: 0,
         });
     }
-    for g in &plan.grids {
+    let mut views = Vec::new();
+    for (gi, g) in plan.grids.iter().enumerate() {
         let n = g.senders.len() as u64;
         let (memory, results, name) = match &g.kind {
             GridKind::Sensors => {
@@ -290,13 +345,52 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
                     ),
                 )
             }
-            GridKind::View { hours, .. } => {
+            GridKind::View { hours, images, .. } => {
                 let h = hours.len() as u64;
-                (
-                    shared + n * (traced_per_sender(&g.kind) + h * VIEW_PER_HOUR),
-                    n * h * 4,
-                    format!("images of {} ({n} pixels x {h} hours, one block)", g.name),
-                )
+                let mut vb = view_blocks(
+                    gi,
+                    &g.kind,
+                    n,
+                    h,
+                    limit.saturating_sub(shared),
+                    traced_per_sender(&g.kind),
+                );
+                if let Some(c) = chunk_hours {
+                    vb.chunk_hours = c.min(h as usize);
+                }
+                if let Some(b) = band_pixels {
+                    vb.band_pixels = b.min(n as usize);
+                }
+                let (c, b, par) = (
+                    vb.chunk_hours as u64,
+                    vb.band_pixels as u64,
+                    vb.parallel_hours as u64,
+                );
+                let chunk_memory = n * (VIEW_GEOMETRY + par.max(1) * VIEW_EVALUATION)
+                    + n * c.max(1) * vb.picture_bytes
+                    + b.max(1) * (2 * traced_per_sender(&g.kind) + c.max(1) * VIEW_PER_HOUR);
+                let name = if vb.chunk_hours == 0 || vb.band_pixels == 0 {
+                    format!(
+                        "products of view {} ({n} pixels x {h} hours: not one hour's pictures fit)",
+                        g.name
+                    )
+                } else {
+                    format!(
+                        "products of view {} ({n} pixels x {h} hours: {} chunk{} of {c} hours, bands of {b} pixels)",
+                        g.name,
+                        h.div_ceil(c),
+                        if h.div_ceil(c) == 1 { "" } else { "s" }
+                    )
+                };
+                views.push(vb);
+                // Images (RLE RGBE at most 4 bytes a pixel, EXR floats
+                // 12) and the hourly table.
+                let images = if *images {
+                    n * h * picture_bytes(&g.kind)
+                } else {
+                    0
+                };
+                (shared + chunk_memory, images + steps * 80, name)
             }
         };
         stages.push(StageEstimate {
@@ -329,6 +423,45 @@ pub(super) fn estimate(plan: &Plan, limit: u64, block: Option<usize>) -> Resourc
         disk_free: free_disk(&plan.out_dir),
         memory_limit: limit,
         block_sensors,
+        views,
+    }
+}
+
+/// The chunk, band and parallelism of a view of `n` pixels and `h`
+/// hours in `avail` bytes (what the limit leaves over the shared part),
+/// with `traced` bytes of coefficients a pixel: the pictures of a chunk
+/// take up to half of what is left after the geometry and one
+/// evaluation per thread, the band the rest.
+fn view_blocks(
+    grid: usize,
+    kind: &GridKind,
+    n: u64,
+    h: u64,
+    avail: u64,
+    traced: u64,
+) -> ViewBlocks {
+    let picture = picture_bytes(kind);
+    let threads = rayon::current_num_threads().max(1) as u64;
+    let geometry = n * VIEW_GEOMETRY;
+    // As many hours at once as threads, while they take at most a
+    // quarter of what is left.
+    let par = (avail.saturating_sub(geometry) / 4 / (n * VIEW_EVALUATION).max(1)).clamp(1, threads);
+    let left = avail.saturating_sub(geometry + par * n * VIEW_EVALUATION);
+    let chunk = (left / 2 / (n * picture).max(1)).min(h);
+    let after = left.saturating_sub(chunk * n * picture);
+    let band = after / (2 * traced + chunk.max(1) * VIEW_PER_HOUR).max(1);
+    let band = if band >= VIEW_UNIT as u64 {
+        band / VIEW_UNIT as u64 * VIEW_UNIT as u64
+    } else {
+        band
+    }
+    .min(n);
+    ViewBlocks {
+        grid,
+        chunk_hours: chunk as usize,
+        band_pixels: band as usize,
+        parallel_hours: par as usize,
+        picture_bytes: picture,
     }
 }
 

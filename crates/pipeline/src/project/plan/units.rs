@@ -24,7 +24,7 @@ use crate::backend::Choice;
 /// spread them over machines.
 pub(super) const SENSORS_PER_UNIT: usize = 256;
 /// Pixels per tracing unit of a view (a tile of scanlines).
-const PIXELS_PER_UNIT: usize = 4096;
+pub(super) const PIXELS_PER_UNIT: usize = 4096;
 /// Paths per second on two cores at four bounces, measured on the demo
 /// room; only used to print an estimate.
 const PATHS_PER_SECOND: f64 = 6e5;

@@ -76,6 +76,19 @@ pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
             ));
         }
     }
+    if sim.view_chunk_hours == Some(0) || sim.view_band_pixels == Some(0) {
+        return Err(bad(
+            format!(
+                "simulation.{} = 0",
+                if sim.view_chunk_hours == Some(0) {
+                    "view_chunk_hours"
+                } else {
+                    "view_band_pixels"
+                }
+            ),
+            "expected at least 1".into(),
+        ));
+    }
     if sim.block_sensors == Some(0) {
         return Err(bad(
             "simulation.block_sensors = 0".into(),
