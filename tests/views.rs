@@ -377,3 +377,149 @@ fn a_4096_square_view_of_every_daylit_hour_is_refused_or_fits_the_memory_setting
     assert!(e.contains("simulation.max_memory_gb"), "{e}");
     assert!(!dir.path().join("results").exists());
 }
+
+/// cos 45 degrees.
+const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// Ten view rays in the office: desks at 2, 4 and 6 m from the window,
+/// facing it, the side walls, the diagonal and away from it.
+const RAYS: [[f64; 6]; 10] = [
+    [1.5, 2.0, 1.2, 0.0, -1.0, 0.0],
+    [3.0, 2.0, 1.2, 0.0, -1.0, 0.0],
+    [4.5, 2.0, 1.2, 0.0, -1.0, 0.0],
+    [3.0, 4.0, 1.2, 0.0, -1.0, 0.0],
+    [3.0, 6.0, 1.2, 0.0, -1.0, 0.0],
+    [1.5, 4.0, 1.2, 1.0, 0.0, 0.0],
+    [4.5, 4.0, 1.2, -1.0, 0.0, 0.0],
+    [3.0, 4.0, 1.2, H, -H, 0.0],
+    [3.0, 3.0, 1.2, -H, -H, 0.0],
+    [3.0, 6.0, 1.2, 0.0, 1.0, 0.0],
+];
+
+/// Hours x columns of a float .mtx.
+fn read_mtx(path: &Path) -> daylight::matrix::Matrix {
+    daylight::matrix::io::read(path).unwrap().0
+}
+
+#[test]
+fn imageless_glare_of_view_rays_agrees_with_evalglare_on_fisheye_images() {
+    // 10 rays and 20 hours; beside them a 180-degree fisheye image of
+    // each ray's position and direction, evaluated as evalglare does
+    // (the views' hourly table; tests above hold it to the images).
+    let dir = tempfile::tempdir().unwrap();
+    let hours = "[\"3/21 8-17\", \"6/21 8-17\"]";
+    let mut extra =
+        format!("[[view_rays]]\nname = \"eyes\"\nfile = \"rays.txt\"\nhours = {hours}\n");
+    let mut rays = String::new();
+    for (i, r) in RAYS.iter().enumerate() {
+        rays += &format!("{} {} {} {} {} {}\n", r[0], r[1], r[2], r[3], r[4], r[5]);
+        extra += &format!(
+            "[[views]]\nname = \"v{i}\"\nfile = \"v{i}.vf\"\nresolution = [100, 100]\n\
+             hours = {hours}\nimages = false\nsamples = 16\n"
+        );
+    }
+    let cfg = office(
+        dir.path(),
+        &format!("{extra}[simulation]\nbackend = \"cpu\"\npreset = \"draft\"\nsamples = 1024\n[output]\ndirect_sun = true\n"),
+    );
+    std::fs::write(dir.path().join("rays.txt"), rays).unwrap();
+    for (i, r) in RAYS.iter().enumerate() {
+        std::fs::write(
+            dir.path().join(format!("v{i}.vf")),
+            format!(
+                "rview -vta -vp {} {} {} -vd {} {} {} -vu 0 0 1 -vh 180 -vv 180\n",
+                r[0], r[1], r[2], r[3], r[4], r[5]
+            ),
+        )
+        .unwrap();
+    }
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let records = plan.weather().records.clone();
+    plan.run(&mut Quiet).unwrap();
+    let results = dir.path().join("results");
+    let dgp = read_mtx(&results.join("eyes.dgp.mtx"));
+    let ev = read_mtx(&results.join("eyes.ev.mtx"));
+    assert_eq!((dgp.rows(), dgp.cols()), (records.len(), RAYS.len()));
+    let (mut dgp_err, mut ev_err, mut within, mut count) = (0.0, 0.0, 0, 0);
+    for i in 0..RAYS.len() {
+        let table = std::fs::read_to_string(results.join(format!("v{i}.glare.csv"))).unwrap();
+        for line in table.lines().skip(1) {
+            let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            let rec = records
+                .iter()
+                .position(|r| r.month == v[0] as u32 && r.day == v[1] as u32 && r.hour == v[2])
+                .unwrap();
+            let (d, e) = (dgp.element(rec, i)[0] as f64, ev.element(rec, i)[0] as f64);
+            dgp_err += (d - v[4]).abs();
+            ev_err += (e / v[3] - 1.0).abs();
+            within += usize::from((d - v[4]).abs() <= 0.05);
+            count += 1;
+        }
+    }
+    assert_eq!(count, 200);
+    let (dgp_err, ev_err) = (dgp_err / count as f64, ev_err / count as f64);
+    // Measured on this scene (docs/conventions.md, "Imageless glare"):
+    // mean |dDGP| 0.008 (largest 0.17), Ev 4% apart on average (two
+    // Monte Carlo estimates of the same integral, largest 22%); the
+    // largest DGP differences are hours whose sun patch the imageless
+    // method counts as a source through the blinds' BSDF.
+    assert!(dgp_err < 0.03, "mean |DGP difference| {dgp_err}");
+    assert!(within >= 180, "{within} of 200 ray-hours within 0.05 DGP");
+    assert!(ev_err < 0.1, "mean relative Ev difference {ev_err}");
+    // Glare autonomy and the spatial glare autonomy from the same DGP.
+    let ga = std::fs::read_to_string(results.join("eyes.glare_autonomy.csv")).unwrap();
+    assert_eq!(ga.lines().count(), 1 + RAYS.len());
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(results.join("eyes.glare.json")).unwrap())
+            .unwrap();
+    let occupied: Vec<usize> = (0..records.len())
+        .filter(|&t| (8.0..18.0).contains(&records[t].hour.floor()))
+        .collect();
+    assert_eq!(
+        json["occupied_hours"].as_u64().unwrap() as usize,
+        occupied.len()
+    );
+    let mut passing = 0;
+    for (i, line) in ga.lines().skip(1).enumerate() {
+        let a: f64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        let free = occupied
+            .iter()
+            .filter(|&&t| (dgp.element(t, i)[0] as f64) < 0.40)
+            .count();
+        assert!(
+            (a - free as f64 / occupied.len() as f64).abs() < 1e-4,
+            "{line}"
+        );
+        passing += usize::from(a >= 0.95);
+    }
+    let sga = json["spatial_glare_autonomy"].as_f64().unwrap();
+    assert!((sga - passing as f64 / RAYS.len() as f64).abs() < 1e-12);
+}
+
+#[test]
+fn a_view_ray_file_with_a_bad_direction_names_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(
+        dir.path(),
+        &format!("[[view_rays]]\nname = \"eyes\"\nfile = \"rays.txt\"\n{FAST}"),
+    );
+    for (text, what) in [
+        ("3 4 1.2 0 -1 0\n3 4 1.2 0 -2 0\n", "length 2"),
+        ("# eyes\n3 4 1.2 0 -1 0\n\n3 4 1.2 0 0 0\n", "zero"),
+        ("3 4 1.2 0 -1\n", "six"),
+    ] {
+        std::fs::write(dir.path().join("rays.txt"), text).unwrap();
+        let e = Project::from_config(&cfg)
+            .unwrap()
+            .plan()
+            .err()
+            .unwrap()
+            .to_string();
+        let line = text.lines().count();
+        assert!(
+            e.contains("rays.txt") && e.contains(&format!("line {line}")) && e.contains(what),
+            "{e}"
+        );
+    }
+    assert!(!dir.path().join("results").exists());
+}

@@ -560,6 +560,8 @@ fn run_once(project: &Project) -> Result<(Timing, Outputs), StudyError> {
                 };
                 out.direct.push(direct);
             }
+            // The accuracy study compares grids and images only.
+            daylight_pipeline::project::GridKind::ViewRays { .. } => {}
             daylight_pipeline::project::GridKind::View { .. } => {
                 let prefix = format!("{}_", g.name);
                 let mut dgp = Vec::new();

@@ -21,6 +21,9 @@ pub struct Config {
     /// Views whose luminance images are written for chosen hours.
     #[serde(default)]
     pub views: Vec<ViewSpec>,
+    /// View-ray grids: imageless annual glare per position and direction.
+    #[serde(default)]
+    pub view_rays: Vec<ViewRays>,
     /// Method, accuracy, backend.
     #[serde(default)]
     pub simulation: Simulation,
@@ -141,6 +144,47 @@ pub struct ViewSpec {
     /// share of its stratum; 0 (the default) traces pixel centres.
     #[serde(default)]
     pub jitter: f64,
+}
+
+/// A grid of view rays (`[[view_rays]]`): annual glare without images,
+/// as Radiance's dcglare computes it, for each position and direction.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewRays {
+    /// The grid's name (its outputs are named after it).
+    pub name: String,
+    /// Positions and unit view directions, `x y z dx dy dz` a line.
+    pub file: String,
+    /// The views' up direction (default +z).
+    #[serde(default = "default_up")]
+    pub up: [f64; 3],
+    /// The hours computed (the forms of `[[views]] hours`; default
+    /// "daylit"). Hours not computed count as free of glare.
+    #[serde(default = "default_ray_hours")]
+    pub hours: Hours,
+    /// Glare source luminance threshold, cd/m2 (dcglare's `-l`; 2000).
+    #[serde(default = "default_glare_threshold")]
+    pub threshold: f64,
+    /// The glare autonomy a ray needs to count in the spatial glare
+    /// autonomy (0.95).
+    #[serde(default = "default_autonomy_target")]
+    pub autonomy_target: f64,
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 0.0, 1.0]
+}
+
+fn default_ray_hours() -> Hours {
+    Hours::One("daylit".into())
+}
+
+fn default_glare_threshold() -> f64 {
+    2000.0
+}
+
+fn default_autonomy_target() -> f64 {
+    0.95
 }
 
 /// A view's `hours`: one spec or a list of them.

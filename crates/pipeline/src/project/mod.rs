@@ -25,6 +25,7 @@ mod honeybee;
 mod metrics;
 mod plan;
 mod publish;
+mod rays;
 mod report;
 mod run;
 mod views;

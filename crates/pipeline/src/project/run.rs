@@ -171,6 +171,8 @@ pub(super) struct Block {
     vd: Option<Matrix>,
     /// Sun coefficients, senders numbered from the block's first.
     pub(super) cds: Option<WindowSunCoefficients>,
+    /// The sky seen directly, per patch (view rays).
+    pub(super) direct_sky: Option<Matrix>,
 }
 
 /// Rows `rows` of `m`.
@@ -268,6 +270,13 @@ fn side_by_side(blocks: &[Matrix]) -> Result<Matrix, ProjectError> {
     Ok(m)
 }
 
+impl Results {
+    /// The full sky matrix, when the run has read it.
+    pub(super) fn sky(&self) -> Option<&Matrix> {
+        self.sky.as_ref()
+    }
+}
+
 impl Plan {
     /// Runs every unit (from the cache where it can) and writes the outputs.
     pub fn run(&self, obs: &mut dyn Observer) -> Result<Summary, ProjectError> {
@@ -338,9 +347,10 @@ impl Plan {
                 }
                 // A grid's traced rows go to the cache and are dropped: the
                 // products read them back a block at a time.
-                UnitKind::Dc { .. } | UnitKind::View { .. } | UnitKind::Sun { .. } => {
-                    self.trace_unit(u, tracer, obs)?
-                }
+                UnitKind::Dc { .. }
+                | UnitKind::View { .. }
+                | UnitKind::Sun { .. }
+                | UnitKind::DirectSky { .. } => self.trace_unit(u, tracer, obs)?,
                 // With every D . S in the cache, the products need neither
                 // the skies nor D: they are not read (a D . S found unusable
                 // reads its own factors).
@@ -372,7 +382,8 @@ impl Plan {
                         | UnitKind::DaylightSky { .. }
                         | UnitKind::Dc { .. }
                         | UnitKind::View { .. }
-                        | UnitKind::Sun { .. } => {
+                        | UnitKind::Sun { .. }
+                        | UnitKind::DirectSky { .. } => {
                             unreachable!("handled above")
                         }
                     }
@@ -533,7 +544,10 @@ impl Plan {
     fn write_cache(&self, u: &Unit, m: &mut Matrix) -> Result<(), ProjectError> {
         let grid_rows = matches!(
             u.kind,
-            UnitKind::Dc { .. } | UnitKind::View { .. } | UnitKind::Sun { .. }
+            UnitKind::Dc { .. }
+                | UnitKind::View { .. }
+                | UnitKind::Sun { .. }
+                | UnitKind::DirectSky { .. }
         );
         let half = self.cache_precision == super::config::CachePrecision::Half
             && grid_rows
@@ -567,6 +581,7 @@ impl Plan {
         let mut v = Vec::new();
         let mut vd = Vec::new();
         let mut cds = Vec::new();
+        let mut dsky = Vec::new();
         for u in &self.units {
             let senders = match &u.kind {
                 UnitKind::Dc { grid: g, senders }
@@ -574,6 +589,7 @@ impl Plan {
                     grid: g, senders, ..
                 }
                 | UnitKind::Sun { grid: g, senders }
+                | UnitKind::DirectSky { grid: g, senders }
                     if *g == grid =>
                 {
                     senders
@@ -590,6 +606,7 @@ impl Plan {
                 UnitKind::Dc { .. } => dc.push(row_range(&m, local)?),
                 UnitKind::View { direct: false, .. } => v.push(row_range(&m, local)?),
                 UnitKind::View { direct: true, .. } => vd.push(row_range(&m, local)?),
+                UnitKind::DirectSky { .. } => dsky.push(row_range(&m, local)?),
                 _ => {
                     let c = WindowSunCoefficients::from_matrix(&m).map_err(|e| {
                         ProjectError::Cache {
@@ -614,6 +631,7 @@ impl Plan {
             dc: stacked(dc)?,
             v: stacked(v)?,
             vd: stacked(vd)?,
+            direct_sky: stacked(dsky)?,
             cds: if cds.is_empty() {
                 None
             } else {
@@ -622,7 +640,7 @@ impl Plan {
         })
     }
 
-    fn matrix_unit(
+    pub(super) fn matrix_unit(
         &self,
         u: &Unit,
         tracer: &dyn TraceBackend,
@@ -675,7 +693,9 @@ impl Plan {
         let steps = self.weather.records.len();
         match kind {
             UnitKind::Sky(_) => (patches, steps),
-            UnitKind::Dc { senders, .. } => (senders.len(), patches),
+            UnitKind::Dc { senders, .. } | UnitKind::DirectSky { senders, .. } => {
+                (senders.len(), patches)
+            }
             UnitKind::View { senders, .. } => {
                 (senders.len(), FULL_BASIS_PATCHES * self.windows.len())
             }
@@ -710,6 +730,15 @@ impl Plan {
             }
             UnitKind::Dc { grid, senders } => {
                 let p = self.grids[*grid].params;
+                let s = &self.grids[*grid].senders[senders.clone()];
+                self.trace_rows(tracer, senders.start, s, &sky_rec()?, &p, what, obs)?
+            }
+            UnitKind::DirectSky { grid, senders } => {
+                // The sky seen directly: surfaces black, one bounce (the
+                // first direction from the eye), glazing passing light.
+                let mut p = self.grids[*grid].params;
+                p.black = true;
+                p.bounces = 1;
                 let s = &self.grids[*grid].senders[senders.clone()];
                 self.trace_rows(tracer, senders.start, s, &sky_rec()?, &p, what, obs)?
             }
@@ -1088,6 +1117,17 @@ impl Plan {
                     obs,
                     (state, metrics),
                 );
+            }
+            GridKind::ViewRays { .. } => {
+                written.extend(self.ray_products(
+                    grid,
+                    res,
+                    ts,
+                    (backend, tracer),
+                    out,
+                    obs,
+                    state,
+                )?);
             }
             GridKind::View { .. } => {
                 written.extend(self.view_products(

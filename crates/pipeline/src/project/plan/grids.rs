@@ -27,8 +27,8 @@ pub(super) fn read_grids(
 ) -> Result<Vec<ReadGrid>, ProjectError> {
     let c = &p.config;
     let mut grids = Vec::new();
-    let occupied = occupied_hours(p, weather)?;
-    let occupied = |j: usize| occupied.get(j).copied().unwrap_or(false);
+    let occupied_flags = occupied_hours(p, weather)?;
+    let occupied = |j: usize| occupied_flags.get(j).copied().unwrap_or(false);
     for (i, g) in c.sensors.iter().enumerate() {
         let path = p.existing(&format!("sensors[{i}].file"), &g.file)?;
         let sensors = read_pts(&path)?;
@@ -107,6 +107,61 @@ pub(super) fn read_grids(
             .into_bytes(),
         });
     }
+    for (i, r) in c.view_rays.iter().enumerate() {
+        let key = format!("view_rays[{i}].file");
+        let path = p.existing(&key, &r.file)?;
+        let specs = r.hours.specs();
+        let hours = super::hours::records(weather, &specs, &occupied).map_err(|(j, why)| {
+            ProjectError::Config {
+                path: p.path.clone(),
+                message: format!(
+                    "view_rays[{i}].hours = {:?}: {why} in {}; expected {}",
+                    specs[j],
+                    c.site.weather,
+                    super::hours::FORMS
+                ),
+            }
+        })?;
+        let senders = read_view_rays(&path)?;
+        let bad = |what: &str, why: &str| ProjectError::Config {
+            path: p.path.clone(),
+            message: format!("view_rays[{i}].{what}: {why}"),
+        };
+        let up = r.up;
+        if up.iter().map(|v| v * v).sum::<f64>() == 0.0 || !up.iter().all(|v| v.is_finite()) {
+            return Err(bad(
+                &format!("up = {up:?}"),
+                "expected a non-zero direction",
+            ));
+        }
+        if !(r.threshold.is_finite() && r.threshold > 0.0) {
+            return Err(bad(
+                &format!("threshold = {}", r.threshold),
+                "expected a luminance above 0 cd/m2",
+            ));
+        }
+        if !(0.0..=1.0).contains(&r.autonomy_target) {
+            return Err(bad(
+                &format!("autonomy_target = {}", r.autonomy_target),
+                "expected a fraction from 0 to 1",
+            ));
+        }
+        grids.push(ReadGrid {
+            grid: Grid {
+                name: r.name.clone(),
+                kind: GridKind::ViewRays {
+                    hours,
+                    up,
+                    threshold: r.threshold,
+                    autonomy_target: r.autonomy_target,
+                    occupied: occupied_flags.clone(),
+                },
+                senders,
+                params,
+            },
+            key_bytes: read_bytes(&path)?,
+        });
+    }
     if grids.is_empty() {
         return Err(ProjectError::Config {
             path: p.path.clone(),
@@ -148,4 +203,51 @@ fn occupied_hours(p: &Project, weather: &Weather) -> Result<Vec<bool>, ProjectEr
             a <= h && h < b
         })
         .collect())
+}
+
+/// The positions and view directions of a view-ray file: `x y z dx dy
+/// dz` a line (blank lines and `#` comments skipped), each direction of
+/// unit length (within 1e-3: a file written with a few digits), as a
+/// sensor facing the view direction (its illuminance is the eye's).
+fn read_view_rays(path: &Path) -> Result<Vec<Sender>, ProjectError> {
+    let text = String::from_utf8_lossy(&read_bytes(path)?).into_owned();
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let t = line.split('#').next().unwrap_or("").trim();
+        if t.is_empty() {
+            continue;
+        }
+        let bad = |why: String| ProjectError::Config {
+            path: path.to_path_buf(),
+            message: format!("line {}: {t:?}: {why}", n + 1),
+        };
+        let v: Vec<f64> = t
+            .split_whitespace()
+            .map(|w| w.parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| bad("expected six numbers, x y z dx dy dz".into()))?;
+        if v.len() != 6 || !v.iter().all(|x| x.is_finite()) {
+            return Err(bad("expected six finite numbers, x y z dx dy dz".into()));
+        }
+        let len = (v[3] * v[3] + v[4] * v[4] + v[5] * v[5]).sqrt();
+        if len == 0.0 {
+            return Err(bad("the view direction is zero".into()));
+        }
+        if (len - 1.0).abs() > 1e-3 {
+            return Err(bad(format!(
+                "the view direction has length {len:.6}, expected a unit vector"
+            )));
+        }
+        out.push(Sender::Sensor {
+            origin: [v[0], v[1], v[2]],
+            normal: [v[3] / len, v[4] / len, v[5] / len],
+        });
+    }
+    if out.is_empty() {
+        return Err(ProjectError::Config {
+            path: path.to_path_buf(),
+            message: "no view ray in the file".into(),
+        });
+    }
+    Ok(out)
 }

@@ -162,7 +162,11 @@ mod tests {
         );
         for (m, d) in [(6, 21), (6, 22)] {
             for h in 0..24 {
-                let lit = if (6..18).contains(&h) { (100, 50) } else { (0, 0) };
+                let lit = if (6..18).contains(&h) {
+                    (100, 50)
+                } else {
+                    (0, 0)
+                };
                 t += &format!("{m} {d} {h}.5 {} {}\n", lit.0, lit.1);
             }
         }

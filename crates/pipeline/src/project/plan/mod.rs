@@ -108,6 +108,15 @@ pub enum UnitKind {
         /// Dd . Sd (the direct-only terms of five-phase).
         direct: bool,
     },
+    /// The sky seen directly (black room, one bounce, glazing passing
+    /// light) from a range of a view-ray grid's rays, per sky patch: the
+    /// direct-only coefficients whose patches are the glare sources.
+    DirectSky {
+        /// Index of the grid.
+        grid: usize,
+        /// The senders.
+        senders: Range<usize>,
+    },
     /// The hourly values of a grid: illuminance, or a view's images.
     Product {
         /// Index of the grid.
@@ -146,6 +155,7 @@ impl Unit {
             UnitKind::Daylight { direct: false, .. } => "d",
             UnitKind::Daylight { direct: true, .. } => "dd",
             UnitKind::Sun { .. } => "cds",
+            UnitKind::DirectSky { .. } => "dsky",
             UnitKind::DaylightSky { direct: false, .. } => "ds",
             UnitKind::DaylightSky { direct: true, .. } => "dsd",
             UnitKind::Product { .. } => "product",
@@ -179,6 +189,22 @@ pub enum GridKind {
         /// is traced as [`crate::matrices::JITTER_STRATA`] strata whose
         /// rows its row is the mean of.
         jitter: f64,
+    },
+    /// View rays for imageless annual glare (a sensor facing each view
+    /// direction gives the eye's illuminance).
+    ViewRays {
+        /// Weather records computed.
+        hours: Vec<usize>,
+        /// The views' up direction.
+        up: [f64; 3],
+        /// Glare source luminance threshold (cd/m2).
+        threshold: f64,
+        /// The glare autonomy a ray needs to count in the spatial glare
+        /// autonomy.
+        autonomy_target: f64,
+        /// Whether each weather record is occupied (the hours glare
+        /// autonomy counts).
+        occupied: Vec<bool>,
     },
 }
 
@@ -451,7 +477,10 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         human(r.cache),
         human(r.results)
     );
-    let has_sensors = plan.grids.iter().any(|g| g.kind == GridKind::Sensors);
+    let has_sensors = plan
+        .grids
+        .iter()
+        .any(|g| matches!(g.kind, GridKind::Sensors | GridKind::ViewRays { .. }));
     if has_sensors && r.block_sensors == 0 {
         let shared = r
             .stages
@@ -775,6 +804,13 @@ impl Plan {
                         } else {
                             String::new()
                         }
+                    );
+                }
+                GridKind::ViewRays { .. } => {
+                    let _ = writeln!(
+                        s,
+                        "  {0}.dgp.mtx, {0}.ev.mtx (hours x rays), {0}.glare_autonomy.csv (per ray), {0}.glare.json (spatial glare autonomy), {0}.glare.png (temporal map)",
+                        g.name
                     );
                 }
                 GridKind::View {

@@ -231,7 +231,7 @@ pub(super) fn estimate(
             Method::TwoPhase => patches * RGB,
             _ => {
                 let v = windows * k * RGB * terms;
-                let cds = if five && matches!(kind, GridKind::Sensors) {
+                let cds = if five && !matches!(kind, GridKind::View { .. }) {
                     cds_rows * (suns + 1) * RGB
                 } else if five {
                     // Views' Cds: a pixel sees a window patch or not.
@@ -254,7 +254,7 @@ pub(super) fn estimate(
     let sensor_grids = plan
         .grids
         .iter()
-        .filter(|g| g.kind == GridKind::Sensors)
+        .filter(|g| matches!(g.kind, GridKind::Sensors | GridKind::ViewRays { .. }))
         .map(|g| g.senders.len())
         .max()
         .unwrap_or(0);
@@ -290,7 +290,8 @@ pub(super) fn estimate(
             let (grid, senders) = match &u.kind {
                 UnitKind::Dc { grid, senders }
                 | UnitKind::View { grid, senders, .. }
-                | UnitKind::Sun { grid, senders } => (*grid, senders),
+                | UnitKind::Sun { grid, senders }
+                | UnitKind::DirectSky { grid, senders } => (*grid, senders),
                 _ => continue,
             };
             if grid != gi {
@@ -298,7 +299,7 @@ pub(super) fn estimate(
             }
             let bytes = senders.len() as u64
                 * match &u.kind {
-                    UnitKind::Dc { .. } => patches * RGB,
+                    UnitKind::Dc { .. } | UnitKind::DirectSky { .. } => patches * RGB,
                     UnitKind::View { .. } => windows * k * RGB,
                     _ => per - windows * k * RGB * terms,
                 }
@@ -313,6 +314,7 @@ pub(super) fn estimate(
         let what = match g.kind {
             GridKind::Sensors => "sensors",
             GridKind::View { .. } => "pixels",
+            GridKind::ViewRays { .. } => "view rays",
         };
         stages.push(StageEstimate {
             name: format!("tracing {} ({units} units, {n} {what})", g.name),
@@ -342,6 +344,20 @@ pub(super) fn estimate(
                         "products of {} ({blocks} block{} of {b} sensors)",
                         g.name,
                         if blocks == 1 { "" } else { "s" }
+                    ),
+                )
+            }
+            GridKind::ViewRays { hours, .. } => {
+                // Blocks of rays as of sensors, and each block's direct
+                // sky rows; the results are hours x rays of DGP and Ev.
+                let b = (block_sensors as u64).clamp(1, n.max(1));
+                let h = hours.len() as u64;
+                (
+                    shared + b * (per_sensor + 2 * patches * RGB) + 2 * n * steps * 4,
+                    2 * n * steps * 4 + n * 64,
+                    format!(
+                        "imageless glare of {} ({n} view rays x {h} hours, blocks of {b})",
+                        g.name
                     ),
                 )
             }

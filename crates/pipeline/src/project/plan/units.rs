@@ -189,7 +189,7 @@ impl Builder<'_> {
         ) in grids.iter().enumerate()
         {
             let per_unit = match g.kind {
-                GridKind::Sensors => SENSORS_PER_UNIT,
+                GridKind::Sensors | GridKind::ViewRays { .. } => SENSORS_PER_UNIT,
                 GridKind::View { .. } => PIXELS_PER_UNIT,
             };
             let gp = g.params;
@@ -212,9 +212,28 @@ impl Builder<'_> {
                 &material_bytes,
                 bytes,
             ]);
+            let dsky_prefix = hasher(&[b"dsky v1", &scene_bytes, bytes]);
             for start in (0..g.senders.len()).step_by(per_unit) {
                 let end = (start + per_unit).min(g.senders.len());
                 let range = format!("{start}..{end}");
+                if matches!(g.kind, GridKind::ViewRays { .. }) {
+                    // The sky seen directly: dcglare's direct matrix.
+                    let paths = (end - start) as f64 * gp.samples as f64;
+                    push_traced(
+                        UnitKind::DirectSky {
+                            grid: gi,
+                            senders: start..end,
+                        },
+                        &dsky_prefix,
+                        &[range.as_bytes(), param_text.as_bytes()],
+                        format!(
+                            "direct sky {} {start}..{end}: black room, one bounce, {patches} patches",
+                            g.name
+                        ),
+                        paths / PATHS_PER_SECOND / 4.0,
+                        paths as u64,
+                    );
+                }
                 let paths = (end - start) as f64 * gp.samples as f64;
                 let what = |m: &str| {
                     format!(
@@ -377,6 +396,14 @@ impl Builder<'_> {
                 GridKind::Sensors => format!("annual illuminance {}", g.name),
                 GridKind::View { hours, .. } => {
                     format!("{} images of view {}", hours.len(), g.name)
+                }
+                GridKind::ViewRays { hours, .. } => {
+                    format!(
+                        "imageless glare of {} view rays {}, {} hours",
+                        g.senders.len(),
+                        g.name,
+                        hours.len()
+                    )
                 }
             };
             let formula = match method {
