@@ -523,3 +523,38 @@ fn a_view_ray_file_with_a_bad_direction_names_its_line() {
     }
     assert!(!dir.path().join("results").exists());
 }
+
+#[test]
+fn half_float_exr_images_hold_the_float_images_to_half_precision() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(
+        dir.path(),
+        &format!(
+            "{}{FAST}",
+            view([24, 16], "\"3/21 12\"", "format = \"exr\"")
+        ),
+    );
+    run(&cfg);
+    let path = dir.path().join("results/eye_0321_1230.exr");
+    let full = image::open(&path).unwrap().to_rgb32f();
+    let full_size = std::fs::metadata(&path).unwrap().len();
+    let text = std::fs::read_to_string(&cfg).unwrap();
+    std::fs::write(
+        &cfg,
+        text.replace("format = \"exr\"", "format = \"exr-half\""),
+    )
+    .unwrap();
+    run(&cfg);
+    let half = image::open(&path).unwrap().to_rgb32f();
+    assert!(std::fs::metadata(&path).unwrap().len() < full_size);
+    assert_eq!(full.dimensions(), half.dimensions());
+    let mut lit = 0;
+    for (a, b) in full.pixels().zip(half.pixels()) {
+        for k in 0..3 {
+            let (a, b) = (a.0[k], b.0[k]);
+            assert!((a - b).abs() <= a.abs() / 1024.0 + 1e-6, "{a} vs {b}");
+            lit += usize::from(a > 0.0);
+        }
+    }
+    assert!(lit > 0);
+}

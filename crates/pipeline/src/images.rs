@@ -1,6 +1,6 @@
 //! Luminance images out: RGB radiance pixels as Radiance RGBE (.hdr, with
-//! the view in the header) or 32-bit float OpenEXR, encoded in memory so
-//! that callers can write them atomically.
+//! the view in the header) or OpenEXR (32-bit or 16-bit floats), encoded
+//! in memory so that callers can write them atomically.
 
 pub use crate::project::config::ImageFormat;
 
@@ -39,6 +39,7 @@ pub fn encode(
     let fmt = match format {
         ImageFormat::Hdr => image::ImageFormat::Hdr,
         ImageFormat::Exr => image::ImageFormat::OpenExr,
+        ImageFormat::ExrHalf => return exr_half(pixels, xres, yres),
     };
     image::DynamicImage::ImageRgb32F(img)
         .write_to(&mut out, fmt)
@@ -54,4 +55,29 @@ pub fn encode(
         }
     }
     Ok(bytes)
+}
+
+/// RGB pixels as a half-float OpenEXR file (values above 65504 clip).
+fn exr_half(pixels: &[f32], xres: usize, yres: usize) -> Result<Vec<u8>, String> {
+    use exr::prelude::*;
+    if pixels.len() != xres * yres * 3 {
+        return Err(format!(
+            "{} values do not make a {xres}x{yres} RGB image",
+            pixels.len()
+        ));
+    }
+    let half = |v: f32| f16::from_f32(v.clamp(0.0, 65504.0));
+    let image = Image::from_channels(
+        (xres, yres),
+        SpecificChannels::rgb(|Vec2(x, y): Vec2<usize>| {
+            let i = (y * xres + x) * 3;
+            (half(pixels[i]), half(pixels[i + 1]), half(pixels[i + 2]))
+        }),
+    );
+    let mut out = std::io::Cursor::new(Vec::new());
+    image
+        .write()
+        .to_buffered(&mut out)
+        .map_err(|e| e.to_string())?;
+    Ok(out.into_inner())
 }

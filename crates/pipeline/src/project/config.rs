@@ -228,6 +228,11 @@ pub enum ImageFormat {
     Hdr,
     /// OpenEXR (.exr), 32-bit float.
     Exr,
+    /// OpenEXR (.exr), 16-bit half float (`"exr-half"`): half the size,
+    /// a relative rounding of 2^-11, up to 65504 (brighter pixels, the
+    /// sun's disc, clip there).
+    #[serde(rename = "exr-half")]
+    ExrHalf,
 }
 
 /// `[simulation]`.

@@ -304,7 +304,7 @@ impl Plan {
         let r = &self.weather.records[rec];
         let ext = match format {
             ImageFormat::Hdr => "hdr",
-            ImageFormat::Exr => "exr",
+            ImageFormat::Exr | ImageFormat::ExrHalf => "exr",
         };
         format!(
             "{view}_{:02}{:02}_{:02}{:02}.{ext}",

@@ -826,7 +826,7 @@ impl Plan {
                             hours.len(),
                             match format {
                                 ImageFormat::Hdr => ".hdr",
-                                ImageFormat::Exr => ".exr",
+                                ImageFormat::Exr | ImageFormat::ExrHalf => ".exr",
                             },
                             g.name
                         );

@@ -132,7 +132,8 @@ pub(in crate::project) fn picture_bytes(kind: &GridKind) -> u64 {
     match kind {
         GridKind::View {
             images: true,
-            format: super::super::config::ImageFormat::Exr,
+            format:
+                super::super::config::ImageFormat::Exr | super::super::config::ImageFormat::ExrHalf,
             ..
         } => 12,
         _ => 4,
