@@ -491,3 +491,62 @@ fn hard_window_with_a_sliver() {
         assert!(total.is_finite() && total > 0.0 && total <= std::f64::consts::PI * (1.0 + 1e-5));
     }
 }
+
+#[test]
+fn hard_a_nan_in_a_cached_matrix_is_recomputed_never_a_number_in_the_results() {
+    // The office's desks and a small view, run once; then every cached
+    // traced matrix gets a NaN in one value (a damaged cache: runs never
+    // write one). The next run must recompute those units and write the
+    // same results as the first, not a NaN turned into 0 or black.
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(
+        dir.path(),
+        &format!(
+            "[[views]]\nname = \"eye\"\nfile = \"occupant.vf\"\nresolution = [16, 16]\n\
+             hours = \"3/21 9-15\"\nsamples = 8\n{}",
+            crate::run::FAST
+        ),
+    );
+    let run = || {
+        Project::from_config(&cfg)
+            .unwrap()
+            .plan()
+            .unwrap()
+            .run(&mut Quiet)
+            .unwrap()
+    };
+    run();
+    let results = dir.path().join("results");
+    let read = |name: &str| std::fs::read(results.join(name)).unwrap();
+    let (ill, glare, img) = (
+        read("desks.ill.mtx"),
+        read("eye.glare.csv"),
+        read("eye_0321_1230.hdr"),
+    );
+    let mut damaged = 0;
+    for e in std::fs::read_dir(results.join("cache")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        // The traced rows of the grids (float files).
+        if !(name.starts_with("v-") || name.starts_with("vd-")) {
+            continue;
+        }
+        let mut b = std::fs::read(&p).unwrap();
+        let at = b.windows(2).position(|w| w == b"\n\n").unwrap() + 2;
+        b[at + 8..at + 12].copy_from_slice(&f32::NAN.to_le_bytes());
+        std::fs::write(&p, b).unwrap();
+        damaged += 1;
+    }
+    // V of the desks and of the view (three-phase: no Vd).
+    assert!(damaged >= 2, "{damaged} cache files damaged");
+    run();
+    // Recomputed and rewritten whole: no value of the cache is a NaN.
+    for e in std::fs::read_dir(results.join("cache")).unwrap() {
+        let p = e.unwrap().path();
+        let (m, _) = io::read(&p).unwrap();
+        assert!(m.data().iter().all(|v| v.is_finite()), "{}", p.display());
+    }
+    assert!(read("desks.ill.mtx") == ill);
+    assert!(read("eye.glare.csv") == glare);
+    assert!(read("eye_0321_1230.hdr") == img);
+}

@@ -99,6 +99,18 @@ pub enum ProjectError {
         /// What is wrong.
         message: String,
     },
+    /// A value that is not finite arose in a stage: nothing is written.
+    #[error("{stage}: row {row} (the sender, or the matrix row), column {col} is {value}: a value that is not a finite number arose; nothing was written (report it with the inputs)")]
+    NotFinite {
+        /// The stage, as the plan names it.
+        stage: String,
+        /// The row: the sender of a grid, or the matrix row.
+        row: usize,
+        /// The column: the hour of a product, the patch of a matrix.
+        col: usize,
+        /// The value.
+        value: f32,
+    },
     /// Another run holds the results folder.
     #[error("{path}: another daylight run (process {pid}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
     Busy {

@@ -40,7 +40,7 @@ use daylight_trace::{Sender, TraceBackend};
 use rayon::prelude::*;
 
 use super::plan::{GridKind, Plan, SkyKind, UnitKind};
-use super::run::{write_atomic, Observer, Results, StateOf, Transmissions};
+use super::run::{finite, write_atomic, Observer, Results, StateOf, Transmissions};
 use super::ProjectError;
 
 /// A sky patch as a ray sees it: index, solid angle, cosine to the view
@@ -151,6 +151,7 @@ impl Plan {
             let range = first..(first + size).min(n);
             let block = self.load_block(grid, range.clone(), tracer, obs)?;
             let (e, _) = self.hourly(&block, res, ts, hours, backend, state)?;
+            finite(&format!("imageless glare of {}", g.name), &e, first)?;
             let ev = e.to_photometric()?;
             let direct = block.direct_sky.as_ref().ok_or_else(|| {
                 daylight_matrix::MatrixError::dimensions(format!(

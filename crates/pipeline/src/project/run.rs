@@ -175,6 +175,22 @@ pub(super) struct Block {
     pub(super) direct_sky: Option<Matrix>,
 }
 
+/// An error naming `stage` and the row (`first` + the row of `m`: the
+/// sender) and column of the first value of `m` that is not finite, so
+/// that no NaN or infinity becomes a number in the results.
+pub(super) fn finite(stage: &str, m: &Matrix, first: usize) -> Result<(), ProjectError> {
+    let per_row = (m.cols() * m.ncomp()).max(1);
+    match m.data().iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(ProjectError::NotFinite {
+            stage: stage.to_string(),
+            row: first + i / per_row,
+            col: i % per_row / m.ncomp().max(1),
+            value: m.data()[i],
+        }),
+    }
+}
+
 /// Rows `rows` of `m`.
 fn row_range(m: &Matrix, rows: std::ops::Range<usize>) -> Result<Matrix, ProjectError> {
     if rows.start == 0 && rows.end == m.rows() {
@@ -532,6 +548,7 @@ impl Plan {
             }
         }
         let mut m = self.compute(u, tracer, obs)?;
+        finite(&u.description, &m, 0)?;
         self.write_cache(u, &mut m)?;
         Ok(false)
     }
@@ -653,6 +670,7 @@ impl Plan {
         // deeper than its walk) the tracer's `auto` policy sends to the
         // CPU: the same matrix in expectation.
         let mut m = self.compute(u, tracer, obs)?;
+        finite(&u.description, &m, 0)?;
         self.write_cache(u, &mut m)?;
         Ok((m, false))
     }
@@ -663,10 +681,12 @@ impl Plan {
         if !(u.cached || path.exists()) {
             return None;
         }
+        // A value that is not finite (a damaged file: the run never
+        // writes one) makes the unit recomputed, not a number in results.
         io::read(&path)
             .ok()
             .map(|(m, _)| m)
-            .filter(|m| self.fits(&u.kind, m))
+            .filter(|m| self.fits(&u.kind, m) && m.data().iter().all(|v| v.is_finite()))
     }
 
     /// Whether a cached matrix has the shape of `kind`'s result (a file
@@ -1217,6 +1237,11 @@ impl Plan {
                 )?);
             }
             let (e, esun) = self.hourly(&block, res, ts, &steps, backend, state)?;
+            let stage = format!("products of {}", g.name);
+            finite(&stage, &e, first)?;
+            if let Some(d) = &esun {
+                finite(&format!("{stage} (direct sun)"), d, first)?;
+            }
             drop(block);
             if whole {
                 metrics.add(self, grid, &e, esun.as_ref())?;
@@ -1289,5 +1314,27 @@ impl Plan {
             }
             w.flush().map_err(io_err(path))
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_value_that_is_not_finite_names_the_stage_row_and_column() {
+        let mut m = Matrix::zeros(4, 5, 3);
+        assert!(finite("V desks 0..4", &m, 0).is_ok());
+        // Row 2, column 3, green.
+        m.row_mut(2)[3 * 3 + 1] = f32::INFINITY;
+        let e = finite("products of desks", &m, 256)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("products of desks: row 258")
+                && e.contains("column 3")
+                && e.contains("inf"),
+            "{e}"
+        );
     }
 }

@@ -23,7 +23,7 @@ use rayon::prelude::*;
 
 use super::config::ImageFormat;
 use super::plan::{GridKind, Plan, ViewBlocks};
-use super::run::{write_atomic, Observer, Results, StateOf, Transmissions};
+use super::run::{finite, write_atomic, Observer, Results, StateOf, Transmissions};
 use super::ProjectError;
 
 /// Columns of the hourly table, after month, day and hour.
@@ -237,6 +237,7 @@ impl Plan {
                 let block = self.load_block(grid, range.clone(), tracer, obs)?;
                 let (e, _) = self.hourly(&block, res, ts, chunk, backend, state)?;
                 drop(block);
+                finite(&format!("products of view {} (pixels)", g.name), &e, first)?;
                 for p in 0..range.len() {
                     for j in 0..chunk.len() {
                         let c = e.element(p, j);
