@@ -558,3 +558,39 @@ fn half_float_exr_images_hold_the_float_images_to_half_precision() {
     }
     assert!(lit > 0);
 }
+
+#[test]
+fn a_half_precision_cache_keeps_a_views_sun_rows_exact() {
+    // Five-phase with a bfloat16 cache: a view's Cds units hold 4096
+    // pixels' row ids, beyond bfloat16's exact integers (256): they stay
+    // in floats, V and Vd go half; a second run reads them back to the
+    // same images.
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(
+        dir.path(),
+        &format!(
+            "{}{FAST}cache_precision = \"half\"\n[output]\ndirect_sun = true\n",
+            view([40, 30], "\"3/21 9-15\"", "")
+        ),
+    );
+    run(&cfg);
+    let results = dir.path().join("results");
+    let first = result_files(&results);
+    let mut formats = std::collections::BTreeMap::new();
+    for e in std::fs::read_dir(results.join("cache")).unwrap() {
+        let p = e.unwrap().path();
+        let name = p.file_name().unwrap().to_string_lossy().into_owned();
+        let h = daylight::matrix::io::read_header_of(&p).unwrap();
+        // The view's units, named in their header's command line.
+        let kind = name.split('-').next().unwrap().to_string();
+        if h.lines.iter().any(|l| l.contains(" eye 0..1200")) {
+            formats.insert(kind, h.format.unwrap().header_name().to_string());
+        }
+    }
+    let f = |k: &str| formats.get(k).cloned().unwrap_or_default();
+    assert_eq!(f("cds"), "float", "{formats:?}");
+    assert_eq!(f("v"), "bfloat16", "{formats:?}");
+    assert_eq!(f("vd"), "bfloat16", "{formats:?}");
+    run(&cfg);
+    assert!(first == result_files(&results));
+}

@@ -566,8 +566,21 @@ impl Plan {
                 | UnitKind::Sun { .. }
                 | UnitKind::DirectSky { .. }
         );
+        // Sun coefficients carry each row's (sender, window, patch) in
+        // their first column: bfloat16 holds integers exactly only up to
+        // 256, so a unit of more senders (a view's 4096 pixels) stays in
+        // floats.
+        let exact_ids = match u.kind {
+            UnitKind::Sun { .. } => (0..m.rows()).all(|r| {
+                m.row(r)[..3]
+                    .iter()
+                    .all(|&v| half::bf16::from_f32(v).to_f32() == v)
+            }),
+            _ => true,
+        };
         let half = self.cache_precision == super::config::CachePrecision::Half
             && grid_rows
+            && exact_ids
             && m.data()
                 .iter()
                 .all(|v| half::bf16::from_f32(*v).is_finite());
@@ -625,12 +638,23 @@ impl Plan {
                 UnitKind::View { direct: true, .. } => vd.push(row_range(&m, local)?),
                 UnitKind::DirectSky { .. } => dsky.push(row_range(&m, local)?),
                 _ => {
-                    let c = WindowSunCoefficients::from_matrix(&m).map_err(|e| {
-                        ProjectError::Cache {
-                            path: u.cache_file(&self.cache_dir),
-                            message: e.to_string(),
+                    // A file that is not a sun coefficient matrix after all
+                    // (damaged, or of a version that rounded its row ids)
+                    // is traced again.
+                    let c = match WindowSunCoefficients::from_matrix(&m) {
+                        Ok(c) => c,
+                        Err(_) => {
+                            let mut m = self.compute(u, tracer, obs)?;
+                            finite(&u.description, &m, 0)?;
+                            self.write_cache(u, &mut m)?;
+                            WindowSunCoefficients::from_matrix(&m).map_err(|e| {
+                                ProjectError::Cache {
+                                    path: u.cache_file(&self.cache_dir),
+                                    message: e.to_string(),
+                                }
+                            })?
                         }
-                    })?;
+                    };
                     cds.push(sun_rows(c, local));
                 }
             }

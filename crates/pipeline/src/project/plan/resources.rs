@@ -298,13 +298,19 @@ pub(super) fn estimate(
             if grid != gi {
                 continue;
             }
+            // Sun units of more than 256 senders stay in floats (their
+            // row ids would not be exact in bfloat16: run.rs).
+            let shrink = match &u.kind {
+                UnitKind::Sun { senders, .. } if senders.len() > 256 => 1,
+                _ => cache_shrink,
+            };
             let bytes = senders.len() as u64
                 * match &u.kind {
                     UnitKind::Dc { .. } | UnitKind::DirectSky { .. } => patches * RGB,
                     UnitKind::View { .. } => windows * k * RGB,
                     _ => per - windows * k * RGB * terms,
                 }
-                / cache_shrink;
+                / shrink;
             cache += bytes;
             units += 1;
             if !u.cached {
