@@ -235,8 +235,10 @@ pub(super) fn estimate(
                 let cds = if five && !matches!(kind, GridKind::View { .. }) {
                     cds_rows * (suns + 1) * RGB
                 } else if five {
-                    // Views' Cds: a pixel sees a window patch or not.
-                    2 * (suns + 1) * RGB
+                    // Views' Cds: a pixel sees a window patch or not; the
+                    // office's 1000 x 1000 fisheye had 6.6 GB of float Cds
+                    // for 557 columns, 1.0 rows a pixel: 1.25 is taken.
+                    5 * (suns + 1) * RGB / 4
                 } else {
                     0
                 };
