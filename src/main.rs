@@ -27,7 +27,11 @@ enum Command {
     /// Runs a project: annual illuminance from a config file (two-phase today).
     Run(commands::run::Args),
     /// Prints what `daylight run` would compute for a config file, and why.
-    Plan(commands::run::Args),
+    Plan(commands::run::PlanArgs),
+    /// Which of a config file's units are in the cache, per kind.
+    Status(commands::run::StatusArgs),
+    /// Submits a run in shards to a batch scheduler (Slurm).
+    Submit(commands::submit::Args),
     /// Hourly products of coefficient and sky matrices, as Radiance's dctimestep.
     Timestep(commands::timestep::Args),
     /// Benchmarks: the GPU and CPU paths (and optionally Radiance) on the same inputs.
@@ -78,6 +82,8 @@ fn dispatch(command: Command, out: &mut dyn Write) -> anyhow::Result<()> {
     match command {
         Command::Run(a) => commands::run::run(a, out),
         Command::Plan(a) => commands::run::plan(a, out),
+        Command::Status(a) => commands::run::status(a, out),
+        Command::Submit(a) => commands::submit::run(a, out),
         Command::Timestep(a) => commands::timestep::run(a, out),
         Command::Bench(a) => commands::bench::run(a, out),
         Command::Backend(a) => commands::backend::run(a, out),

@@ -11,4 +11,5 @@ pub mod run;
 pub mod scene;
 pub mod sky;
 pub mod study;
+pub mod submit;
 pub mod timestep;

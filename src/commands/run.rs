@@ -1,22 +1,30 @@
-//! `daylight plan` and `daylight run`: a project from its config file.
+//! `daylight plan`, `daylight run` and `daylight status`: a project from
+//! its config file, whole or a shard of its units at a time.
 
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use daylight::project::{Observer, StageReport};
+use daylight::project::{Observer, Shard, StageReport};
 use daylight::Project;
 use indicatif::{ProgressBar, ProgressStyle};
 
-/// Arguments of `daylight plan` and `daylight run`.
+/// Arguments of `daylight run`.
 #[derive(clap::Args)]
 #[command(after_help = "\
 The config file (TOML) names the weather, the scene, the sensor grids, the
 method and accuracy, and the results folder; see the commented example in
 scenes/demo-room/daylight.toml and the README. Every matrix is cached under
 a hash of what it depends on (results/cache), so a second run after
-changing only the weather re-traces nothing.")]
+changing only the weather re-traces nothing.
+
+With --shard I/N (counted from 1) the run computes only shard I's share of
+the units that depend on no other (skies, traced matrices), balanced by the
+plan's cost estimate, into the cache, and publishes nothing; a final
+`daylight run CONFIG` then makes the products. --shard auto reads the
+index from SLURM_ARRAY_TASK_ID, AWS_BATCH_JOB_ARRAY_INDEX or
+JOB_COMPLETION_INDEX (docs/cluster.md).")]
 pub struct Args {
     /// The project's config file.
     config: PathBuf,
@@ -26,12 +34,65 @@ pub struct Args {
     /// Print the summary as JSON (for machines).
     #[arg(long)]
     json: bool,
+    /// Compute only shard I of N (`I/N`, from 1), or `auto` from the
+    /// scheduler's environment; publishes no results.
+    #[arg(long, value_name = "I/N|auto", conflicts_with = "unit")]
+    shard: Option<String>,
+    /// The number of shards for `--shard auto` where the environment does
+    /// not say (Kubernetes' JOB_COMPLETION_INDEX).
+    #[arg(long, value_name = "N", requires = "shard")]
+    shards_count: Option<usize>,
+    /// Compute only the unit with this cache key (or a unique prefix of at
+    /// least 8 characters, as `daylight plan` prints it); publishes no results.
+    #[arg(long, value_name = "KEY")]
+    unit: Option<String>,
+}
+
+/// Arguments of `daylight plan`.
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// The project's config file.
+    config: PathBuf,
+    /// The work units as JSON (schema: docs/plan-json.md).
+    #[arg(long, conflicts_with = "shards")]
+    json: bool,
+    /// The estimated speed-up of 1 to N shards (one line each), from the
+    /// plan's cost estimate and its critical path.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..=4096))]
+    shards: Option<u64>,
+}
+
+/// Arguments of `daylight status`.
+#[derive(clap::Args)]
+pub struct StatusArgs {
+    /// The project's config file.
+    config: PathBuf,
+    /// As JSON: `[{"kind", "cached", "total"}, ...]`.
+    #[arg(long)]
+    json: bool,
 }
 
 /// `daylight plan`: prints what would be computed and why.
-pub fn plan(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
+pub fn plan(args: PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     let plan = Project::from_config(&args.config)?.plan()?;
-    write!(out, "{}", plan.describe())?;
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&plan.plan_json())?)?;
+    } else if let Some(n) = args.shards {
+        write!(out, "{}", plan.speedup_text(n as usize))?;
+    } else {
+        write!(out, "{}", plan.describe())?;
+    }
+    Ok(())
+}
+
+/// `daylight status`: which units are cached, per kind.
+pub fn status(args: StatusArgs, out: &mut dyn Write) -> anyhow::Result<()> {
+    let plan = Project::from_config(&args.config)?.plan()?;
+    if args.json {
+        writeln!(out, "{}", serde_json::to_string_pretty(&plan.status())?)?;
+    } else {
+        write!(out, "{}", plan.status_text())?;
+    }
     Ok(())
 }
 
@@ -85,10 +146,19 @@ impl Observer for Bars {
     }
 }
 
-/// `daylight run`: runs the project.
+/// `daylight run`: runs the project, or one shard or unit of it.
 pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
+    // A bad shard is refused before the config is read.
+    let shard = match args.shard.as_deref() {
+        None => None,
+        Some("auto") => Some(Shard::from_env(
+            |name| std::env::var(name).ok(),
+            args.shards_count,
+        )?),
+        Some(spec) => Some(Shard::parse(spec)?),
+    };
     let plan = Project::from_config(&args.config)?.plan()?;
-    if !args.quiet && !args.json {
+    if !args.quiet && !args.json && shard.is_none() && args.unit.is_none() {
         eprint!("{}", plan.describe());
     }
     // The first Ctrl-C lets the unit in flight finish (or drops it) and
@@ -108,6 +178,19 @@ pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
         bar: None,
         stop,
     };
+    let part = match (shard, &args.unit) {
+        (Some(s), _) => Some(plan.run_shard(s, &mut bars)?),
+        (None, Some(key)) => Some(plan.run_unit(key, &mut bars)?),
+        (None, None) => None,
+    };
+    if let Some(part) = part {
+        if args.json {
+            writeln!(out, "{}", serde_json::to_string_pretty(&part)?)?;
+        } else if !args.quiet {
+            write!(out, "{}", part.text())?;
+        }
+        return Ok(());
+    }
     let summary = plan.run(&mut bars)?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&summary)?)?;

@@ -16,6 +16,7 @@
 //! | [`matrix`] | Radiance matrix files and the hourly products |
 //! | [`metrics`] | annual metrics (DA, UDI, sDA, ASE), compliance (LM-83 operated blinds, LEED v4.1 Option 1, EN 17037), glare as evalglare, pictures |
 //! | [`study`] | what accuracy costs in time |
+//! | [`cluster`] | batch schedulers: Slurm array jobs of a plan's shards and their gather job |
 //! | [`images`] | luminance images out (.hdr, .exr) |
 //! | [`bench`] | the products' benchmark harness |
 //! | `gpu` | the wgpu device and kernels (feature `gpu`, on by default) |
@@ -39,6 +40,8 @@ pub use daylight_pipeline::{backend, bench, files, images, matrices, project, Pr
 pub use daylight_accel as accel;
 /// WINDOW XML BSDFs: Klems matrices, tensor trees, evaluation.
 pub use daylight_bsdf as bsdf;
+/// Batch schedulers (Slurm): array jobs of shards and a gather job.
+pub use daylight_cluster as cluster;
 /// The GPU device and kernels (wgpu).
 #[cfg(feature = "gpu")]
 pub use daylight_gpu as gpu;

@@ -27,6 +27,7 @@ mod plan;
 mod publish;
 mod report;
 mod run;
+mod shard;
 
 use std::path::{Path, PathBuf};
 
@@ -35,6 +36,10 @@ pub use plan::{
     PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind,
 };
 pub use run::{Observer, SensorBlock, StageReport, Summary};
+pub use shard::{
+    is_independent, kind_name, KindStatus, PlanJson, Shard, ShardError, ShardSummary, Speedup,
+    UnitJson, PLAN_JSON_VERSION,
+};
 
 /// Errors of a project: each names the file (and key or line) involved.
 #[derive(Debug, thiserror::Error)]
@@ -106,6 +111,9 @@ pub enum ProjectError {
     /// was finished or dropped, nothing was published.
     #[error("interrupted: the finished units are cached, no results were published")]
     Cancelled,
+    /// A shard, a unit key or a shard's cache folder.
+    #[error(transparent)]
+    Shard(#[from] ShardError),
     /// Writing results.
     #[error("{path}: {source}")]
     Io {

@@ -10,7 +10,8 @@
 //! else (roll forward). `.daylight-outputs` lists the files of the run
 //! that published last, so the outputs of an earlier run that this one
 //! does not write (a renamed grid, fewer images) are removed: the folder
-//! never mixes two runs' files.
+//! never mixes two runs' files. The shards of a run (`daylight run
+//! --shard`) write only the cache and never open this folder.
 
 use std::fs;
 use std::io::Write as _;
@@ -56,9 +57,12 @@ impl Results {
         if r.staging.exists() {
             fs::remove_dir_all(&r.staging).map_err(io_err(&r.staging))?;
         }
-        for d in [dir, cache] {
-            remove_temporaries(d)?;
-        }
+        // The results folder is this run's alone (the lock): any
+        // temporary there is a killed run's. The cache is shared with the
+        // shards of a run (other processes, other hosts): only the stale
+        // temporaries go (crate::files::remove_stale_temporaries).
+        remove_temporaries(dir)?;
+        crate::files::remove_stale_temporaries(cache, crate::files::STALE_AFTER)?;
         fs::create_dir_all(&r.staging).map_err(io_err(&r.staging))?;
         Ok(r)
     }
@@ -179,8 +183,7 @@ fn alive(pid: u32) -> bool {
         // process is not a live holder; a second run in one process is.
         return true;
     }
-    let proc = Path::new("/proc");
-    !proc.exists() || proc.join(pid.to_string()).exists()
+    crate::files::process_alive(pid)
 }
 
 /// Removes the `.daylight-*.tmp` files a killed writer left in `dir`.
@@ -191,7 +194,7 @@ fn remove_temporaries(dir: &Path) -> Result<(), ProjectError> {
     for e in entries.flatten() {
         let name = e.file_name();
         let name = name.to_string_lossy();
-        if name.starts_with(".daylight-") && name.ends_with(".tmp") {
+        if crate::files::is_temporary(&name) {
             let p = e.path();
             fs::remove_file(&p).map_err(io_err(&p))?;
         }

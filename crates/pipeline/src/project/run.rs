@@ -126,6 +126,20 @@ impl Summary {
     }
 }
 
+/// Writes `m` to the cache file `path` whole or not at all, as other
+/// processes (the shards of a run, on other hosts) may read and write the
+/// same file at once ([`crate::files::write_shared`]).
+fn write_cache_file(
+    path: &Path,
+    m: &Matrix,
+    header: &Header,
+    format: Format,
+) -> Result<(), ProjectError> {
+    crate::files::write_shared(path, |f| {
+        io::write_to(f, m, header, format).map_err(|e| ProjectError::from(e.in_file(path)))
+    })
+}
+
 /// Writes `bytes` to `path` whole or not at all ([`crate::files::write_atomic`]).
 pub(super) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ProjectError> {
     crate::files::write_atomic(path, |f| f.write_all(bytes).map_err(io_err(path)))
@@ -492,7 +506,7 @@ impl Plan {
             }))?,
         };
         let m = backend.multiply(&d, &sky)?;
-        io::write(&path, &m, &self.header(&u.description), Format::Float)?;
+        write_cache_file(&path, &m, &self.header(&u.description), Format::Float)?;
         Ok((m, false))
     }
 
@@ -548,8 +562,41 @@ impl Plan {
             Format::Float
         };
         let path = u.cache_file(&self.cache_dir);
-        io::write(&path, m, &self.header(&u.description), format)?;
-        Ok(())
+        write_cache_file(&path, m, &self.header(&u.description), format)
+    }
+
+    /// Makes sure the cache holds unit `u` (not a product): left as it is
+    /// if its file is there and whole, else computed (a D . S from its
+    /// factors, which are read or computed in turn) and written. Returns
+    /// whether it was cached. What the shards of a run and `daylight run
+    /// --unit` do for each of their units.
+    pub(super) fn ensure_unit(
+        &self,
+        u: &Unit,
+        (backend, tracer): (&dyn Backend, &dyn TraceBackend),
+        obs: &mut dyn Observer,
+    ) -> Result<bool, ProjectError> {
+        match &u.kind {
+            UnitKind::Product { .. } => {
+                unreachable!("products are made by the whole run, not by a unit alone")
+            }
+            UnitKind::DaylightSky { window, direct } => {
+                let none = vec![None; self.windows.len()];
+                let res = Results {
+                    d: none.clone(),
+                    dd: none.clone(),
+                    ds: none.clone(),
+                    dsd: none,
+                    ..Results::default()
+                };
+                Ok(self
+                    .daylight_sky(u, &res, *window, *direct, backend, tracer, obs)?
+                    .1)
+            }
+            // Skies, D and the grids' traced rows: the header's shape tells
+            // a whole file from another version's.
+            _ => self.trace_unit(u, tracer, obs),
+        }
     }
 
     /// The traced coefficients of senders `range` of grid `grid`: the rows

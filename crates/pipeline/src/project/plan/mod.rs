@@ -125,8 +125,12 @@ pub struct Unit {
     pub description: String,
     /// Whether its result is already in the cache.
     pub cached: bool,
-    /// Estimated seconds (0 when cached).
+    /// Estimated seconds to compute it here (0 when cached).
     pub estimate_s: f64,
+    /// Estimated seconds to compute it, cached or not: the cost model of
+    /// docs/plan-json.md, which shards balance (the same on every machine
+    /// whatever its cache holds).
+    pub cost_s: f64,
     /// Paths (or shadow rays, for sun coefficients) the unit starts when
     /// computed: senders x samples; 0 for skies and products. The
     /// accuracy study reports it beside each setting's time.
@@ -136,19 +140,7 @@ pub struct Unit {
 impl Unit {
     /// The cache file of a traced or sky unit.
     pub(crate) fn cache_file(&self, dir: &Path) -> PathBuf {
-        let stem = match &self.kind {
-            UnitKind::Sky(SkyKind::Full) => "sky",
-            UnitKind::Sky(SkyKind::Direct) => "skyd",
-            UnitKind::Dc { .. } => "dc",
-            UnitKind::View { direct: false, .. } => "v",
-            UnitKind::View { direct: true, .. } => "vd",
-            UnitKind::Daylight { direct: false, .. } => "d",
-            UnitKind::Daylight { direct: true, .. } => "dd",
-            UnitKind::Sun { .. } => "cds",
-            UnitKind::DaylightSky { direct: false, .. } => "ds",
-            UnitKind::DaylightSky { direct: true, .. } => "dsd",
-            UnitKind::Product { .. } => "product",
-        };
+        let stem = super::shard::kind_name(&self.kind);
         dir.join(format!("{stem}-{}.mtx", self.key))
     }
 }

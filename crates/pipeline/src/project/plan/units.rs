@@ -30,6 +30,37 @@ const PIXELS_PER_UNIT: usize = 4096;
 const PATHS_PER_SECOND: f64 = 6e5;
 /// Shadow rays per second for sun coefficients (estimate only).
 const SUN_RAYS_PER_SECOND: f64 = 4e6;
+/// A sky matrix: a fixed part (reading the weather, the solar positions)
+/// and a part per patch and time step (the Perez model); estimate only.
+const SKY_FIXED_S: f64 = 0.05;
+const SKY_S_PER_VALUE: f64 = 2e-7;
+/// A product's fixed part (the outputs' files, the T of each state).
+const PRODUCT_FIXED_S: f64 = 0.05;
+/// A product's part per sender: its traced rows read back from the cache.
+const PRODUCT_S_PER_SENDER: f64 = 5e-5;
+/// A product's part per sender and hour besides the multiply: the lux,
+/// the transposed copy, the .ill.mtx and CSV values, the metrics.
+const PRODUCT_S_PER_VALUE: f64 = 2e-6;
+/// Multiply-adds per second of the CPU product (f64, RGB: three per
+/// value); estimate only.
+const MULTIPLY_ADDS_PER_SECOND: f64 = 2e9;
+/// Seconds per traced sender besides its paths (its rays made, its rows
+/// gathered): what a view of 4096 pixels at 4 paths each costs most.
+const TRACE_S_PER_SENDER: f64 = 1e-5;
+/// BSDF evaluations per second of the five-phase sun through BSDF
+/// materials: each of a sender's paths (up to 1024) to the window is
+/// weighted for every sun (trace's sun.rs).
+const SUN_BSDF_EVALS_PER_SECOND: f64 = 5e7;
+
+/// Estimated seconds of tracing `paths` paths from `senders` senders.
+fn trace_cost(paths: f64, senders: usize) -> f64 {
+    paths / PATHS_PER_SECOND + senders as f64 * TRACE_S_PER_SENDER
+}
+
+/// Estimated seconds of an `m x k` by `k x n` RGB product on the CPU.
+fn multiply_cost(m: usize, k: usize, n: usize) -> f64 {
+    3.0 * (m as f64) * (k as f64) * (n as f64) / MULTIPLY_ADDS_PER_SECOND
+}
 
 /// What the unit stage needs from the stages before it.
 pub(super) struct Builder<'a> {
@@ -81,6 +112,7 @@ impl Builder<'_> {
         let patches = 144 * mf * mf + 2;
         // Skies depend on the weather file and the sky options only.
         let weather_bytes = read_bytes(weather_path)?;
+        let sky_cost = SKY_FIXED_S + (patches * steps) as f64 * SKY_S_PER_VALUE;
         let sky_unit = |kind: SkyKind, opts: &SkyOptions, what: String| {
             let key = hash(&[
                 format!("sky v1 {kind:?}").as_bytes(),
@@ -92,10 +124,14 @@ impl Builder<'_> {
                 key,
                 description: what,
                 cached: false,
-                estimate_s: 1.0,
+                estimate_s: sky_cost,
+                cost_s: sky_cost,
                 paths: 0,
             };
             u.cached = u.cache_file(cache_dir).exists();
+            if u.cached {
+                u.estimate_s = 0.0;
+            }
             u
         };
         units.push(sky_unit(
@@ -172,6 +208,7 @@ impl Builder<'_> {
                 description,
                 cached: false,
                 estimate_s: cost,
+                cost_s: cost,
                 paths,
             };
             u.cached = u.cache_file(cache_dir).exists();
@@ -231,7 +268,7 @@ impl Builder<'_> {
                         &dc_prefix,
                         &[range.as_bytes(), param_text.as_bytes()],
                         what("DC"),
-                        paths / PATHS_PER_SECOND,
+                        trace_cost(paths, end - start),
                         paths as u64,
                     );
                     continue;
@@ -249,7 +286,7 @@ impl Builder<'_> {
                         window_text.as_bytes(),
                     ],
                     what("V"),
-                    paths / PATHS_PER_SECOND,
+                    trace_cost(paths, end - start),
                     paths as u64,
                 );
                 if five {
@@ -266,7 +303,7 @@ impl Builder<'_> {
                             window_text.as_bytes(),
                         ],
                         format!("Vd {} {start}..{end}: black room, one bounce", g.name),
-                        paths / PATHS_PER_SECOND / 4.0,
+                        trace_cost(paths / 4.0, end - start),
                         paths as u64,
                     );
                     push_traced(
@@ -282,7 +319,14 @@ impl Builder<'_> {
                             window_text.as_bytes(),
                         ],
                         format!("Cds {} {start}..{end}: {} suns", g.name, suns.len()),
-                        (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND,
+                        (end - start) as f64 * suns.len() as f64 / SUN_RAYS_PER_SECOND
+                            + if has_bsdf {
+                                ((end - start) * suns.len()) as f64
+                                    * f64::from(gp.samples.clamp(1, 1024))
+                                    / SUN_BSDF_EVALS_PER_SECOND
+                            } else {
+                                0.0
+                            },
                         // A shadow ray per sender and sun, and through BSDF
                         // materials up to 1024 paths per sender (trace's sun.rs).
                         ((end - start) * suns.len()) as u64
@@ -353,6 +397,7 @@ impl Builder<'_> {
                 };
                 let s = key_of(&units, &UnitKind::Sky(sky_kind));
                 let key = hash(&[b"ds v1", d.as_bytes(), s.as_bytes()]);
+                let ds_cost = multiply_cost(FULL_BASIS_PATCHES, patches, steps);
                 let mut u = Unit {
                     kind: UnitKind::DaylightSky { window: wi, direct },
                     key,
@@ -362,7 +407,8 @@ impl Builder<'_> {
                         w.window.name()
                     ),
                     cached: false,
-                    estimate_s: (FULL_BASIS_PATCHES * patches * steps) as f64 * 3.0 * 2.0 / 5e9,
+                    estimate_s: ds_cost,
+                    cost_s: ds_cost,
                     paths: 0,
                 };
                 u.cached = u.cache_file(cache_dir).exists();
@@ -372,6 +418,11 @@ impl Builder<'_> {
                 units.push(u);
             }
         }
+        let lit_steps = weather
+            .records
+            .iter()
+            .filter(|r| r.direct + r.diffuse > 0.0)
+            .count();
         for (gi, ReadGrid { grid: g, .. }) in grids.iter().enumerate() {
             let what = match &g.kind {
                 GridKind::Sensors => format!("annual illuminance {}", g.name),
@@ -387,12 +438,31 @@ impl Builder<'_> {
                 Method::ThreePhase => format!("V T D S over {} window(s)", windows.len()),
                 _ => "V T D S - Vd T Dd Sd + Cds Ssun".to_string(),
             };
+            // The products' inner dimension: the sky's patches, or 145 per
+            // window and term; the five-phase sun gather is one value per
+            // Cds row and hour (about a row per sensor, more through BSDFs).
+            let inner = match method {
+                Method::TwoPhase => patches,
+                Method::ThreePhase => FULL_BASIS_PATCHES * windows.len(),
+                _ => 2 * FULL_BASIS_PATCHES * windows.len() + 1,
+            };
+            // A view's products are its images' hours only.
+            let hours = match &g.kind {
+                GridKind::Sensors => lit_steps,
+                GridKind::View { hours, .. } => hours.len(),
+            };
+            let n = g.senders.len();
+            let product_cost = PRODUCT_FIXED_S
+                + n as f64 * PRODUCT_S_PER_SENDER
+                + (n * hours) as f64 * PRODUCT_S_PER_VALUE
+                + multiply_cost(n, inner, hours);
             units.push(Unit {
                 kind: UnitKind::Product { grid: gi },
                 key: hash(&[b"product v1", g.name.as_bytes()]),
                 description: format!("{what}: {formula}, night hours skipped"),
                 cached: false,
-                estimate_s: 0.1,
+                estimate_s: product_cost,
+                cost_s: product_cost,
                 paths: 0,
             });
         }
