@@ -42,3 +42,7 @@ mod compliance;
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).
 mod fuzz_corpus;
+// A plan's units in shards on one shared cache: plan --json, run --shard, status (issue 19).
+mod shards;
+// `daylight submit slurm` on a real one-node Slurm cluster (issue 19).
+mod slurm;

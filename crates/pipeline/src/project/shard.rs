@@ -353,7 +353,7 @@ impl ShardSummary {
 }
 
 impl Plan {
-    /// The indices of the units unit `i` reads directly.
+    /// The indices of the units unit `i` reads directly, in plan order.
     pub fn inputs_of(&self, i: usize) -> Vec<usize> {
         let units = &self.units;
         let find = |k: &UnitKind| units.iter().position(|u| u.kind == *k);
@@ -364,7 +364,7 @@ impl Plan {
                 } else {
                     SkyKind::Full
                 };
-                [
+                let mut v: Vec<usize> = [
                     find(&UnitKind::Daylight {
                         window: *window,
                         direct: *direct,
@@ -373,7 +373,9 @@ impl Plan {
                 ]
                 .into_iter()
                 .flatten()
-                .collect()
+                .collect();
+                v.sort_unstable();
+                v
             }
             UnitKind::Product { grid } => {
                 let blinds = self.metrics.as_ref().is_some_and(|m| m.blinds);
