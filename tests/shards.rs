@@ -478,3 +478,58 @@ fn bad_shards_unknown_units_and_an_unwritable_cache_are_refused_and_nothing_is_w
         std::fs::set_permissions(&cache, std::fs::Permissions::from_mode(0o755)).unwrap();
     }
 }
+
+#[test]
+fn submit_slurm_dry_run_writes_an_array_and_a_gather_script() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(dir.path());
+    let o = daylight(
+        dir.path(),
+        &[
+            "submit",
+            "slurm",
+            "daylight.toml",
+            "--shards",
+            "4",
+            "--partition",
+            "compute",
+            "--time",
+            "00:30:00",
+            "--mem",
+            "4G",
+            "--cpus",
+            "2",
+            "--dry-run",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let slurm = dir.path().join("results/slurm");
+    let array = std::fs::read_to_string(slurm.join("shards.sbatch")).unwrap();
+    let gather = std::fs::read_to_string(slurm.join("gather.sbatch")).unwrap();
+    // The running binary and the config by their absolute paths.
+    let exe = std::fs::canonicalize(env!("CARGO_BIN_EXE_daylight")).unwrap();
+    let cfg = std::fs::canonicalize(&cfg).unwrap();
+    let (exe, cfg) = (exe.display(), cfg.display());
+    assert!(
+        array.contains(&format!("\nexec {exe} run --quiet --shard auto {cfg}\n")),
+        "{array}"
+    );
+    assert!(
+        gather.contains(&format!("\nexec {exe} run --quiet {cfg}\n")),
+        "{gather}"
+    );
+    for want in [
+        "#SBATCH --array=1-4\n",
+        "#SBATCH --partition=compute\n",
+        "#SBATCH --time=00:30:00\n",
+        "#SBATCH --mem=4G\n",
+        "#SBATCH --cpus-per-task=2\n",
+    ] {
+        assert!(array.contains(want), "{want:?} in {array}");
+    }
+    assert!(!gather.contains("--array"), "{gather}");
+    // Nothing was submitted, nothing computed.
+    assert_eq!(files_in(&dir.path().join("results")), ["slurm"]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(out.contains("--dependency=afterok:$id"), "{out}");
+}

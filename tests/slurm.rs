@@ -13,6 +13,8 @@ use std::process::Command;
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+use daylight::cluster::{JobId, Slurm};
+
 use crate::harness::stderr;
 use crate::shards::{assert_same_results, office, single_run, temporaries};
 
@@ -86,37 +88,20 @@ impl Cluster {
         })
     }
 
-    /// A Slurm client command against this cluster.
-    fn client(&self, program: &str, args: &[&str]) -> String {
-        let o = Command::new(program)
-            .args(args)
-            .env("SLURM_CONF", &self.conf)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{program} {args:?}: {}", stderr(&o));
-        String::from_utf8_lossy(&o.stdout).into_owned()
+    /// The library's client of this cluster.
+    fn slurm(&self) -> Slurm {
+        Slurm {
+            conf: Some(self.conf.clone()),
+        }
     }
 
-    /// Each job's (array task's) state: `JobState=` of `scontrol -o show job`.
+    /// Each job's (array task's) id and state.
     fn states(&self, id: &str) -> Vec<(String, String)> {
-        self.client("scontrol", &["-o", "show", "job", id])
-            .lines()
-            .filter(|l| !l.trim().is_empty())
-            .map(|l| {
-                let field = |k: &str| {
-                    l.split_whitespace()
-                        .find_map(|w| w.strip_prefix(k))
-                        .unwrap_or("")
-                        .to_string()
-                };
-                let task = field("ArrayTaskId=");
-                let job = if task.is_empty() {
-                    field("JobId=")
-                } else {
-                    format!("{}_{task}", field("ArrayJobId="))
-                };
-                (job, field("JobState="))
-            })
+        self.slurm()
+            .job_states(&JobId(id.to_string()))
+            .unwrap()
+            .into_iter()
+            .map(|(j, s)| (j.0, s))
             .collect()
     }
 
@@ -261,7 +246,7 @@ fn slurm_a_shard_cancelled_midway_and_resubmitted_gives_the_same_results() {
         );
         std::thread::sleep(Duration::from_millis(20));
     };
-    cluster.client("scancel", &[&victim]);
+    cluster.slurm().scancel(&JobId(victim.clone())).unwrap();
     let shards = cluster.wait(&array, LIMIT);
     let cancelled: Vec<_> = shards.iter().filter(|(_, s)| s != "COMPLETED").collect();
     eprintln!("cancelled {victim}: {shards:?}");
@@ -274,7 +259,7 @@ fn slurm_a_shard_cancelled_midway_and_resubmitted_gives_the_same_results() {
             g.iter().all(|(_, s)| s == "PENDING" || s == "CANCELLED"),
             "{g:?}"
         );
-        cluster.client("scancel", &[&gather]);
+        cluster.slurm().scancel(&JobId(gather.clone())).unwrap();
         assert!(!dir.path().join("results/desks.ill.mtx").exists());
     }
     // Submitted again: the finished shards' units are cached, the

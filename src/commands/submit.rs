@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context as _;
-use daylight::cluster::{Resources, SlurmJobs};
+use daylight::cluster::{Resources, Slurm, SlurmJobs};
 use daylight::Project;
 
 /// Arguments of `daylight submit`.
@@ -117,7 +117,7 @@ fn slurm(a: SlurmArgs, out: &mut dyn Write) -> anyhow::Result<()> {
         )?;
         return Ok(());
     }
-    let (s, ids) = jobs.submit()?;
+    let (s, ids) = jobs.submit(&Slurm::default())?;
     writeln!(
         out,
         "shards: job {} ({} tasks, {})",

@@ -1,5 +1,6 @@
 //! Batch schedulers, driven through their own commands: today Slurm
-//! (`sbatch`, `squeue`, `scontrol`, `scancel`).
+//! (`sbatch`, `scontrol`, `scancel`), against the cluster the environment
+//! names or a given `slurm.conf` ([`Slurm`]).
 //!
 //! A run in shards is two jobs: an array job of N tasks, each running one
 //! shard's command (`daylight run --shard auto CONFIG`, which reads its
@@ -209,16 +210,16 @@ impl SlurmJobs {
         Ok(scripts)
     }
 
-    /// Writes the scripts and submits them: the array, then the gather
-    /// with `--dependency=afterok:<array>`.
-    pub fn submit(&self) -> Result<(Scripts, Submitted), ClusterError> {
+    /// Writes the scripts and submits them to `slurm`: the array, then
+    /// the gather with `--dependency=afterok:<array>`.
+    pub fn submit(&self, slurm: &Slurm) -> Result<(Scripts, Submitted), ClusterError> {
         let scripts = self.write()?;
-        let array = sbatch(&scripts.array, None)?;
-        let gather = match sbatch(&scripts.gather, Some(&array)) {
+        let array = slurm.sbatch(&scripts.array, None)?;
+        let gather = match slurm.sbatch(&scripts.gather, Some(&array)) {
             Ok(g) => g,
             Err(e) => {
                 // No gather: the array alone would only fill the cache.
-                let _ = scancel(&array);
+                let _ = slurm.scancel(&array);
                 return Err(e);
             }
         };
@@ -226,13 +227,89 @@ impl SlurmJobs {
     }
 }
 
-/// Runs `program args`, returning its standard output.
-fn run(program: &str, args: &[String]) -> Result<String, ClusterError> {
+/// The Slurm cluster the client commands talk to: the one their
+/// environment names (`SLURM_CONF`, else /etc/slurm/slurm.conf), or the
+/// configuration file `conf` (a test cluster, tests/slurm/cluster.sh).
+#[derive(Clone, Debug, Default)]
+pub struct Slurm {
+    /// `SLURM_CONF` for the commands; `None` leaves the environment's.
+    pub conf: Option<PathBuf>,
+}
+
+impl Slurm {
+    /// Runs `program args` against this cluster, returning its standard
+    /// output.
+    fn run(&self, program: &str, args: &[String]) -> Result<String, ClusterError> {
+        run(program, args, self.conf.as_deref())
+    }
+
+    /// `sbatch --parsable [--dependency=afterok:AFTER] SCRIPT`: the job's id.
+    pub fn sbatch(&self, script: &Path, after: Option<&JobId>) -> Result<JobId, ClusterError> {
+        let mut args = vec!["--parsable".to_string()];
+        if let Some(a) = after {
+            args.push(format!("--dependency=afterok:{a}"));
+        }
+        args.push(script.display().to_string());
+        let out = self.run("sbatch", &args)?;
+        parse_job_id(&out).ok_or_else(|| ClusterError::Parse {
+            command: format!("sbatch {}", args.join(" ")),
+            output: out,
+        })
+    }
+
+    /// `scancel ID` (an array task: `ID_TASK`).
+    pub fn scancel(&self, id: &JobId) -> Result<(), ClusterError> {
+        self.run("scancel", std::slice::from_ref(&id.0)).map(|_| ())
+    }
+
+    /// A job's (or each of an array's tasks') id and state as Slurm names
+    /// it (`PENDING`, `RUNNING`, `COMPLETED`, `FAILED`, `CANCELLED`, ...),
+    /// from `scontrol -o show job` (which needs no accounting database;
+    /// Slurm keeps a finished job for `MinJobAge` seconds). An array's
+    /// tasks are `ARRAY_TASK`.
+    pub fn job_states(&self, id: &JobId) -> Result<Vec<(JobId, String)>, ClusterError> {
+        let out = self.run(
+            "scontrol",
+            &["-o".into(), "show".into(), "job".into(), id.0.clone()],
+        )?;
+        parse_job_states(&out).ok_or_else(|| ClusterError::Parse {
+            command: format!("scontrol -o show job {id}"),
+            output: out,
+        })
+    }
+}
+
+/// The ids and states of `scontrol -o show job`'s lines (one a job).
+pub fn parse_job_states(output: &str) -> Option<Vec<(JobId, String)>> {
+    let mut states = Vec::new();
+    for line in output.lines().filter(|l| !l.trim().is_empty()) {
+        let field = |key: &str| {
+            line.split_whitespace()
+                .find_map(|w| w.strip_prefix(key))
+                .map(str::to_string)
+        };
+        let job = match (field("ArrayJobId="), field("ArrayTaskId=")) {
+            (Some(a), Some(t)) => format!("{a}_{t}"),
+            _ => field("JobId=")?,
+        };
+        states.push((JobId(job), field("JobState=")?));
+    }
+    Some(states)
+}
+
+/// Runs `program args` (with `SLURM_CONF=conf` where given), returning its
+/// standard output.
+fn run(program: &str, args: &[String], conf: Option<&Path>) -> Result<String, ClusterError> {
     let command = std::iter::once(program.to_string())
         .chain(args.iter().map(|a| shell_quote(a)))
         .collect::<Vec<_>>()
         .join(" ");
-    let out = Command::new(program).args(args).output().map_err(|e| {
+    let mut cmd = Command::new(program);
+    cmd.args(args);
+    if let Some(c) = conf {
+        cmd.env("SLURM_CONF", c);
+    }
+    let out = cmd.output().map_err(|e| {
         if e.kind() == std::io::ErrorKind::NotFound {
             ClusterError::NotInstalled {
                 program: program.to_string(),
@@ -259,54 +336,6 @@ fn run(program: &str, args: &[String]) -> Result<String, ClusterError> {
 pub fn parse_job_id(output: &str) -> Option<JobId> {
     let id = output.trim().split(';').next()?.trim();
     (!id.is_empty() && id.chars().all(|c| c.is_ascii_digit())).then(|| JobId(id.to_string()))
-}
-
-/// `sbatch --parsable [--dependency=afterok:AFTER] SCRIPT`: the job's id.
-pub fn sbatch(script: &Path, after: Option<&JobId>) -> Result<JobId, ClusterError> {
-    let mut args = vec!["--parsable".to_string()];
-    if let Some(a) = after {
-        args.push(format!("--dependency=afterok:{a}"));
-    }
-    args.push(script.display().to_string());
-    let out = run("sbatch", &args)?;
-    parse_job_id(&out).ok_or_else(|| ClusterError::Parse {
-        command: format!("sbatch {}", args.join(" ")),
-        output: out,
-    })
-}
-
-/// `scancel ID` (an array task: `ID_TASK`).
-pub fn scancel(id: &JobId) -> Result<(), ClusterError> {
-    run("scancel", std::slice::from_ref(&id.0)).map(|_| ())
-}
-
-/// A job's (or each of an array's tasks') state as Slurm names it
-/// (`PENDING`, `RUNNING`, `COMPLETED`, `FAILED`, `CANCELLED`, ...), from
-/// `scontrol show job` (which needs no accounting database; Slurm keeps a
-/// finished job for `MinJobAge` seconds).
-pub fn job_states(id: &JobId) -> Result<Vec<(String, String)>, ClusterError> {
-    let out = run(
-        "scontrol",
-        &["-o".into(), "show".into(), "job".into(), id.0.clone()],
-    )?;
-    let mut states = Vec::new();
-    for line in out.lines().filter(|l| !l.trim().is_empty()) {
-        let field = |key: &str| {
-            line.split_whitespace()
-                .find_map(|w| w.strip_prefix(key))
-                .map(str::to_string)
-        };
-        let job = match (field("ArrayJobId="), field("ArrayTaskId=")) {
-            (Some(a), Some(t)) => format!("{a}_{t}"),
-            _ => field("JobId=").unwrap_or_default(),
-        };
-        let state = field("JobState=").ok_or_else(|| ClusterError::Parse {
-            command: format!("scontrol -o show job {id}"),
-            output: line.to_string(),
-        })?;
-        states.push((job, state));
-    }
-    Ok(states)
 }
 
 #[cfg(test)]
@@ -371,5 +400,32 @@ mod tests {
         assert_eq!(shell_quote("a b"), "'a b'");
         assert_eq!(shell_quote("it's"), "'it'\\''s'");
         assert_eq!(shell_quote("/x/y.toml"), "/x/y.toml");
+    }
+
+    #[test]
+    fn job_states_of_an_array_and_a_job() {
+        let out = "JobId=8 ArrayJobId=7 ArrayTaskId=2 JobName=d JobState=RUNNING Reason=None\n\
+                   JobId=9 JobName=g UserId=root(0) JobState=PENDING Reason=Dependency\n";
+        assert_eq!(
+            parse_job_states(out).unwrap(),
+            [
+                (JobId("7_2".into()), "RUNNING".to_string()),
+                (JobId("9".into()), "PENDING".to_string())
+            ]
+        );
+        assert_eq!(parse_job_states("JobId=3 Name=x\n"), None);
+    }
+
+    #[test]
+    fn a_missing_command_is_named() {
+        let e = run("daylight-no-such-sbatch", &[], None).unwrap_err();
+        assert!(matches!(e, ClusterError::NotInstalled { .. }), "{e}");
+        assert!(
+            e.to_string()
+                .starts_with("daylight-no-such-sbatch: not found"),
+            "{e}"
+        );
+        let e = run("false", &[], None).unwrap_err();
+        assert!(matches!(e, ClusterError::Failed { status: 1, .. }), "{e}");
     }
 }

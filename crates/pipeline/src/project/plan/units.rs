@@ -52,9 +52,13 @@ const TRACE_S_PER_SENDER: f64 = 1e-5;
 /// weighted for every sun (trace's sun.rs).
 const SUN_BSDF_EVALS_PER_SECOND: f64 = 5e7;
 
-/// Estimated seconds of tracing `paths` paths from `senders` senders.
-fn trace_cost(paths: f64, senders: usize) -> f64 {
-    paths / PATHS_PER_SECOND + senders as f64 * TRACE_S_PER_SENDER
+/// Estimated seconds of tracing `paths` paths of at most `bounces`
+/// bounces from `senders` senders: a path's cost grows with its bounces,
+/// less than in proportion (Russian roulette and the weight limit end
+/// most paths early): (2 + bounces) / 6 of a four-bounce path's.
+fn trace_cost(paths: f64, bounces: u32, senders: usize) -> f64 {
+    paths / PATHS_PER_SECOND * (2.0 + f64::from(bounces)) / 6.0
+        + senders as f64 * TRACE_S_PER_SENDER
 }
 
 /// Estimated seconds of an `m x k` by `k x n` RGB product on the CPU.
@@ -268,7 +272,7 @@ impl Builder<'_> {
                         &dc_prefix,
                         &[range.as_bytes(), param_text.as_bytes()],
                         what("DC"),
-                        trace_cost(paths, end - start),
+                        trace_cost(paths, gp.bounces, end - start),
                         paths as u64,
                     );
                     continue;
@@ -286,7 +290,7 @@ impl Builder<'_> {
                         window_text.as_bytes(),
                     ],
                     what("V"),
-                    trace_cost(paths, end - start),
+                    trace_cost(paths, gp.bounces, end - start),
                     paths as u64,
                 );
                 if five {
@@ -303,7 +307,7 @@ impl Builder<'_> {
                             window_text.as_bytes(),
                         ],
                         format!("Vd {} {start}..{end}: black room, one bounce", g.name),
-                        trace_cost(paths / 4.0, end - start),
+                        trace_cost(paths / 4.0, 4, end - start),
                         paths as u64,
                     );
                     push_traced(
@@ -359,7 +363,11 @@ impl Builder<'_> {
                     dparams.samples,
                     dparams.bounces
                 ),
-                FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND,
+                trace_cost(
+                    FULL_BASIS_PATCHES as f64 * dparams.samples as f64,
+                    dparams.bounces,
+                    0,
+                ),
                 FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
             );
             if five {
@@ -371,7 +379,11 @@ impl Builder<'_> {
                     &hasher(&[]),
                     &[b"dd v1", &scene_bytes, text.as_bytes()],
                     format!("Dd {}: black outside", w.window.name()),
-                    FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / PATHS_PER_SECOND / 4.0,
+                    trace_cost(
+                        FULL_BASIS_PATCHES as f64 * dparams.samples as f64 / 4.0,
+                        4,
+                        0,
+                    ),
                     FULL_BASIS_PATCHES as u64 * u64::from(dparams.samples),
                 );
             }
