@@ -533,3 +533,32 @@ fn submit_slurm_dry_run_writes_an_array_and_a_gather_script() {
     let out = String::from_utf8(o.stdout).unwrap();
     assert!(out.contains("--dependency=afterok:$id"), "{out}");
 }
+
+/// `--unit` of a D . S: its factors (D, S) are computed and cached on the
+/// way, and the file is the whole run's, byte for byte.
+#[test]
+fn a_daylight_sky_unit_alone_computes_its_factors_and_equals_the_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(dir.path());
+    let reference = single_run(&cfg);
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let json = plan.plan_json();
+    let ds = json.units.iter().find(|u| u.kind == "ds").unwrap();
+    let o = daylight(
+        dir.path(),
+        &["run", "-q", "--unit", &ds.key[..10], cfg.to_str().unwrap()],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cache = dir.path().join("results/cache");
+    let mut want: Vec<String> = std::iter::once(ds)
+        .chain(json.units.iter().filter(|u| ds.inputs.contains(&u.key)))
+        .map(|u| format!("{}-{}.mtx", u.kind, u.key))
+        .collect();
+    want.sort();
+    assert_eq!(files_in(&cache), want);
+    let name = format!("ds-{}.mtx", ds.key);
+    assert_eq!(
+        std::fs::read(cache.join(&name)).unwrap(),
+        std::fs::read(reference.join("cache").join(&name)).unwrap()
+    );
+}
