@@ -5,7 +5,7 @@
 //!
 //! | module | what it offers |
 //! |---|---|
-//! | [`project`] | a project from its config file: [`Project::from_config`], [`project::Plan`] (the work units, cached or not, with estimates), [`project::Plan::run`] with an [`project::Observer`] for progress |
+//! | [`project`] | a project from its config file: [`Project::from_config`], [`project::Plan`] (the work units, cached or not, with estimates), [`project::Plan::run`] with an [`project::Observer`] for progress; its units as data ([`project::Plan::plan_json`]) and in shards on a shared cache ([`project::Plan::run_shard`]) |
 //! | [`matrices`] | what `daylight matrix dc\|view\|daylight\|sun` does: coefficient matrices traced from sensors or a view |
 //! | [`backend`] | the one place that picks the GPU or the CPU: [`backend::Engines`] (products, tracer and one shared device), the `auto` policy |
 //! | [`sky`] | weather files (EPW, .wea, TMY3) and Perez sky matrices, as gendaymtx |

@@ -18,7 +18,9 @@
 //! plan says which method and which matrices, and why; night hours are
 //! skipped by the product; every matrix is cached under the hash of what
 //! it depends on, so changing only the weather re-runs only the sky and
-//! the products.
+//! the products. The units that depend on no other may run anywhere, in
+//! shards that share the cache ([`Plan::run_shard`], [`Plan::run_unit`],
+//! [`Plan::plan_json`]; docs/cluster.md).
 
 pub mod config;
 mod honeybee;
