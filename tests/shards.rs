@@ -562,3 +562,29 @@ fn a_daylight_sky_unit_alone_computes_its_factors_and_equals_the_runs() {
         std::fs::read(reference.join("cache").join(&name)).unwrap()
     );
 }
+
+/// The results folder's lock names its host: a lock of another host
+/// (a gather on a shared file system) is not taken over, one of this
+/// host whose process is gone is.
+#[test]
+fn a_results_lock_of_another_host_holds_and_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = office(dir.path());
+    let results = dir.path().join("results");
+    std::fs::create_dir_all(&results).unwrap();
+    let lock = results.join(".daylight.lock");
+    std::fs::write(&lock, "4194303999 some-other-host\n").unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("another daylight run (process 4194303999 on some-other-host)"),
+        "{err}"
+    );
+    assert!(!results.join("desks.ill.mtx").exists());
+    let host = daylight::files::host_name();
+    std::fs::write(&lock, format!("4194303999 {host}\n")).unwrap();
+    let o = daylight(dir.path(), &["run", "-q", cfg.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!lock.exists());
+}

@@ -165,6 +165,46 @@ impl Cluster {
     }
 }
 
+impl Cluster {
+    /// Stops the cluster and checks that its daemons are gone and its
+    /// runtime files removed.
+    fn stop_and_check(self) {
+        let pids: Vec<u32> = ["munged", "slurmctld", "slurmd"]
+            .iter()
+            .map(|d| {
+                std::fs::read_to_string(self.dir.path().join(format!("{d}.pid")))
+                    .unwrap_or_else(|e| panic!("{d}.pid: {e}"))
+                    .trim()
+                    .parse()
+                    .unwrap()
+            })
+            .collect();
+        let o = Command::new("bash")
+            .arg(script())
+            .arg("stop")
+            .arg(self.dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "cluster.sh stop: {}", stderr(&o));
+        for p in pids {
+            assert!(
+                !Path::new(&format!("/proc/{p}")).exists(),
+                "process {p} still runs"
+            );
+        }
+        for d in [
+            "state",
+            "spool",
+            "munge",
+            "munged.pid",
+            "slurmctld.pid",
+            "slurmd.pid",
+        ] {
+            assert!(!self.dir.path().join(d).exists(), "{d} left");
+        }
+    }
+}
+
 impl Drop for Cluster {
     fn drop(&mut self) {
         let _ = Command::new("bash")
@@ -217,6 +257,7 @@ fn slurm_four_shards_and_a_gather_give_the_single_runs_results_byte_for_byte() {
     assert_completed(&shards, &cfg);
     assert_same_results(&dir.path().join("results"), &reference);
     assert!(temporaries(dir.path()).is_empty());
+    cluster.stop_and_check();
 }
 
 #[test]

@@ -102,12 +102,14 @@ pub enum ProjectError {
         message: String,
     },
     /// Another run holds the results folder.
-    #[error("{path}: another daylight run (process {pid}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
+    #[error("{path}: another daylight run (process {pid} on {host}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
     Busy {
         /// The lock file.
         path: PathBuf,
         /// The process holding it.
         pid: u32,
+        /// The host it runs on.
+        host: String,
     },
     /// The observer asked the run to stop (Ctrl-C): the unit in flight
     /// was finished or dropped, nothing was published.

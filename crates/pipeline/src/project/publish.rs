@@ -136,9 +136,13 @@ impl Drop for Results {
     }
 }
 
-/// Creates the lock file with this process's id; a lock left by a process
-/// that no longer runs is taken over.
+/// Creates the lock file with this process's id and host (`PID HOST`); a
+/// lock left by a process of this host that no longer runs is taken over.
+/// A lock of another host (the results folder on a shared file system)
+/// cannot be checked from here: it holds until removed. A lock of an
+/// older version (`PID` alone) is this host's.
 fn take_lock(lock: &Path) -> Result<(), ProjectError> {
+    let here = crate::files::host_name();
     for _ in 0..2 {
         match fs::OpenOptions::new()
             .write(true)
@@ -146,18 +150,20 @@ fn take_lock(lock: &Path) -> Result<(), ProjectError> {
             .open(lock)
         {
             Ok(mut f) => {
-                let _ = writeln!(f, "{}", std::process::id());
+                let _ = writeln!(f, "{} {here}", std::process::id());
                 return Ok(());
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let pid = fs::read_to_string(lock)
-                    .ok()
-                    .and_then(|t| t.trim().parse::<u32>().ok());
+                let text = fs::read_to_string(lock).unwrap_or_default();
+                let mut words = text.split_whitespace();
+                let pid = words.next().and_then(|w| w.parse::<u32>().ok());
+                let host = words.next().unwrap_or(&here).to_string();
                 match pid {
-                    Some(pid) if alive(pid) => {
+                    Some(pid) if host != here || alive(pid) => {
                         return Err(ProjectError::Busy {
                             path: lock.to_path_buf(),
                             pid,
+                            host,
                         })
                     }
                     // Stale: its process is gone (or it never wrote one).
@@ -172,6 +178,7 @@ fn take_lock(lock: &Path) -> Result<(), ProjectError> {
     Err(ProjectError::Busy {
         path: lock.to_path_buf(),
         pid: 0,
+        host: here,
     })
 }
 
