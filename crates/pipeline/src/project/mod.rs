@@ -18,7 +18,9 @@
 //! plan says which method and which matrices, and why; night hours are
 //! skipped by the product; every matrix is cached under the hash of what
 //! it depends on, so changing only the weather re-runs only the sky and
-//! the products.
+//! the products. The units that depend on no other may run anywhere, in
+//! shards that share the cache ([`Plan::run_shard`], [`Plan::run_unit`],
+//! [`Plan::plan_json`]; docs/cluster.md).
 
 pub mod config;
 mod honeybee;
@@ -28,6 +30,7 @@ mod publish;
 mod rays;
 mod report;
 mod run;
+mod shard;
 mod views;
 
 use std::path::{Path, PathBuf};
@@ -37,6 +40,10 @@ pub use plan::{
     PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind, ViewBlocks,
 };
 pub use run::{Observer, SensorBlock, StageReport, Summary};
+pub use shard::{
+    is_independent, kind_name, KindStatus, PlanJson, Shard, ShardError, ShardSummary, Speedup,
+    UnitJson, PLAN_JSON_VERSION,
+};
 
 /// Errors of a project: each names the file (and key or line) involved.
 #[derive(Debug, thiserror::Error)]
@@ -112,17 +119,22 @@ pub enum ProjectError {
         value: f32,
     },
     /// Another run holds the results folder.
-    #[error("{path}: another daylight run (process {pid}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
+    #[error("{path}: another daylight run (process {pid} on {host}) is writing this results folder; wait for it, or remove the lock file if that process is gone")]
     Busy {
         /// The lock file.
         path: PathBuf,
         /// The process holding it.
         pid: u32,
+        /// The host it runs on.
+        host: String,
     },
     /// The observer asked the run to stop (Ctrl-C): the unit in flight
     /// was finished or dropped, nothing was published.
     #[error("interrupted: the finished units are cached, no results were published")]
     Cancelled,
+    /// A shard, a unit key or a shard's cache folder.
+    #[error(transparent)]
+    Shard(#[from] ShardError),
     /// Writing results.
     #[error("{path}: {source}")]
     Io {

@@ -10,7 +10,8 @@
 //! else (roll forward). `.daylight-outputs` lists the files of the run
 //! that published last, so the outputs of an earlier run that this one
 //! does not write (a renamed grid, fewer images) are removed: the folder
-//! never mixes two runs' files.
+//! never mixes two runs' files. The shards of a run (`daylight run
+//! --shard`) write only the cache and never open this folder.
 
 use std::fs;
 use std::io::Write as _;
@@ -56,9 +57,12 @@ impl Results {
         if r.staging.exists() {
             fs::remove_dir_all(&r.staging).map_err(io_err(&r.staging))?;
         }
-        for d in [dir, cache] {
-            remove_temporaries(d)?;
-        }
+        // The results folder is this run's alone (the lock): any
+        // temporary there is a killed run's. The cache is shared with the
+        // shards of a run (other processes, other hosts): only the stale
+        // temporaries go (crate::files::remove_stale_temporaries).
+        remove_temporaries(dir)?;
+        crate::files::remove_stale_temporaries(cache, crate::files::STALE_AFTER)?;
         fs::create_dir_all(&r.staging).map_err(io_err(&r.staging))?;
         Ok(r)
     }
@@ -132,9 +136,13 @@ impl Drop for Results {
     }
 }
 
-/// Creates the lock file with this process's id; a lock left by a process
-/// that no longer runs is taken over.
+/// Creates the lock file with this process's id and host (`PID HOST`); a
+/// lock left by a process of this host that no longer runs is taken over.
+/// A lock of another host (the results folder on a shared file system)
+/// cannot be checked from here: it holds until removed. A lock of an
+/// older version (`PID` alone) is this host's.
 fn take_lock(lock: &Path) -> Result<(), ProjectError> {
+    let here = crate::files::host_name();
     for _ in 0..2 {
         match fs::OpenOptions::new()
             .write(true)
@@ -142,18 +150,20 @@ fn take_lock(lock: &Path) -> Result<(), ProjectError> {
             .open(lock)
         {
             Ok(mut f) => {
-                let _ = writeln!(f, "{}", std::process::id());
+                let _ = writeln!(f, "{} {here}", std::process::id());
                 return Ok(());
             }
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                let pid = fs::read_to_string(lock)
-                    .ok()
-                    .and_then(|t| t.trim().parse::<u32>().ok());
+                let text = fs::read_to_string(lock).unwrap_or_default();
+                let mut words = text.split_whitespace();
+                let pid = words.next().and_then(|w| w.parse::<u32>().ok());
+                let host = words.next().unwrap_or(&here).to_string();
                 match pid {
-                    Some(pid) if alive(pid) => {
+                    Some(pid) if host != here || alive(pid) => {
                         return Err(ProjectError::Busy {
                             path: lock.to_path_buf(),
                             pid,
+                            host,
                         })
                     }
                     // Stale: its process is gone (or it never wrote one).
@@ -168,6 +178,7 @@ fn take_lock(lock: &Path) -> Result<(), ProjectError> {
     Err(ProjectError::Busy {
         path: lock.to_path_buf(),
         pid: 0,
+        host: here,
     })
 }
 
@@ -179,8 +190,7 @@ fn alive(pid: u32) -> bool {
         // process is not a live holder; a second run in one process is.
         return true;
     }
-    let proc = Path::new("/proc");
-    !proc.exists() || proc.join(pid.to_string()).exists()
+    crate::files::process_alive(pid)
 }
 
 /// Removes the `.daylight-*.tmp` files a killed writer left in `dir`.
@@ -191,7 +201,7 @@ fn remove_temporaries(dir: &Path) -> Result<(), ProjectError> {
     for e in entries.flatten() {
         let name = e.file_name();
         let name = name.to_string_lossy();
-        if name.starts_with(".daylight-") && name.ends_with(".tmp") {
+        if crate::files::is_temporary(&name) {
             let p = e.path();
             fs::remove_file(&p).map_err(io_err(&p))?;
         }
