@@ -35,7 +35,9 @@
 #        6 of them differ from daylight's list each way, all grazing the
 #        window, where both give no light.)
 #   view rfluxmtx -ab 4 -ad 256 -lw 1e-4 -c 16 (vwrays -c 16 -pj .7)
-# KEEP=dir keeps the intermediate matrices there.
+# KEEP=dir keeps the intermediate matrices there. Radiance's five-phase
+# pictures of the VIEW_HOURS, kept as fixtures with evalglare's numbers,
+# are make_view5.sh's (the same recipe and settings, written as images).
 set -eu
 for t in oconv rfluxmtx rtrace vwrays gendaymtx dctimestep rcalc cnt xform genbox; do
     command -v "$t" > /dev/null || { echo "$0: $t not on PATH: put Radiance on PATH first (docs/radiance.md)" >&2; exit 1; }
