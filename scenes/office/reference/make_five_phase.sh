@@ -230,7 +230,13 @@ while read -r rec p dx dy dz r g b; do
     (cd .. && vwrays -ff $RES -vf occupant.vf | nice rtrace -h -ff -ab 0 -dj 0 -dc 1 -dt 0 -lw 1e-6 -n 2 $(vwrays -d $RES -vf occupant.vf) "$T/sunv.oct") > "$T/sunv.flt"
     "$PY" - "$T/sunv.flt" "$rec" "$r" "$g" "$b" >> "$T/view_cds.txt" <<'PY'
 import sys, numpy as np
-v = np.fromfile(sys.argv[1], dtype=np.float32).reshape(-1, 3)
+raw = open(sys.argv[1], "rb").read()
+# rtrace given -x and -y writes the resolution string first (view5.csv was
+# made before this was skipped: its 24 bytes read as two pixels of about
+# 1e-19, the sun term's mean 4096 / 4098 of this one's).
+if raw.startswith(b"-Y"):
+    raw = raw[raw.index(b"\n") + 1:]
+v = np.frombuffer(raw, dtype=np.float32).reshape(-1, 3)
 rgb = np.array([float(x) for x in sys.argv[3:6]])
 # one pixel-mean luminance of the sun term for this hour
 print(sys.argv[2], ((v * rgb) @ (np.array([0.265, 0.670, 0.065]) * 179.0)).mean())

@@ -15,7 +15,10 @@
 #        -pj .7, averaged per pixel; make_five_phase.sh's view5.csv traces
 #        pixel centres) with that hour's MF:6 sun as a light of radiance 1
 #        (0.533 degrees), the real materials and the BSDF window, times the
-#        hour's Ssun value
+#        hour's Ssun value; every hour's sun, also one behind the window's
+#        plane, which daylight leaves out (benches/results/view_full_size.md:
+#        Radiance lights the window's pixels for it; none of the default
+#        hours has one)
 #   dctimestep for the two matrix chains, the sum per pixel with numpy.
 # The skies are made from the hours' lines of the Oakland year's .wea
 # (epw2wea), so every product has one column per hour.
