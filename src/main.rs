@@ -50,6 +50,8 @@ enum Command {
     Report(commands::report::Args),
     /// Studies: what accuracy costs in time (`daylight study accuracy CONFIG`).
     Study(commands::study::Args),
+    /// A local web page of a results folder: plans, temporal maps, images.
+    View(commands::view::Args),
 }
 
 fn main() {
@@ -89,6 +91,7 @@ fn dispatch(command: Command, out: &mut dyn Write) -> anyhow::Result<()> {
         Command::Glare(a) => commands::glare::run(a, out),
         Command::Report(a) => commands::report::run(a, out),
         Command::Study(a) => commands::study::run(a, out),
+        Command::View(a) => commands::view::run(a, out),
     }
 }
 

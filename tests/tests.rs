@@ -42,3 +42,5 @@ mod compliance;
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).
 mod fuzz_corpus;
+// `daylight view` in a headless chromium, its bind warning and Ctrl-C (issue 18).
+mod viewer;

@@ -12,3 +12,4 @@ pub mod scene;
 pub mod sky;
 pub mod study;
 pub mod timestep;
+pub mod view;

@@ -18,6 +18,7 @@
 //! | [`study`] | what accuracy costs in time |
 //! | [`images`] | luminance images out (.hdr, .exr) |
 //! | [`bench`] | the products' benchmark harness |
+//! | [`viewer`] | `daylight view`: the local web viewer of a results folder |
 //! | `gpu` | the wgpu device and kernels (feature `gpu`, on by default) |
 //!
 //! Without the default `gpu` feature (`default-features = false`) nothing
@@ -54,3 +55,5 @@ pub use daylight_sky as sky;
 pub use daylight_study as study;
 /// Contribution tracing: the CPU engine and (feature `gpu`) the WGSL one.
 pub use daylight_trace as trace;
+/// The local web viewer of a results folder (`daylight view`).
+pub use daylight_viewer as viewer;
