@@ -337,9 +337,10 @@ impl Browser {
         })
     }
 
-    /// The page target's protocol connection, at `url` once its first
-    /// picture is drawn, and the page's time to it (ms from navigation).
-    fn open(&self, url: &str) -> (Cdp, f64) {
+    /// The page target's protocol connection, at `url` once everything is
+    /// drawn, and the page's times (ms from navigation) to its first
+    /// picture (the plan) and to every picture drawn.
+    fn open(&self, url: &str) -> (Cdp, f64, f64) {
         let port = &self.port;
         let mut s = TcpStream::connect(port).unwrap();
         s.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
@@ -390,7 +391,8 @@ impl Browser {
             Duration::from_secs(60),
         );
         let first = cdp.eval("window.firstPicture").as_f64().unwrap();
-        (cdp, first)
+        let all = cdp.eval("window.allDrawn").as_f64().unwrap();
+        (cdp, first, all)
     }
 }
 
@@ -411,8 +413,11 @@ fn view_in_a_headless_browser() {
     let v = view(&[results.to_str().unwrap(), "--port", "0"]);
     // 21 March 12:30, the hour of the first image.
     let march = row(31 + 28 + 20, 12);
-    let (mut cdp, first) = browser.open(&format!("{}#hour={march}", v.url));
-    eprintln!("daylight view, office results (140 sensors, 3 images): first picture {first:.0} ms after navigation");
+    let (mut cdp, first, all) = browser.open(&format!("{}#hour={march}", v.url));
+    eprintln!(
+        "daylight view, office results (140 sensors, 3 images): first picture (the plan) \
+         {first:.0} ms after navigation, everything drawn {all:.0} ms"
+    );
     let shot1 = cdp.screenshot();
     let (plan, legend, year, picture) = (
         rect(&mut cdp, "plan"),
@@ -523,6 +528,9 @@ fn synthetic(dir: &Path, side: usize, res: usize, images: usize) {
     )
     .unwrap();
     let mut row = vec![0u8; 4 * n];
+    let fall: Vec<f32> = (0..n)
+        .map(|i| 6000.0 * (-3.0 * (i / side) as f32 / side as f32).exp())
+        .collect();
     for h in 0..8760 {
         let hod = h % 24;
         let sun = if (6..19).contains(&hod) {
@@ -531,10 +539,8 @@ fn synthetic(dir: &Path, side: usize, res: usize, images: usize) {
             0.0
         };
         let season = 1.0 + 0.5 * (std::f32::consts::TAU * (h / 24) as f32 / 365.0).cos();
-        for (i, c) in row.chunks_exact_mut(4).enumerate() {
-            let depth = (i / side) as f32 / side as f32;
-            let v = sun * season * 6000.0 * (-3.0 * depth).exp();
-            c.copy_from_slice(&v.to_le_bytes());
+        for (c, f) in row.chunks_exact_mut(4).zip(&fall) {
+            c.copy_from_slice(&(sun * season * f).to_le_bytes());
         }
         f.write_all(&row).unwrap();
     }
@@ -590,10 +596,11 @@ fn view_of_large_results_in_a_headless_browser() {
     let v = view(&[dir.path().to_str().unwrap(), "--port", "0"]);
     let up = t.elapsed().as_secs_f64() * 1000.0;
     // 1 January 12:30 (the first image's hour is 06:30; this one has one too).
-    let (mut cdp, first) = browser.open(&format!("{}#hour=12", v.url));
+    let (mut cdp, first, all) = browser.open(&format!("{}#hour=12", v.url));
     eprintln!(
         "daylight view, 10,000 sensors x 8760 hours and 4380 images of 1000 x 1000: \
-         server up {up:.0} ms, first picture {first:.0} ms after navigation"
+         server up {up:.0} ms, first picture (the plan) {first:.0} ms after navigation, \
+         everything drawn (the year's pass over 350 MB included) {all:.0} ms"
     );
     let note = cdp.eval("document.getElementById('view-note').textContent");
     assert!(

@@ -488,15 +488,19 @@ impl Folder {
                 udi_low: 100.0,
                 udi_high: 3000.0,
             });
-        // Views: images by name, each matched to its row.
+        // Views: images by name, each matched to its row (the first row of
+        // its month, day and clock hour).
+        let mut row_of = std::collections::HashMap::new();
+        for i in (0..hours.len()).rev() {
+            row_of.insert(
+                (hours.month[i], hours.day[i], hours.hour[i].floor() as u8),
+                i,
+            );
+        }
         let mut views: BTreeMap<String, Vec<Image>> = BTreeMap::new();
         for n in &names {
             if let Some((view, [month, day, hour, minute])) = image_name(n) {
-                let row = (0..hours.len()).find(|&i| {
-                    hours.month[i] == month
-                        && hours.day[i] == day
-                        && hours.hour[i].floor() as u8 == hour
-                });
+                let row = row_of.get(&(month, day, hour)).copied();
                 views.entry(view).or_default().push(Image {
                     file: n.clone(),
                     row,

@@ -449,7 +449,11 @@ function update(full) {
   writeHash();
   $("when").textContent = label(S.hour);
   busy = busy.then(async () => {
-    const jobs = [drawPlan(), drawSensor(), drawPicture()];
+    const plan = drawPlan().then(() => {
+      // The first picture is on screen: the time it took, for the record.
+      if (window.firstPicture == null) window.firstPicture = performance.now();
+    });
+    const jobs = [plan, drawSensor(), drawPicture()];
     if (full) jobs.push(drawYear());
     await Promise.all(jobs);
     if (!full && S.yearDrawn) await drawYear();
@@ -554,8 +558,8 @@ async function main() {
   drawStrips();
   drawDgp();
   await update(true);
-  // The first picture is on screen: for tests and the time it took.
-  window.firstPicture = performance.now();
+  // Everything is drawn: for tests.
+  window.allDrawn = performance.now();
   document.body.dataset.ready = "1";
 }
 main().catch((e) => reportError("error: " + e.message));
