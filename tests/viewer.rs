@@ -60,6 +60,14 @@ fn view(args: &[&str]) -> View {
     View { child, url, stdout }
 }
 
+impl Drop for View {
+    /// A test that failed leaves no server behind.
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
 impl View {
     /// Ctrl-C: SIGINT, then the exit status and the rest of its output.
     fn interrupt(mut self) -> (std::process::ExitStatus, String, String) {
@@ -492,6 +500,59 @@ fn view_in_a_headless_browser() {
     let shot3 = cdp.screenshot();
     let sp = pixels(&shot3, rect(&mut cdp, "sensor"));
     assert!(distinct(&sp) > 20, "sensor map: {} colours", distinct(&sp));
+    // The page's DA, cDA and UDI (the server's pass over the .ill.mtx,
+    // occupancy from the run's notes) against the run's own
+    // metrics/desks.csv (daylight_metrics), percent to two decimals.
+    let page = cdp.eval(
+        "metricValues(0).then(m => [m.da, m.cda, m.udi_below, m.udi_within, m.udi_above].map(a => Array.from(a)))",
+    );
+    let table = std::fs::read_to_string(results.join("metrics/desks.csv")).unwrap();
+    let mut lines = table.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 140);
+    for (k, name) in [
+        "da_pct",
+        "cda_pct",
+        "udi_below_pct",
+        "udi_within_pct",
+        "udi_above_pct",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let c = head.iter().position(|h| h == name).unwrap();
+        for (i, r) in rows.iter().enumerate() {
+            let want: f64 = r[c].parse().unwrap();
+            let got = 100.0 * page[k][i].as_f64().unwrap();
+            assert!(
+                (got - want).abs() < 0.006,
+                "{name} of sensor {i}: page {got}, run {want}"
+            );
+        }
+    }
+    // Live re-thresholding: the plan in DA, then DA at 1000 lux instead
+    // of 300: the plan and the year's map change.
+    cdp.eval(
+        "(() => { const m = document.getElementById('mode'); m.value = 'da'; \
+         m.dispatchEvent(new Event('change')); return busy.then(() => true); })()",
+    );
+    let shot4 = cdp.screenshot();
+    cdp.eval(
+        "(() => { const e = document.getElementById('da'); e.value = '1000'; \
+         e.dispatchEvent(new Event('input')); return true; })()",
+    );
+    cdp.wait_for("S.da === 1000", Duration::from_secs(20));
+    cdp.eval("busy.then(() => true)");
+    let shot5 = cdp.screenshot();
+    assert!(
+        differing(&shot4, &shot5, plan) > 1000,
+        "DA at 1000 lux: the plan is the same"
+    );
+    assert!(
+        differing(&shot4, &shot5, year) > 1000,
+        "DA at 1000 lux: the year is the same"
+    );
     let title = cdp.eval("document.title");
     assert_eq!(title, "daylight view");
     // Events that arrived after the last reply.
