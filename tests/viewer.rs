@@ -470,6 +470,11 @@ fn view_in_a_headless_browser() {
         "{note}"
     );
     assert!(distinct(&pixels(&shot1, picture)) > 10);
+    // Its glare, evaluated by the server as evalglare does.
+    cdp.wait_for(
+        "document.getElementById('view-note').textContent.includes('DGP')",
+        Duration::from_secs(30),
+    );
     // Click 21 June 9:00 on the temporal map (day 171 from 0, two pixels a
     // day after a 12-pixel axis, four a hour).
     let june = row(31 + 28 + 31 + 30 + 31 + 20, 9);
@@ -616,7 +621,11 @@ fn synthetic(dir: &Path, side: usize, res: usize, images: usize) {
         );
     }
     std::fs::write(dir.join("metrics/big.csv"), csv).unwrap();
-    let mut img = daylight_metrics::hdr::HdrImage::new(res, res, None);
+    let view = daylight_scene::view::View::from_args(
+        "-vta -vp 3 -1 1.2 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180",
+    )
+    .unwrap();
+    let mut img = daylight_metrics::hdr::HdrImage::new(res, res, Some(view));
     for (i, p) in img.pixels.iter_mut().enumerate() {
         let (x, y) = ((i % res) as f32 / res as f32, (i / res) as f32 / res as f32);
         *p = [10.0 * x * y, 5.0 * x, 2.0 * y];

@@ -13,6 +13,7 @@
 //! | `GET /api/{side}/grid/{grid}/share?lux=L` | per row the share of the grid (by area) at or above `L`, then per row the largest value: 2 x rows f32, computed in one pass and kept |
 //! | `GET /api/{side}/grid/{grid}/metrics?da=&low=&high=` | per sensor DA, cDA, UDI below / within / above over the occupied rows (else the lit ones): 5 x sensors f32, one pass, kept |
 //! | `GET /api/{side}/image/{file}` | a view's image as luminance: u32 width, u32 height, then cd/m2 f32 from the top scanline |
+//! | `GET /api/{side}/glare/{file}` | the image's glare as evalglare evaluates it (daylight_metrics' defaults, the view from its header): JSON DGP, Ev and the sources' centroids (pixels from the top left), sizes, luminances and solid angles; kept |
 //! | `GET /files/{side}/{path}` | a file of the folder as it is (CSV, report), never outside it |
 //!
 //! `side` is 0 for the folder viewed and 1 for the one it is compared with.

@@ -47,6 +47,8 @@ struct Side {
     folder: Folder,
     /// The bytes sent for each key.
     cache: Mutex<HashMap<Key, Arc<Vec<u8>>>>,
+    /// The glare of each image evaluated so far (JSON).
+    glare: Mutex<HashMap<String, Arc<Vec<u8>>>>,
 }
 
 impl Side {
@@ -95,6 +97,7 @@ impl Viewer {
                 .map(|folder| Side {
                     folder,
                     cache: Mutex::new(HashMap::new()),
+                    glare: Mutex::new(HashMap::new()),
                 })
                 .collect(),
             index,
@@ -327,6 +330,59 @@ async fn image(State(app): State<Arc<App>>, Path((si, file)): Path<(usize, Strin
     .await
 }
 
+/// The glare of an image as evalglare evaluates it (daylight_metrics'
+/// defaults: sources above 2000 cd/m2, the view from the image's header):
+/// JSON `{dgp, ev, sources: [{x, y, pixels, luminance, omega}]}`, `x`
+/// and `y` the centroid in pixels from the left and the top.
+async fn glare(State(app): State<Arc<App>>, Path((si, file)): Path<(usize, String)>) -> Response {
+    let r = tokio::task::spawn_blocking(move || -> Result<Arc<Vec<u8>>, ViewerError> {
+        let s = side(&app, si)?;
+        if s.folder.image(&file).is_none() {
+            return Err(ViewerError::NotFound(format!("image {file}")));
+        }
+        if let Some(b) = s.glare.lock().expect("not poisoned").get(&file) {
+            return Ok(b.clone());
+        }
+        let path = s.folder.root().join(&file);
+        let bad = |e: daylight_metrics::MetricsError| ViewerError::Format {
+            path: path.clone(),
+            message: e.to_string(),
+        };
+        let img = daylight_metrics::hdr::HdrImage::read(&path).map_err(bad)?;
+        let g = daylight_metrics::glare::evaluate_image(
+            &img,
+            None,
+            &daylight_metrics::glare::GlareOptions::default(),
+        )
+        .map_err(bad)?;
+        let json = serde_json::json!({
+            "dgp": g.dgp,
+            "ev": g.ev,
+            "sources": g.sources.iter().map(|s| serde_json::json!({
+                "x": s.x, "y": s.y, "pixels": s.pixels,
+                "luminance": s.luminance, "omega": s.omega,
+            })).collect::<Vec<_>>(),
+        });
+        let b = Arc::new(serde_json::to_vec(&json).expect("plain data serialises"));
+        let mut c = s.glare.lock().expect("not poisoned");
+        if c.len() >= CACHE_ENTRIES {
+            c.clear();
+        }
+        c.insert(file, b.clone());
+        Ok(b)
+    })
+    .await;
+    match r {
+        Ok(Ok(b)) => (
+            [(header::CONTENT_TYPE, "application/json")],
+            Body::from(b.as_ref().clone()),
+        )
+            .into_response(),
+        Ok(Err(e)) => error(e),
+        Err(e) => text(StatusCode::INTERNAL_SERVER_ERROR, format!("{e}\n")),
+    }
+}
+
 /// `rel` (as decoded from the request) inside `root`, or the status that
 /// refuses it: 404 for a path that is not plainly relative (`..`, a root,
 /// a drive, a dot file) or names nothing, 403 for one whose real path
@@ -427,6 +483,7 @@ fn router(app: Arc<App>) -> Router {
         .route("/api/{side}/grid/{grid}/share", get(share))
         .route("/api/{side}/grid/{grid}/metrics", get(metrics))
         .route("/api/{side}/image/{file}", get(image))
+        .route("/api/{side}/glare/{file}", get(glare))
         .route("/files/{side}/{*path}", get(file))
         .fallback(|| async { text(StatusCode::NOT_FOUND, "not found\n".into()) })
         .layer(middleware::from_fn_with_state(app.clone(), checks))

@@ -343,3 +343,54 @@ fn a_second_folder_is_served_beside_the_first() {
     assert_eq!(get(addr, "/api/2/grid/g/hour/0").status, 404);
     running.stop().unwrap();
 }
+
+#[test]
+fn an_image_without_a_view_has_no_glare_and_one_with_a_view_has() {
+    let s = serve();
+    let a = s.running.addr();
+    // The test image has no VIEW= line: an error naming the file.
+    let r = get(a, "/api/0/glare/v_0321_1230.hdr");
+    assert_eq!(r.status, 500);
+    assert!(String::from_utf8_lossy(&r.body).contains("VIEW"));
+    assert_eq!(get(a, "/api/0/glare/notes.txt").status, 404);
+    // A fisheye of a dim room with one bright 8 x 8 patch: one source,
+    // as daylight_metrics evaluates it.
+    let view =
+        daylight_scene::view::View::from_args("-vth -vp 0 0 0 -vd 0 1 0 -vu 0 0 1 -vh 180 -vv 180")
+            .unwrap();
+    let mut img = daylight_metrics::hdr::HdrImage::new(64, 64, Some(view));
+    for (i, p) in img.pixels.iter_mut().enumerate() {
+        let (x, y) = (i % 64, i / 64);
+        *p = if (28..36).contains(&x) && (20..28).contains(&y) {
+            [200.0; 3]
+        } else {
+            [0.5; 3]
+        };
+    }
+    let dir = s._dirs.0.path();
+    img.write(dir.join("w_0321_1230.hdr"), &[]).unwrap();
+    drop(s.running);
+    let viewer = Viewer::open(dir, None).unwrap();
+    let running = Bound::bind(viewer, "127.0.0.1:0".parse().unwrap())
+        .unwrap()
+        .spawn();
+    let r = get(running.addr(), "/api/0/glare/w_0321_1230.hdr");
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    let v: serde_json::Value = serde_json::from_slice(&r.body).unwrap();
+    let back = daylight_metrics::hdr::HdrImage::read(dir.join("w_0321_1230.hdr")).unwrap();
+    let want = daylight_metrics::glare::evaluate_image(
+        &back,
+        None,
+        &daylight_metrics::glare::GlareOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(v["dgp"].as_f64().unwrap(), want.dgp);
+    assert_eq!(v["sources"].as_array().unwrap().len(), want.sources.len());
+    assert!(!want.sources.is_empty());
+    // The source's centroid is the patch's centre (pixels from the top left).
+    let (x, y) = (
+        v["sources"][0]["x"].as_f64().unwrap(),
+        v["sources"][0]["y"].as_f64().unwrap(),
+    );
+    assert!((x - 32.0).abs() < 1.0 && (y - 24.0).abs() < 1.0, "{x} {y}");
+}

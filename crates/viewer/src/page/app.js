@@ -419,9 +419,27 @@ async function drawPicture() {
   const ticks = [10, 100, 1000, 10000, 100000].filter((t) => t <= top);
   drawLegend($("picture-legend"), { t: (v) => (L(v) - L(lo)) / (L(top) - L(lo)), ticks, fmt: fmtNum, log: true, lo, hi: top, pal: PALETTE },
     fc ? "luminance, cd/m2 (log)" : "luminance, cd/m2 (false-colour scale; the picture is exposed)");
-  $("view-note").textContent = `${im.file}: ${im.month}/${im.day} ${im.hour}:${String(im.minute).padStart(2, "0")}` +
+  const note = `${im.file}: ${im.month}/${im.day} ${im.hour}:${String(im.minute).padStart(2, "0")}` +
     (at >= 0 ? " (the chosen hour)" : " (not the chosen hour)") + `, largest ${fmtNum(hi)} cd/m2`;
+  $("view-note").textContent = note;
   S.shown = im.file;
+  // Glare (evaluated by the server as evalglare does) follows the picture
+  // without holding it up: a large image takes a while.
+  if ($("sources").checked) {
+    cached(`/api/0/glare/${encodeURIComponent(im.file)}`, (u) => fetch(u).then((r) => {
+      if (!r.ok) throw new Error(u + ": " + r.status);
+      return r.json();
+    })).then((g) => {
+      if (S.shown !== im.file) return;
+      c.strokeStyle = "#ff00ff"; c.lineWidth = Math.max(1, w / 128);
+      for (const src of g.sources) {
+        c.beginPath();
+        c.arc(src.x, src.y, Math.max(1.5, Math.sqrt(src.pixels / Math.PI)), 0, 2 * Math.PI);
+        c.stroke();
+      }
+      $("view-note").textContent = note + `; DGP ${g.dgp.toFixed(3)}, Ev ${fmtNum(g.ev)} lux, ${g.sources.length} glare sources (circled)`;
+    }).catch((e) => reportError("error: " + e.message));
+  }
 }
 
 // ---- state, hash, controls --------------------------------------------------------
@@ -528,6 +546,7 @@ function setup() {
   };
   $("exposure").oninput = () => update();
   $("falsecolor").onchange = () => update();
+  $("sources").onchange = () => update();
   $("png").onclick = () => $("plan").toBlob((b) => download(`${gridName()}_${S.mode}_${S.hour}.png`, b), "image/png");
   $("csv").onclick = () => {
     let t;
