@@ -426,6 +426,12 @@ fn view_in_a_headless_browser() {
         "daylight view, office results (140 sensors, 3 images): first picture (the plan) \
          {first:.0} ms after navigation, everything drawn {all:.0} ms"
     );
+    // The view's glare, evaluated by the server as evalglare does, follows
+    // the picture.
+    cdp.wait_for(
+        "document.getElementById('view-note').textContent.includes('DGP')",
+        Duration::from_secs(30),
+    );
     let shot1 = cdp.screenshot();
     let (plan, legend, year, picture) = (
         rect(&mut cdp, "plan"),
@@ -470,11 +476,7 @@ fn view_in_a_headless_browser() {
         "{note}"
     );
     assert!(distinct(&pixels(&shot1, picture)) > 10);
-    // Its glare, evaluated by the server as evalglare does.
-    cdp.wait_for(
-        "document.getElementById('view-note').textContent.includes('DGP')",
-        Duration::from_secs(30),
-    );
+
     // Click 21 June 9:00 on the temporal map (day 171 from 0, two pixels a
     // day after a 12-pixel axis, four a hour).
     let june = row(31 + 28 + 31 + 30 + 31 + 20, 9);
