@@ -560,6 +560,50 @@ fn view_in_a_headless_browser() {
         differing(&shot4, &shot5, year) > 1000,
         "DA at 1000 lux: the year is the same"
     );
+    // Export: the PNG of the plan, and the CSV of the data shown (the
+    // sensor's year, with a sensor chosen) against the run's desks.ill.csv.
+    cdp.eval(
+        "(() => { window.download = (name, blob) => { window.got = { name, size: blob.size }; \
+         blob.text().then(t => { window.got.text = t; }); }; return true; })()",
+    );
+    cdp.eval("document.getElementById('png').click(), true");
+    cdp.wait_for(
+        "!!window.got && window.got.text !== undefined",
+        Duration::from_secs(20),
+    );
+    let got = cdp.eval("window.got");
+    assert!(
+        got["name"].as_str().unwrap().ends_with(".png"),
+        "{}",
+        got["name"]
+    );
+    assert!(got["size"].as_u64().unwrap() > 1000, "{}", got["size"]);
+    cdp.eval("window.got = null, document.getElementById('csv').click(), true");
+    cdp.wait_for(
+        "!!window.got && window.got.text !== undefined",
+        Duration::from_secs(20),
+    );
+    let got = cdp.eval("window.got");
+    let sensor: usize = cdp.eval("S.sensor").as_u64().unwrap() as usize;
+    assert_eq!(got["name"], format!("desks_sensor{sensor}.csv"));
+    let csv = got["text"].as_str().unwrap();
+    let run = std::fs::read_to_string(results.join("desks.ill.csv")).unwrap();
+    let (mut ours, mut theirs) = (csv.lines(), run.lines());
+    assert_eq!(ours.next(), Some("row,month,day,hour,lux"));
+    theirs.next();
+    let mut n = 0;
+    for (a, b) in ours.zip(theirs) {
+        let a: Vec<&str> = a.split(',').collect();
+        let b: Vec<&str> = b.split(',').collect();
+        assert_eq!(a[1..4], b[0..3], "row {n}: month, day, hour");
+        let (x, y): (f64, f64) = (a[4].parse().unwrap(), b[3 + sensor].parse().unwrap());
+        assert!(
+            (x - y).abs() <= 0.05 + 1e-6 * y,
+            "row {n}: {x} against the run's {y}"
+        );
+        n += 1;
+    }
+    assert_eq!(n, 8760);
     let title = cdp.eval("document.title");
     assert_eq!(title, "daylight view");
     // Events that arrived after the last reply.

@@ -119,10 +119,12 @@ function metricValues(side) {
 async function planValues(side) {
   if (S.mode === "hour") return await hourValues(side, S.hour);
   if (METRICS.includes(S.mode)) return (await metricValues(side))[S.mode];
+  // sDA's pass (LM-83: DA at or above 50%) from the DA of the thresholds shown.
+  if (S.mode === "sda") return (await metricValues(side)).da.map((v) => (v >= 0.5 ? 1 : 0));
   const g = S.index.sides[side].grids[sideGrid(side)];
   return Float32Array.from(g.metrics[S.mode] || []);
 }
-const isShare = () => METRICS.includes(S.mode) || /_pct$/.test(S.mode) || S.mode === "sda_pass";
+const isShare = () => METRICS.includes(S.mode) || /_pct$/.test(S.mode) || S.mode === "sda_pass" || S.mode === "sda";
 
 // ---- scales ------------------------------------------------------------
 // Illuminance on a log scale from 10 lux to 10^4 lux; shares 0 to 100%;
@@ -548,6 +550,7 @@ function setup() {
   $("falsecolor").onchange = () => update();
   $("sources").onchange = () => update();
   $("png").onclick = () => $("plan").toBlob((b) => download(`${gridName()}_${S.mode}_${S.hour}.png`, b), "image/png");
+  $("picture-png").onclick = () => $("picture").toBlob((b) => download(`${S.shown || "view"}.png`.replace(/\.(hdr|exr)\.png$/, ".png"), b), "image/png");
   $("csv").onclick = () => {
     let t;
     if (S.sensor != null && sensorShown) {
