@@ -4,7 +4,9 @@
 //! `metrics/<grid>.csv`), the hours (month, day, hour of each row, from
 //! `<grid>.ill.csv`'s first three fields, or a standard year of 8760 / 8784
 //! rows), the occupied hours (the `[metrics]` occupancy the run noted in
-//! `metrics/summary.json`), the views' images (`<view>_MMDD_HHMM.hdr|exr`),
+//! `metrics/summary.json`; an `occupancy_file` lives beside the config,
+//! not in the results, so then DA and UDI count the lit hours and the
+//! page says so), the views' images (`<view>_MMDD_HHMM.hdr|exr`),
 //! the window groups' shading states (`metrics/<group>.states.csv`) and
 //! glare tables (`glare.csv`: `hour,dgp,...`).
 //!

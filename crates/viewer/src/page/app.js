@@ -244,7 +244,11 @@ async function drawPlan() {
   });
   const what = $("mode").selectedOptions[0] ? $("mode").selectedOptions[0].textContent : S.mode;
   drawLegend($("legend"), sc, diff ? what + " (difference)" : what);
-  $("plan-note").textContent = S.mode === "hour" ? label(S.hour) : "";
+  const hrs = S.index.sides[0].hours;
+  $("plan-note").textContent = S.mode === "hour" ? label(S.hour)
+    : METRICS.includes(S.mode) || S.mode === "sda"
+      ? (hrs.occupied ? `over the occupied hours (${hrs.occupancy_source})` : "over the lit hours (the run's occupancy is not known)")
+      : "";
   planShown = { values: vals, sides: mode === "diff" ? ["difference"] : sides.map((s) => S.index.sides[s].name) };
 }
 
