@@ -48,3 +48,5 @@ mod fuzz_corpus;
 mod shards;
 // `daylight submit slurm` on a real one-node Slurm cluster (issue 19).
 mod slurm;
+// `daylight view` in a headless chromium, its bind warning and Ctrl-C (issue 18).
+mod viewer;

@@ -13,3 +13,4 @@ pub mod sky;
 pub mod study;
 pub mod submit;
 pub mod timestep;
+pub mod view;

@@ -19,6 +19,7 @@
 //! | [`cluster`] | batch schedulers: Slurm array jobs of a plan's shards and their gather job |
 //! | [`images`] | luminance images out (.hdr, .exr) |
 //! | [`bench`] | the products' benchmark harness |
+//! | [`viewer`] | `daylight view`: the local web viewer of a results folder |
 //! | `gpu` | the wgpu device and kernels (feature `gpu`, on by default) |
 //!
 //! Without the default `gpu` feature (`default-features = false`) nothing
@@ -57,3 +58,5 @@ pub use daylight_sky as sky;
 pub use daylight_study as study;
 /// Contribution tracing: the CPU engine and (feature `gpu`) the WGSL one.
 pub use daylight_trace as trace;
+/// The local web viewer of a results folder (`daylight view`).
+pub use daylight_viewer as viewer;
