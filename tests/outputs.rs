@@ -9,7 +9,14 @@
 //! point's rounding instead of 1e-4 m. Against the outputs before that,
 //! desks.ill.mtx moved by 0.16% relative RMSE over the lit sensor-hours
 //! (mean +0.009%) and desks.direct.ill.mtx by 0.55% (mean -0.004%; sun
-//! rays grazing the window's edges).
+//! rays grazing the window's edges). Written a third time when issue 16
+//! streamed the view products: the sensor outputs kept their hashes; the
+//! view's images are now encoded as Radiance's setcolr and run-length
+//! encoding make them (daylight_metrics::hdr, so that the hourly table is
+//! computed from exactly the pixels written) instead of the image crate's
+//! encoder (its mantissa scale 256 against Radiance's 255.9999, its own
+//! header), and the hourly table (`occupant.glare.*`, the temporal maps)
+//! is new.
 
 use std::path::Path;
 
