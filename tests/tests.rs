@@ -38,6 +38,8 @@ mod reliability;
 mod grids;
 // `[metrics]` in a run: LM-83 blinds, LEED, EN 17037, the honeybee layout and the report.
 mod compliance;
+// `[[point_in_time]]`: CIE and Perez skies of one moment, daylight factors, against rtrace.
+mod point_in_time;
 // A closed standard output ends commands quietly (`daylight ... | head -1`).
 mod pipe;
 // Fuzz corpus of the configuration, replayed (issue 20).

@@ -10,6 +10,11 @@
 //! - [`skymtx`]: sky matrices of every gendaymtx kind, and the compact
 //!   sun-only form for the five-phase method.
 //! - [`format`]: gendaymtx's header and ascii/float/double output.
+//! - [`gensky`], [`gendaylit`]: one moment's sky as Radiance's gensky (CIE
+//!   clear, overcast, uniform, intermediate) and gendaylit (Perez, from
+//!   direct normal and diffuse horizontal irradiance) make it, and
+//!   [`skyfunc`]: such a sky as a function of direction, averaged over
+//!   the patches (the point-in-time and daylight-factor sky vectors).
 //!
 //! Conventions are those of docs/conventions.md: +Z up, +Y north, +X east;
 //! row 0 the ground; longitude and meridian positive west; hours at
@@ -45,15 +50,21 @@
 
 pub mod error;
 pub mod format;
+pub mod gendaylit;
+pub mod gensky;
 pub mod patches;
 pub mod perez;
+pub mod skyfunc;
 pub mod skymtx;
 pub mod solar;
 pub mod weather;
 
 pub use error::{ErrorKind, SkyError};
 pub use format::OutputFormat;
+pub use gendaylit::{Gendaylit, GendaylitOptions};
+pub use gensky::{Brightness, CieSky, Gensky, GenskyOptions, SunPlace};
 pub use patches::{PatchBounds, ReinhartSky};
+pub use skyfunc::{patch_radiances, sun_spread, SkyFunction, SkySun};
 pub use skymtx::{
     sky_matrix, sky_matrix_within, sun_compact, Quantity, SkyMatrix, SkyOptions, SunEntry,
 };

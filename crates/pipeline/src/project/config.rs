@@ -29,7 +29,13 @@ pub struct Config {
     pub output: Output,
     /// Annual metrics and compliance computed by the run (none without).
     pub metrics: Option<Metrics>,
+    /// Point-in-time studies: one moment's sky (CIE or Perez), the
+    /// illuminance at the grids, images of the views, daylight factors.
+    #[serde(default)]
+    pub point_in_time: Vec<PointInTime>,
 }
+
+pub use super::point_in_time::{MomentSky, PointInTime};
 
 /// `[site]`.
 #[derive(Clone, Debug, Deserialize)]
@@ -391,6 +397,10 @@ pub struct Metrics {
     /// The sensor whose illuminance gets a temporal map (0).
     #[serde(default)]
     pub temporal_sensor: usize,
+    /// Daylight factors under the CIE overcast sky at every sensor grid
+    /// (the point-in-time study `daylight-factor`).
+    #[serde(default)]
+    pub daylight_factor: bool,
 }
 
 /// `metrics.blinds`.

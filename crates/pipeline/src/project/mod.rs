@@ -24,9 +24,11 @@ pub mod config;
 mod honeybee;
 mod metrics;
 mod plan;
+mod point_in_time;
 mod publish;
 mod report;
 mod run;
+mod sun_probe;
 
 use std::path::{Path, PathBuf};
 
@@ -34,6 +36,7 @@ pub use plan::{
     default_memory_limit, free_disk, physical_memory, Grid, GridKind, MethodChoice, Plan,
     PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind,
 };
+pub use point_in_time::PointInTimeGrid;
 pub use run::{Observer, SensorBlock, StageReport, Summary};
 
 /// Errors of a project: each names the file (and key or line) involved.

@@ -403,6 +403,8 @@ impl Plan {
         if let Some(st) = &states {
             outputs.extend(metrics.finish(self, st, &mut results)?);
         }
+        let moments = self.point_in_time_with(tracer, obs)?;
+        outputs.extend(self.write_point_in_time(&moments, &mut results)?);
         let mut summary = Summary {
             config: self.config_path.display().to_string(),
             method: self.method.method.name().into(),

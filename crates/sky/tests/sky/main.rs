@@ -8,6 +8,8 @@ mod gendaymtx;
 mod hard_cases;
 // Hemispherical integral of the diffuse sky vs the weather's diffuse.
 mod integral;
+// One moment's sky against gensky and gendaylit 6.0a and rtrace.
+mod moment;
 // Property tests: the sun's energy and the ground (`property_*`).
 mod property;
 // Numerical stability suite of issue 9 (`stability_*`).

@@ -244,6 +244,8 @@ pub struct Plan {
     pub(in crate::project) metrics: Option<super::metrics::MetricsPlan>,
     /// `output.layout = "honeybee"`.
     pub(in crate::project) honeybee: bool,
+    /// The `[[point_in_time]]` studies.
+    pub(in crate::project) point_in_time: super::point_in_time::PitPlan,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -350,6 +352,18 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         });
     }
 
+    let names: Vec<(String, bool)> = grids
+        .iter()
+        .map(|g| {
+            (
+                g.grid.name.clone(),
+                matches!(g.grid.kind, GridKind::View { .. }),
+            )
+        })
+        .collect();
+    let point_in_time =
+        super::point_in_time::resolve(p, &weather, &scene, tracer.origin(), &names)?;
+
     let out_dir = p.dir.join(&c.output.dir);
     let cache_dir = out_dir.join("cache");
 
@@ -417,6 +431,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         cache_precision: sim.cache_precision,
         metrics,
         honeybee: c.output.layout == super::config::OutputLayout::Honeybee,
+        point_in_time,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,
