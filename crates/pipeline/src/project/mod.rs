@@ -26,11 +26,13 @@ pub mod config;
 mod honeybee;
 mod metrics;
 mod plan;
+mod point_in_time;
 mod publish;
 mod rays;
 mod report;
 mod run;
 mod shard;
+mod sun_probe;
 mod views;
 
 use std::path::{Path, PathBuf};
@@ -39,6 +41,7 @@ pub use plan::{
     default_memory_limit, free_disk, physical_memory, Grid, GridKind, MethodChoice, Plan,
     PlanWindow, Resources, ShadingState, SkyKind, StageEstimate, Unit, UnitKind, ViewBlocks,
 };
+pub use point_in_time::PointInTimeGrid;
 pub use run::{Observer, SensorBlock, StageReport, Summary};
 pub use shard::{
     is_independent, kind_name, KindStatus, PlanJson, Shard, ShardError, ShardSummary, Speedup,
