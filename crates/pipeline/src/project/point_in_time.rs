@@ -1180,7 +1180,9 @@ impl Plan {
                     continue;
                 };
                 match &g.kind {
-                    GridKind::Sensors => {
+                    // View rays are sensors facing the view: their lux is
+                    // the eye's vertical illuminance.
+                    GridKind::Sensors | GridKind::ViewRays { .. } => {
                         let mut t = String::from("x,y,z,dx,dy,dz,lux");
                         if r.daylight_factor.is_some() {
                             t.push_str(",daylight_factor");
@@ -1249,7 +1251,8 @@ impl Plan {
                     } => {
                         let ext = match format {
                             super::config::ImageFormat::Hdr => "hdr",
-                            super::config::ImageFormat::Exr => "exr",
+                            super::config::ImageFormat::Exr
+                            | super::config::ImageFormat::ExrHalf => "exr",
                         };
                         let name = format!("{dir}/{}.{ext}", g.name);
                         let pixels: Vec<f32> =
