@@ -57,8 +57,9 @@ const PEREZ: [[f64; 20]; 8] = [
 const CLEARNESS_UPPER: [f64; 8] = [1.065, 1.230, 1.500, 1.950, 2.800, 4.500, 6.200, 12.01];
 const CLEARNESS_LOWER: [f64; 8] = [1.000, 1.065, 1.230, 1.500, 1.950, 2.800, 4.500, 6.200];
 
-/// Perez 1990 Table 4: diffuse luminous efficacy a, b, c, d per bin.
-const DIFFUSE_EFF: [[f64; 4]; 8] = [
+/// Perez 1990 Table 4: diffuse luminous efficacy a, b, c, d per bin
+/// (gendaylit's tables too).
+pub(crate) const DIFFUSE_EFF: [[f64; 4]; 8] = [
     [97.24, -0.46, 12.00, -8.91],
     [107.22, 1.15, 0.59, -3.95],
     [104.97, 2.96, -5.53, -8.77],
@@ -70,7 +71,7 @@ const DIFFUSE_EFF: [[f64; 4]; 8] = [
 ];
 
 /// Perez 1990 Table 4: direct luminous efficacy a, b, c, d per bin.
-const DIRECT_EFF: [[f64; 4]; 8] = [
+pub(crate) const DIRECT_EFF: [[f64; 4]; 8] = [
     [57.20, -4.55, -2.98, 117.12],
     [98.99, -3.46, -1.21, 12.38],
     [109.83, -4.90, -1.71, -8.81],
