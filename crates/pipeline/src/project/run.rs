@@ -563,9 +563,7 @@ impl Plan {
                 }
             }
         }
-        let mut m = self.compute(u, tracer, obs)?;
-        finite(&u.description, &m, 0)?;
-        self.write_cache(u, &mut m)?;
+        self.recompute(u, tracer, obs)?;
         Ok(false)
     }
 
@@ -693,9 +691,7 @@ impl Plan {
                     let c = match WindowSunCoefficients::from_matrix(&m) {
                         Ok(c) => c,
                         Err(_) => {
-                            let mut m = self.compute(u, tracer, obs)?;
-                            finite(&u.description, &m, 0)?;
-                            self.write_cache(u, &mut m)?;
+                            let m = self.recompute(u, tracer, obs)?;
                             WindowSunCoefficients::from_matrix(&m).map_err(|e| {
                                 ProjectError::Cache {
                                     path: u.cache_file(&self.cache_dir),
@@ -742,10 +738,22 @@ impl Plan {
         // What the GPU tracer does not trace (antimatter, a tensor tree
         // deeper than its walk) the tracer's `auto` policy sends to the
         // CPU: the same matrix in expectation.
+        Ok((self.recompute(u, tracer, obs)?, false))
+    }
+
+    /// Computes unit `u`, refuses a value that is not finite (naming the
+    /// unit), and writes it to the cache: the one path of every traced or
+    /// sky matrix into the cache.
+    fn recompute(
+        &self,
+        u: &Unit,
+        tracer: &dyn TraceBackend,
+        obs: &mut dyn Observer,
+    ) -> Result<Matrix, ProjectError> {
         let mut m = self.compute(u, tracer, obs)?;
         finite(&u.description, &m, 0)?;
         self.write_cache(u, &mut m)?;
-        Ok((m, false))
+        Ok(m)
     }
 
     /// A unit's matrix from the cache, if there and of the right shape.
