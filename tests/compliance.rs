@@ -323,3 +323,88 @@ fn operated_blinds_schedule_products_metrics_and_report_agree() {
         assert!(named.iter().any(|p| p.ends_with(must)), "{must}");
     }
 }
+
+/// Every file of a results folder below `dir`, as (relative name, bytes),
+/// sorted; report.html and the pictures are left out (the report names
+/// the folder it was written in).
+fn files_below(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(root: &Path, d: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let name = p.strip_prefix(root).unwrap().display().to_string();
+                let skip = name.starts_with('.')
+                    || name.ends_with(".html")
+                    || name.ends_with(".png")
+                    || name.ends_with(".svg")
+                    || name.starts_with("summary.");
+                if !skip {
+                    out.push((name, std::fs::read(&p).unwrap()));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Issue 23: the metrics, the LM-83 blinds (whose 2% is of the grid's
+/// whole area) and the honeybee layout's arrays are gathered a block of
+/// sensors at a time, and come out the same, byte for byte, with blocks
+/// of 32 sensors (five blocks, the last of 12) as with the grid whole.
+#[test]
+fn metrics_blinds_and_honeybee_arrays_are_the_same_whatever_the_block_size() {
+    let d = tempfile::tempdir().unwrap();
+    let cfg = blinds_office(d.path(), &|t| {
+        t.replace(
+            "preset = \"draft\"\nbackend = \"auto\"",
+            "preset = \"draft\"\nbackend = \"cpu\"\nsamples = 64",
+        )
+    });
+    let mut folders = Vec::new();
+    for (block, out) in [(140, "whole"), (32, "blocks")] {
+        let mut p = Project::from_config(&cfg).unwrap();
+        p.simulation_mut().block_sensors = Some(block);
+        p.set_output_dir(out);
+        let plan = p.plan().unwrap();
+        assert_eq!(plan.resources().block_sensors, block);
+        plan.run(&mut Quiet).unwrap();
+        folders.push(files_below(&d.path().join(out)));
+    }
+    let names: Vec<&str> = folders[0].iter().map(|(n, _)| n.as_str()).collect();
+    for want in [
+        "metrics/desks.csv",
+        "metrics/west.states.csv",
+        "metrics/failing_hours.csv",
+        "dynamic_schedule.json",
+        "west/1_west/direct/desks.npy",
+        "east/0_east/total/desks.npy",
+        "desks.ill.mtx",
+    ] {
+        assert!(names.contains(&want), "{want} written: {names:?}");
+    }
+    assert_eq!(
+        names,
+        folders[1]
+            .iter()
+            .map(|(n, _)| n.as_str())
+            .collect::<Vec<_>>()
+    );
+    for ((name, a), (_, b)) in folders[0].iter().zip(&folders[1]) {
+        assert!(
+            a == b,
+            "{name} differs between blocks of 32 and the grid whole"
+        );
+    }
+    // The blinds do close: the schedule is not all open.
+    let states = std::fs::read_to_string(d.path().join("whole/metrics/west.states.csv")).unwrap();
+    assert!(
+        states.contains("closed") && states.contains("open"),
+        "{}",
+        &states[..200.min(states.len())]
+    );
+}

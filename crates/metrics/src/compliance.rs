@@ -25,9 +25,10 @@
 //! closes them all): the cross-check (tests/honeybee/check.py) names the
 //! hours where the two differ. ASE is computed with every group open.
 //!
-//! Per-step shares are sums over sensors, so they can be accumulated a
-//! block of sensors at a time; the closing order needs every group's
-//! direct sun of the whole grid at that step.
+//! Per-step shares are sums over sensors, so they are accumulated a
+//! block of sensors at a time ([`Lm83Blocks`]): a first pass gives each
+//! step's share with every group open and each group's own, hence the
+//! closing order; a second the shares as the groups close in that order.
 //!
 //! ## LEED v4.1 Daylight Option 1 ([`leed_option1`])
 //!
@@ -128,17 +129,7 @@ fn sunlit_share(
     rule: &BlindsRule,
 ) -> f64 {
     let n = groups[0].open.sensors();
-    area_share(areas, n, |s| {
-        let e: f64 = groups
-            .iter()
-            .zip(closed)
-            .map(|(g, &c)| {
-                let a = if c { g.closed } else { g.open };
-                a.sensor(s)[h] as f64
-            })
-            .sum();
-        e >= rule.lux
-    })
+    area_share(areas, n, |s| lit(groups, closed, s, h, rule))
 }
 
 /// LM-83's operated blinds for one grid (see the module doc): the closed
@@ -219,6 +210,224 @@ pub fn lm83_blinds(
         share_open,
         share_operated,
     })
+}
+
+/// LM-83's operated blinds gathered a block of sensors at a time, for
+/// grids too large to hold every group's direct sun whole: two passes
+/// over the grid's blocks, in sensor order. The first
+/// ([`Lm83Blocks::first`]) sums, per step, the sunlit area with every
+/// group open and each group's own; the closing order of each failing
+/// step follows ([`Lm83Blocks::order`]); the second
+/// ([`Lm83Blocks::second`]) sums the sunlit area with the groups closed in
+/// that order, one more at a time. [`Lm83Blocks::finish`] then gives what
+/// [`lm83_blinds`] gives on the whole grid, bit for bit, whatever the
+/// blocks: the sums run over the sensors in the same order.
+#[derive(Clone, Debug)]
+pub struct Lm83Blocks {
+    groups: usize,
+    steps: usize,
+    rule: BlindsRule,
+    occupied: Vec<bool>,
+    /// The sensors seen by the pass under way.
+    seen: usize,
+    /// The area of every sensor (first pass).
+    all: f64,
+    /// Per step, the sunlit area with every group open.
+    open: Vec<f64>,
+    /// `own[group][step]`: the area lit by that group alone, open.
+    own: Vec<Vec<f64>>,
+    /// Per step that fails open, the closing order (empty: not operated).
+    order: Vec<Vec<usize>>,
+    /// `closing[step][p]`: the sunlit area with the first `p + 1` groups
+    /// of the step's order closed.
+    closing: Vec<Vec<f64>>,
+}
+
+impl Lm83Blocks {
+    /// Starts gathering `groups` window groups over `schedule`'s steps.
+    pub fn new(groups: usize, schedule: &Schedule, rule: BlindsRule) -> Result<Lm83Blocks> {
+        if groups == 0 {
+            return Err(MetricsError::parameter(
+                "LM-83 blinds need at least one window group",
+            ));
+        }
+        let steps = schedule.len();
+        Ok(Lm83Blocks {
+            groups,
+            steps,
+            rule,
+            occupied: (0..steps).map(|h| schedule.is_occupied(h)).collect(),
+            seen: 0,
+            all: 0.0,
+            open: vec![0.0; steps],
+            own: vec![vec![0.0; steps]; groups],
+            order: Vec::new(),
+            closing: Vec::new(),
+        })
+    }
+
+    /// Checks a block's shapes: every group `sensors x steps`, one area
+    /// per sensor.
+    fn check(&self, groups: &[GroupDirect], areas: Option<&[f64]>) -> Result<usize> {
+        if groups.len() != self.groups {
+            return Err(MetricsError::dimensions(format!(
+                "a block of {} window groups, {} expected",
+                groups.len(),
+                self.groups
+            )));
+        }
+        let n = groups[0].open.sensors();
+        for g in groups {
+            for a in [g.open, g.closed] {
+                if a.sensors() != n || a.steps() != self.steps {
+                    return Err(MetricsError::dimensions(format!(
+                        "a window group's direct sun is {} sensors x {} steps, {n} x {} expected",
+                        a.sensors(),
+                        a.steps(),
+                        self.steps
+                    )));
+                }
+            }
+        }
+        if areas.is_some_and(|a| a.len() != n) {
+            return Err(MetricsError::dimensions(format!(
+                "{} cell areas for a block of {n} sensors",
+                areas.map_or(0, <[f64]>::len)
+            )));
+        }
+        Ok(n)
+    }
+
+    /// The first pass, one block: its groups' direct sun (sensors x
+    /// steps each) and its sensors' cell areas.
+    pub fn first(&mut self, groups: &[GroupDirect], areas: Option<&[f64]>) -> Result<()> {
+        let n = self.check(groups, areas)?;
+        let open = vec![false; self.groups];
+        for s in 0..n {
+            let a = areas.map_or(1.0, |a| a[s]);
+            self.all += a;
+            for h in 0..self.steps {
+                if lit(groups, &open, s, h, &self.rule) {
+                    self.open[h] += a;
+                }
+                for (k, g) in groups.iter().enumerate() {
+                    if g.open.sensor(s)[h] as f64 >= self.rule.lux {
+                        self.own[k][h] += a;
+                    }
+                }
+            }
+        }
+        self.seen += n;
+        Ok(())
+    }
+
+    /// A share of the grid's area.
+    fn share(&self, yes: f64) -> f64 {
+        if self.all > 0.0 {
+            yes / self.all
+        } else {
+            0.0
+        }
+    }
+
+    /// Ends the first pass: the closing order of every occupied step that
+    /// fails with every group open. Returns the sensors the pass saw.
+    pub fn order(&mut self) -> usize {
+        self.order = (0..self.steps)
+            .map(|h| {
+                if !self.occupied[h] || self.share(self.open[h]) <= self.rule.area_share {
+                    return Vec::new();
+                }
+                let own: Vec<f64> = (0..self.groups)
+                    .map(|k| self.share(self.own[k][h]))
+                    .collect();
+                let mut order: Vec<usize> = (0..self.groups).collect();
+                order.sort_by(|&a, &b| own[b].total_cmp(&own[a]));
+                order
+            })
+            .collect();
+        self.closing = self.order.iter().map(|o| vec![0.0; o.len()]).collect();
+        std::mem::replace(&mut self.seen, 0)
+    }
+
+    /// The second pass, one block (the same blocks as the first).
+    pub fn second(&mut self, groups: &[GroupDirect], areas: Option<&[f64]>) -> Result<()> {
+        let n = self.check(groups, areas)?;
+        if self.order.len() != self.steps {
+            return Err(MetricsError::parameter(
+                "the second pass of the LM-83 blinds began before the first ended",
+            ));
+        }
+        let mut state = vec![false; self.groups];
+        for (h, order) in self.order.iter().enumerate() {
+            if order.is_empty() {
+                continue;
+            }
+            for s in 0..n {
+                let a = areas.map_or(1.0, |a| a[s]);
+                state.iter_mut().for_each(|c| *c = false);
+                for (p, &g) in order.iter().enumerate() {
+                    state[g] = true;
+                    if lit(groups, &state, s, h, &self.rule) {
+                        self.closing[h][p] += a;
+                    }
+                }
+            }
+        }
+        self.seen += n;
+        Ok(())
+    }
+
+    /// The blinds, once both passes have seen every sensor (`sensors`).
+    pub fn finish(self, sensors: usize) -> Result<Blinds> {
+        if self.order.len() != self.steps || self.seen != sensors {
+            return Err(MetricsError::dimensions(format!(
+                "the LM-83 blinds' second pass saw {} of {sensors} sensors",
+                self.seen
+            )));
+        }
+        let mut closed = vec![vec![false; self.steps]; self.groups];
+        let mut failing = Vec::new();
+        let share_open: Vec<f64> = self.open.iter().map(|&y| self.share(y)).collect();
+        let mut share_operated = share_open.clone();
+        for (h, order) in self.order.iter().enumerate() {
+            if order.is_empty() {
+                continue;
+            }
+            let mut share = share_open[h];
+            for (p, &g) in order.iter().enumerate() {
+                closed[g][h] = true;
+                share = self.share(self.closing[h][p]);
+                if share <= self.rule.area_share {
+                    break;
+                }
+            }
+            share_operated[h] = share;
+            if share > self.rule.area_share {
+                failing.push(h);
+            }
+        }
+        Ok(Blinds {
+            closed,
+            failing,
+            share_open,
+            share_operated,
+        })
+    }
+}
+
+/// Whether sensor `s` of a block is sunlit at step `h` with the groups
+/// `closed` (the sum in [`sunlit_share`]'s order).
+fn lit(groups: &[GroupDirect], closed: &[bool], s: usize, h: usize, rule: &BlindsRule) -> bool {
+    let e: f64 = groups
+        .iter()
+        .zip(closed)
+        .map(|(g, &c)| {
+            let a = if c { g.closed } else { g.open };
+            a.sensor(s)[h] as f64
+        })
+        .sum();
+    e >= rule.lux
 }
 
 /// One grid's part in LEED v4.1 Daylight Option 1.
@@ -530,6 +739,92 @@ mod tests {
         assert!(b4.closed[0][1]);
         let merged = Blinds::merge_closed(&[&b.closed, &b4.closed]);
         assert_eq!(merged[0], vec![false, true, true, true]);
+    }
+
+    /// The whole grid at once and the same grid in blocks of 1, 7 and 64
+    /// sensors: the same blinds, bit for bit, on random direct sun that
+    /// fails, passes and closes in every order (three groups, cell areas).
+    #[test]
+    fn blinds_gathered_in_blocks_are_the_blinds_of_the_whole_grid() {
+        let (n, steps) = (150, 40);
+        let mut seed = 0x2545F4914F6CDD1Du64;
+        let mut u = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut groups_data = Vec::new();
+        for _ in 0..3 {
+            let mut lit = |scale: f64| {
+                // Steps lit from none to 5% of the sensors: some pass
+                // open, some pass once closed, some fail closed.
+                let v: Vec<f64> = (0..n * steps)
+                    .map(|i| {
+                        let p = 0.0125 * (i % steps % 5) as f64;
+                        if u() < p {
+                            scale * 3000.0 * u()
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect();
+                annual(n, steps, |s, t| v[s * steps + t] as f32)
+            };
+            groups_data.push((lit(1.0), lit(0.6)));
+        }
+        let areas: Vec<f64> = (0..n).map(|_| 0.5 + u()).collect();
+        let occ = Schedule::from_flags((0..steps).map(|t| t % 9 != 4).collect());
+        let groups: Vec<GroupDirect> = groups_data
+            .iter()
+            .map(|(o, c)| GroupDirect { open: o, closed: c })
+            .collect();
+        let rule = BlindsRule::default();
+        let whole = lm83_blinds(&groups, Some(&areas), &occ, &rule).unwrap();
+        assert!(!whole.failing.is_empty() && whole.closed.iter().flatten().any(|&c| c));
+        assert!(whole
+            .share_operated
+            .iter()
+            .zip(&whole.share_open)
+            .any(|(o, a)| o < a));
+        let part = |a: &Annual, r: std::ops::Range<usize>| {
+            Annual::from_sensor_major(
+                r.len(),
+                steps,
+                r.clone().flat_map(|s| a.sensor(s).to_vec()).collect(),
+            )
+            .unwrap()
+        };
+        for size in [1, 7, 64] {
+            let mut b = Lm83Blocks::new(3, &occ, rule).unwrap();
+            for pass in 0..2 {
+                for first in (0..n).step_by(size) {
+                    let r = first..(first + size).min(n);
+                    let data: Vec<(Annual, Annual)> = groups_data
+                        .iter()
+                        .map(|(o, c)| (part(o, r.clone()), part(c, r.clone())))
+                        .collect();
+                    let g: Vec<GroupDirect> = data
+                        .iter()
+                        .map(|(o, c)| GroupDirect { open: o, closed: c })
+                        .collect();
+                    if pass == 0 {
+                        b.first(&g, Some(&areas[r])).unwrap();
+                    } else {
+                        b.second(&g, Some(&areas[r])).unwrap();
+                    }
+                }
+                if pass == 0 {
+                    assert_eq!(b.order(), n);
+                }
+            }
+            assert_eq!(b.finish(n).unwrap(), whole, "blocks of {size}");
+        }
+        // A second pass that missed a block is an error, not blinds.
+        let mut b = Lm83Blocks::new(3, &occ, rule).unwrap();
+        b.first(&groups, Some(&areas)).unwrap();
+        b.order();
+        assert!(b.finish(n).is_err());
     }
 
     #[test]

@@ -23,6 +23,7 @@
 //!   LEED blinds read.
 
 use std::fmt::Write as _;
+use std::io::{Seek as _, SeekFrom, Write as _};
 
 use daylight_matrix::Matrix;
 
@@ -53,9 +54,9 @@ fn sun_up(plan: &Plan) -> Vec<usize> {
         .collect()
 }
 
-/// A NumPy `.npy` (version 1.0) of `rows x cols` little-endian float32.
-pub fn npy(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
-    debug_assert_eq!(data.len(), rows * cols);
+/// The header of a NumPy `.npy` (version 1.0) of `rows x cols`
+/// little-endian float32, padded to a multiple of 64 bytes.
+fn npy_header(rows: usize, cols: usize) -> Vec<u8> {
     let mut header =
         format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({rows}, {cols}), }}");
     // Magic (6) + version (2) + length (2) + header + newline: a multiple of 64.
@@ -63,14 +64,92 @@ pub fn npy(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
         header.push(' ');
     }
     header.push('\n');
-    let mut out = Vec::with_capacity(10 + header.len() + 4 * data.len());
+    let mut out = Vec::with_capacity(10 + header.len());
     out.extend_from_slice(b"\x93NUMPY\x01\x00");
     out.extend_from_slice(&(header.len() as u16).to_le_bytes());
     out.extend_from_slice(header.as_bytes());
+    out
+}
+
+/// A NumPy `.npy` (version 1.0) of `rows x cols` little-endian float32
+/// whole (the tests' reference for the files written in parts).
+#[cfg(test)]
+fn npy(rows: usize, cols: usize, data: &[f32]) -> Vec<u8> {
+    debug_assert_eq!(data.len(), rows * cols);
+    let mut out = npy_header(rows, cols);
+    out.reserve(4 * data.len());
     for v in data {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out
+}
+
+/// A `.npy` of `rows x cols` float32 written a band of rows at a time at
+/// their offsets, into a temporary file in the staging folder, named
+/// only when finished (a run that fails leaves none).
+struct NpyWriter {
+    name: String,
+    tmp: tempfile::NamedTempFile,
+    rows: usize,
+    cols: usize,
+    data_start: u64,
+    /// Whether a value other than zero was written.
+    lit: bool,
+}
+
+impl NpyWriter {
+    fn create(
+        out: &super::publish::Results,
+        name: String,
+        rows: usize,
+        cols: usize,
+    ) -> Result<NpyWriter, ProjectError> {
+        let dir = out.staging_dir();
+        let mut tmp = crate::files::temp_in(dir).map_err(super::io_err(dir))?;
+        let header = npy_header(rows, cols);
+        let path = tmp.path().to_path_buf();
+        let f = tmp.as_file_mut();
+        f.write_all(&header).map_err(super::io_err(&path))?;
+        f.set_len(header.len() as u64 + 4 * (rows * cols) as u64)
+            .map_err(super::io_err(&path))?;
+        Ok(NpyWriter {
+            name,
+            tmp,
+            rows,
+            cols,
+            data_start: header.len() as u64,
+            lit: false,
+        })
+    }
+
+    /// Rows `first..` (whole rows of `cols` values).
+    fn write_rows(&mut self, first: usize, data: &[f32]) -> Result<(), ProjectError> {
+        debug_assert!(data.len().is_multiple_of(self.cols.max(1)));
+        debug_assert!(first + data.len() / self.cols.max(1) <= self.rows);
+        self.lit |= data.iter().any(|&v| v != 0.0);
+        let mut bytes = Vec::with_capacity(4 * data.len());
+        for v in data {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        let path = self.tmp.path().to_path_buf();
+        let f = self.tmp.as_file_mut();
+        f.seek(SeekFrom::Start(
+            self.data_start + 4 * (first * self.cols) as u64,
+        ))
+        .map_err(super::io_err(&path))?;
+        f.write_all(&bytes).map_err(super::io_err(&path))
+    }
+
+    /// Names the finished file in the staging folder; returns where it
+    /// is published.
+    fn finish(self, out: &mut super::publish::Results) -> Result<String, ProjectError> {
+        let to = out.staged(&self.name);
+        self.tmp.as_file().sync_all().map_err(super::io_err(&to))?;
+        self.tmp
+            .persist(&to)
+            .map_err(|e| super::io_err(&to)(e.error))?;
+        Ok(out.published(&self.name).display().to_string())
+    }
 }
 
 /// Lux, sensors x the sun-up columns, of an RGB sensors x records matrix.
@@ -96,67 +175,166 @@ fn state_dirs(plan: &Plan, w: usize) -> Vec<String> {
         .collect()
 }
 
-/// The arrays of one sensor grid: each window group alone in each of its
-/// states, total and direct.
-pub(super) fn light_paths(
-    plan: &Plan,
+/// The arrays of one sensor grid, each window group alone in each of its
+/// states, total and direct, written a block of sensors at a time.
+pub(super) struct GridArrays {
     grid: usize,
-    block: &Block,
-    res: &Results,
-    ts: &Transmissions,
-    backend: &dyn Backend,
-    out: &mut super::publish::Results,
-) -> Result<Vec<String>, ProjectError> {
-    let g = &plan.grids[grid];
-    let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
-    let up = sun_up(plan);
-    let mut written = Vec::new();
-    let mut put = |path: String, m: &Matrix| -> Result<(), ProjectError> {
-        let (rows, data) = columns_lux(m, &up)?;
-        super::run::write_atomic(&out.staged(&path), &npy(rows, up.len(), &data))?;
-        written.push(out.published(&path).display().to_string());
-        Ok(())
-    };
-    if plan.windows.is_empty() {
-        let (e, direct) = plan.hourly(block, res, ts, &steps, backend, &|_, _| Some(0))?;
-        put(format!("{STATIC}/default/total/{}.npy", g.name), &e)?;
-        if let Some(d) = direct {
-            put(format!("{STATIC}/default/direct/{}.npy", g.name), &d)?;
+    up: Vec<usize>,
+    /// The files by name, in the order first written.
+    files: Vec<NpyWriter>,
+    /// The sun through no window group's files: published only if some
+    /// block had such light.
+    none: Vec<NpyWriter>,
+}
+
+impl GridArrays {
+    /// The arrays of `grid`, none written yet.
+    pub(super) fn new(plan: &Plan, grid: usize) -> GridArrays {
+        GridArrays {
+            grid,
+            up: sun_up(plan),
+            files: Vec::new(),
+            none: Vec::new(),
         }
-        return Ok(written);
     }
-    // The sun through no window group (five-phase): its own light path,
-    // taken out of each group's products.
-    let none = if let Some(cds) = &block.cds {
-        let mut e = Matrix::zeros(g.senders.len(), steps.len(), 3);
-        plan.add_sun_term(&mut e, cds, ts, &steps, &|_, _| None);
-        e.data().iter().any(|&v| v != 0.0).then_some(e)
-    } else {
-        None
-    };
-    if let Some(n) = &none {
-        put(format!("{STATIC}/default/total/{}.npy", g.name), n)?;
-        put(format!("{STATIC}/default/direct/{}.npy", g.name), n)?;
-    }
-    for (wi, w) in plan.windows.iter().enumerate() {
-        for (si, dir) in state_dirs(plan, wi).iter().enumerate() {
-            let (mut e, direct) = plan.hourly(block, res, ts, &steps, backend, &move |x, _| {
-                (x == wi).then_some(si)
-            })?;
-            if let Some(n) = &none {
-                e = minus(&e, n);
+
+    /// Writes the rows of a block of sensors from `first` on into each
+    /// array (an RGB sensors x records matrix `m`, as lux of the sun-up
+    /// columns).
+    fn put(
+        list: &mut Vec<NpyWriter>,
+        (up, rows): (&[usize], usize),
+        out: &super::publish::Results,
+        name: String,
+        first: usize,
+        m: &Matrix,
+    ) -> Result<(), ProjectError> {
+        let (_, data) = columns_lux(m, up)?;
+        let i = match list.iter().position(|w| w.name == name) {
+            Some(i) => i,
+            None => {
+                list.push(NpyWriter::create(out, name, rows, up.len())?);
+                list.len() - 1
             }
-            let name = w.window.name();
-            put(format!("{name}/{dir}/total/{}.npy", g.name), &e)?;
-            if let Some(mut d) = direct {
+        };
+        list[i].write_rows(first, &data)
+    }
+
+    /// The block of sensors `first..` of the grid.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn block(
+        &mut self,
+        plan: &Plan,
+        first: usize,
+        block: &Block,
+        res: &Results,
+        ts: &Transmissions,
+        backend: &dyn Backend,
+        out: &super::publish::Results,
+    ) -> Result<(), ProjectError> {
+        let g = &plan.grids[self.grid];
+        let rows = g.senders.len();
+        let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
+        let shape = (self.up.as_slice(), rows);
+        if plan.windows.is_empty() {
+            let (e, direct) = plan.hourly(block, res, ts, &steps, backend, &|_, _| Some(0))?;
+            let f = &mut self.files;
+            Self::put(
+                f,
+                shape,
+                out,
+                format!("{STATIC}/default/total/{}.npy", g.name),
+                first,
+                &e,
+            )?;
+            if let Some(d) = direct {
+                Self::put(
+                    f,
+                    shape,
+                    out,
+                    format!("{STATIC}/default/direct/{}.npy", g.name),
+                    first,
+                    &d,
+                )?;
+            }
+            return Ok(());
+        }
+        // The sun through no window group (five-phase): its own light
+        // path, taken out of each group's products.
+        let none = if let Some(cds) = &block.cds {
+            let mut e = Matrix::zeros(block.sensors(), steps.len(), 3);
+            plan.add_sun_term(&mut e, cds, ts, &steps, &|_, _| None);
+            let n = &mut self.none;
+            Self::put(
+                n,
+                shape,
+                out,
+                format!("{STATIC}/default/total/{}.npy", g.name),
+                first,
+                &e,
+            )?;
+            Self::put(
+                n,
+                shape,
+                out,
+                format!("{STATIC}/default/direct/{}.npy", g.name),
+                first,
+                &e,
+            )?;
+            Some(e)
+        } else {
+            None
+        };
+        for (wi, w) in plan.windows.iter().enumerate() {
+            for (si, dir) in state_dirs(plan, wi).iter().enumerate() {
+                let (mut e, direct) =
+                    plan.hourly(block, res, ts, &steps, backend, &move |x, _| {
+                        (x == wi).then_some(si)
+                    })?;
                 if let Some(n) = &none {
-                    d = minus(&d, n);
+                    e = minus(&e, n);
                 }
-                put(format!("{name}/{dir}/direct/{}.npy", g.name), &d)?;
+                let name = w.window.name();
+                let f = &mut self.files;
+                Self::put(
+                    f,
+                    shape,
+                    out,
+                    format!("{name}/{dir}/total/{}.npy", g.name),
+                    first,
+                    &e,
+                )?;
+                if let Some(mut d) = direct {
+                    if let Some(n) = &none {
+                        d = minus(&d, n);
+                    }
+                    Self::put(
+                        f,
+                        shape,
+                        out,
+                        format!("{name}/{dir}/direct/{}.npy", g.name),
+                        first,
+                        &d,
+                    )?;
+                }
             }
         }
+        Ok(())
     }
-    Ok(written)
+
+    /// Names the finished arrays (the sun through no group's first, if
+    /// any block had it); returns the files written.
+    pub(super) fn finish(
+        self,
+        out: &mut super::publish::Results,
+    ) -> Result<Vec<String>, ProjectError> {
+        let lit = self.none.iter().any(|w| w.lit);
+        let mut written = Vec::new();
+        for w in self.none.into_iter().filter(|_| lit).chain(self.files) {
+            written.push(w.finish(out)?);
+        }
+        Ok(written)
+    }
 }
 
 /// The folder's JSON and text files.

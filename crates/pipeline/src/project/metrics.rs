@@ -14,8 +14,10 @@
 //! every sensor's direct sun of a grid at each hour.
 
 use daylight_matrix::Matrix;
-use daylight_metrics::compliance::{self, Blinds, BlindsRule, En17037, GroupDirect, Leed};
-use daylight_metrics::illuminance::{self, Annual, GridMetrics, Stats, Thresholds};
+use daylight_metrics::compliance::{
+    self, Blinds, BlindsRule, En17037, GroupDirect, Leed, Lm83Blocks,
+};
+use daylight_metrics::illuminance::{self, Annual, GridMetrics, SensorMetrics, Stats, Thresholds};
 use daylight_metrics::schedule::Schedule;
 use daylight_sky::weather::Weather;
 
@@ -203,7 +205,7 @@ pub(super) fn resolve(
 }
 
 /// A matrix of RGB irradiance (sensors x steps) as lux.
-fn lux(m: &Matrix) -> Result<Annual, ProjectError> {
+pub(super) fn lux(m: &Matrix) -> Result<Annual, ProjectError> {
     let e = m.to_photometric()?;
     Annual::from_sensor_major(e.rows(), e.cols(), e.data().to_vec())
         .map_err(|e| ProjectError::Matrix(daylight_matrix::MatrixError::dimensions(e.to_string())))
@@ -214,28 +216,77 @@ fn lux(m: &Matrix) -> Result<Annual, ProjectError> {
 pub(super) struct States {
     /// `schedule[window][record]`: an index into the window's states.
     pub(super) schedule: Vec<Vec<usize>>,
-    /// Per plan grid (sensor grids), the blinds of LM-83 and the direct
-    /// sun with every group open (for ASE).
-    pub(super) operated: Vec<Option<(Blinds, Annual)>>,
+    /// Per plan grid (sensor grids), the blinds of LM-83.
+    pub(super) operated: Vec<Option<Blinds>>,
+}
+
+/// The direct sun of a block through each window group alone, open
+/// (state 0) and closed (state 1; open again for a group of one state),
+/// lux, and last the sun through no group (other glazing: a group of its
+/// own that never closes).
+fn group_suns(
+    plan: &Plan,
+    cds: &WindowSunCoefficients,
+    ts: &Transmissions,
+    sensors: usize,
+) -> Result<Vec<(Annual, Annual)>, ProjectError> {
+    let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
+    let sun = |state: StateOf| -> Result<Annual, ProjectError> {
+        let mut e = Matrix::zeros(sensors, steps.len(), 3);
+        plan.add_sun_term(&mut e, cds, ts, &steps, state);
+        lux(&e)
+    };
+    let none = sun(&|_, _| None)?;
+    let mut own: Vec<(Annual, Annual)> = Vec::new();
+    for (wi, w) in plan.windows.iter().enumerate() {
+        let open = without(&sun(&move |x, _| (x == wi).then_some(0))?, &none);
+        let closed = if w.states.len() > 1 {
+            without(&sun(&move |x, _| (x == wi).then_some(1))?, &none)
+        } else {
+            open.clone()
+        };
+        own.push((open, closed));
+    }
+    own.push((none.clone(), none));
+    Ok(own)
+}
+
+/// The direct sun of a block with every group open (LM-83's ASE), lux.
+pub(super) fn all_open(
+    plan: &Plan,
+    cds: &WindowSunCoefficients,
+    ts: &Transmissions,
+    sensors: usize,
+) -> Result<Annual, ProjectError> {
+    let own = group_suns(plan, cds, ts, sensors)?;
+    let mut open = own[0].0.clone();
+    for (o, _) in &own[1..] {
+        open = sum(&open, o);
+    }
+    Ok(open)
 }
 
 impl States {
     /// The windows' own schedules, or (with `metrics.blinds = "lm83"`) the
     /// blinds operated from each group's direct sun, a group closed at an
-    /// hour when any grid closed it.
+    /// hour when any grid closed it. A grid's sun coefficients are read a
+    /// block of `block` sensors at a time (`cds_of(grid, sensors)`), twice:
+    /// the 2% is of a grid's whole area ([`Lm83Blocks`]).
     pub(super) fn of(
         plan: &Plan,
         ts: &Transmissions,
-        cds_of: &mut dyn FnMut(usize) -> Result<WindowSunCoefficients, ProjectError>,
+        block: usize,
+        cds_of: &mut dyn FnMut(
+            usize,
+            std::ops::Range<usize>,
+        ) -> Result<WindowSunCoefficients, ProjectError>,
     ) -> Result<States, ProjectError> {
         let mut schedule: Vec<Vec<usize>> =
             plan.windows.iter().map(|w| w.schedule.clone()).collect();
-        let mut operated: Vec<Option<(Blinds, Annual)>> =
-            (0..plan.grids.len()).map(|_| None).collect();
+        let mut operated: Vec<Option<Blinds>> = (0..plan.grids.len()).map(|_| None).collect();
         let Some(m) = plan.metrics.as_ref().filter(|m| m.blinds) else {
             return Ok(States { schedule, operated });
         };
-        let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
         let mut closed_by_grid = Vec::new();
         let mut sensor_grid = 0;
         for (gi, g) in plan.grids.iter().enumerate() {
@@ -243,44 +294,37 @@ impl States {
                 continue;
             }
             let n = g.senders.len();
-            let cds = cds_of(gi)?;
-            let sun = |state: StateOf| -> Result<Annual, ProjectError> {
-                let mut e = Matrix::zeros(n, steps.len(), 3);
-                plan.add_sun_term(&mut e, &cds, ts, &steps, state);
-                lux(&e)
-            };
-            // The sun through no window group (other glazing) stays, open
-            // or closed: a group of its own that never closes.
-            let none = sun(&|_, _| None)?;
-            let mut own: Vec<(Annual, Annual)> = Vec::new();
-            for (wi, w) in plan.windows.iter().enumerate() {
-                let open = without(&sun(&move |x, _| (x == wi).then_some(0))?, &none);
-                let closed = if w.states.len() > 1 {
-                    without(&sun(&move |x, _| (x == wi).then_some(1))?, &none)
-                } else {
-                    open.clone()
-                };
-                own.push((open, closed));
-            }
-            own.push((none.clone(), none));
-            let groups: Vec<GroupDirect> = own
-                .iter()
-                .map(|(o, c)| GroupDirect { open: o, closed: c })
-                .collect();
             let areas = m.areas[sensor_grid].as_deref();
-            let blinds =
-                compliance::lm83_blinds(&groups, areas, &m.occupancy, &BlindsRule::default())
-                    .map_err(|e| ProjectError::Config {
-                        path: plan.config_path.clone(),
-                        message: format!("metrics of grid {}: {e}", g.name),
-                    })?;
-            // ASE: every group open.
-            let mut open = own[0].0.clone();
-            for (o, _) in &own[1..] {
-                open = sum(&open, o);
+            let err = |e: daylight_metrics::MetricsError| ProjectError::Config {
+                path: plan.config_path.clone(),
+                message: format!("metrics of grid {}: {e}", g.name),
+            };
+            let mut gather =
+                Lm83Blocks::new(plan.windows.len() + 1, &m.occupancy, BlindsRule::default())
+                    .map_err(err)?;
+            for pass in 0..2 {
+                for first in (0..n).step_by(block.max(1)) {
+                    let range = first..(first + block.max(1)).min(n);
+                    let cds = cds_of(gi, range.clone())?;
+                    let own = group_suns(plan, &cds, ts, range.len())?;
+                    let groups: Vec<GroupDirect> = own
+                        .iter()
+                        .map(|(o, c)| GroupDirect { open: o, closed: c })
+                        .collect();
+                    let a = areas.map(|a| &a[range]);
+                    if pass == 0 {
+                        gather.first(&groups, a).map_err(err)?;
+                    } else {
+                        gather.second(&groups, a).map_err(err)?;
+                    }
+                }
+                if pass == 0 {
+                    gather.order();
+                }
             }
+            let blinds = gather.finish(n).map_err(err)?;
             closed_by_grid.push(blinds.closed[..plan.windows.len()].to_vec());
-            operated[gi] = Some((blinds, open));
+            operated[gi] = Some(blinds);
             sensor_grid += 1;
         }
         let refs: Vec<&[Vec<bool>]> = closed_by_grid.iter().map(Vec::as_slice).collect();
@@ -320,7 +364,10 @@ fn sum(a: &Annual, b: &Annual) -> Annual {
 pub(super) struct GridResult {
     pub(super) name: String,
     pub(super) grid: usize,
-    pub(super) total: Annual,
+    /// Its number of sensors.
+    pub(super) sensors: usize,
+    /// The illuminance of `metrics.temporal_sensor` at every step.
+    pub(super) temporal: Option<Vec<f32>>,
     pub(super) metrics: GridMetrics,
     pub(super) areas: Option<Vec<f64>>,
     pub(super) en17037: Option<En17037>,
@@ -329,10 +376,23 @@ pub(super) struct GridResult {
     pub(super) mean_lux: Vec<f64>,
 }
 
-/// Gathers each sensor grid's illuminance as its product is made.
+/// What a grid's blocks leave for its metrics: per sensor, a few numbers.
+struct Gathered {
+    grid: usize,
+    sensors: Vec<SensorMetrics>,
+    en17037: Vec<[(bool, bool); 3]>,
+    mean_lux: Vec<f64>,
+    temporal: Option<Vec<f32>>,
+}
+
+/// Gathers each sensor grid's per-sensor metrics as its products are
+/// made, a block of sensors at a time: nothing of size sensors x hours
+/// is kept, so the metrics of a grid of any size fit in the memory of a
+/// block.
 pub(super) struct Collector {
-    grids: Vec<(usize, Annual, Option<Annual>)>,
-    on: bool,
+    grids: Vec<Gathered>,
+    /// The occupied and the daylight steps (with `[metrics]`).
+    steps: Option<(Vec<usize>, Vec<usize>)>,
 }
 
 impl Collector {
@@ -340,22 +400,59 @@ impl Collector {
     pub(super) fn new(plan: &Plan) -> Collector {
         Collector {
             grids: Vec::new(),
-            on: plan.metrics.is_some(),
+            steps: plan.metrics.as_ref().map(|m| {
+                (
+                    m.occupancy.occupied_steps(),
+                    m.daylight
+                        .as_ref()
+                        .map_or_else(Vec::new, Schedule::occupied_steps),
+                )
+            }),
         }
     }
 
-    /// Keeps a grid's hourly irradiance (RGB, sensors x steps) and its
-    /// direct sun alone.
+    /// Takes the block of `grid` from sensor `first` on: its hourly
+    /// irradiance (RGB, sensors x steps) and the direct sun alone that
+    /// ASE counts (lux; LM-83's every group open, else the direct sun).
+    /// Blocks come in sensor order.
     pub(super) fn add(
         &mut self,
-        _plan: &Plan,
+        plan: &Plan,
         grid: usize,
+        first: usize,
         e: &Matrix,
-        direct: Option<&Matrix>,
+        direct: Option<&Annual>,
     ) -> Result<(), ProjectError> {
-        if self.on {
-            let d = direct.map(lux).transpose()?;
-            self.grids.push((grid, lux(e)?, d));
+        let (Some(m), Some((occ, daylight))) = (plan.metrics.as_ref(), self.steps.as_ref()) else {
+            return Ok(());
+        };
+        let total = lux(e)?;
+        if self.grids.last().is_none_or(|g| g.grid != grid) {
+            self.grids.push(Gathered {
+                grid,
+                sensors: Vec::new(),
+                en17037: Vec::new(),
+                mean_lux: Vec::new(),
+                temporal: None,
+            });
+        }
+        let g = self.grids.last_mut().expect("pushed above");
+        for s in 0..total.sensors() {
+            let e = total.sensor(s);
+            g.sensors.push(illuminance::sensor_metrics(
+                e,
+                direct.map(|d| d.sensor(s)),
+                occ,
+                &m.thresholds,
+            ));
+            if m.daylight.is_some() {
+                g.en17037.push(compliance::en17037_sensor(e, daylight));
+            }
+            g.mean_lux
+                .push(occ.iter().map(|&i| e[i] as f64).sum::<f64>() / occ.len() as f64);
+            if first + s == m.temporal_sensor {
+                g.temporal = Some(e.to_vec());
+            }
         }
         Ok(())
     }
@@ -379,44 +476,49 @@ impl Collector {
             path: plan.config_path.clone(),
             message: format!("metrics of grid {g}: {e}"),
         };
-        let occ = m.occupancy.occupied_steps();
+        let (occ, daylight) = self.steps.as_ref().expect("with [metrics]");
         let mut results = Vec::new();
-        for (k, (gi, total, direct)) in self.grids.into_iter().enumerate() {
-            let name = plan.grids[gi].name.clone();
+        for (k, g) in self.grids.into_iter().enumerate() {
+            let name = plan.grids[g.grid].name.clone();
             let areas = m.areas.get(k).cloned().flatten();
-            let (ase_direct, failing) = match &states.operated[gi] {
-                Some((b, open)) => (Some(open.clone()), b.failing.clone()),
-                None => (direct, Vec::new()),
+            let failing = match &states.operated[g.grid] {
+                Some(b) => b.failing.clone(),
+                None => Vec::new(),
             };
-            let metrics = illuminance::grid_metrics_weighted(
-                &total,
-                ase_direct.as_ref(),
-                &m.occupancy,
-                &m.thresholds,
-                areas.as_deref(),
-            )
-            .map_err(|e| err(&name, e))?;
+            if occ.is_empty() {
+                return Err(err(
+                    &name,
+                    daylight_metrics::MetricsError::parameter("the schedule has no occupied hour"),
+                ));
+            }
+            let n = g.sensors.len();
+            let metrics =
+                GridMetrics::from_sensors(g.sensors, occ.len(), areas.as_deref(), &m.thresholds)
+                    .map_err(|e| err(&name, e))?;
             let en17037 = match &m.daylight {
-                Some(d) => Some(
-                    compliance::en17037(&total, areas.as_deref(), d).map_err(|e| err(&name, e))?,
-                ),
+                Some(_) if daylight.is_empty() => {
+                    return Err(err(
+                        &name,
+                        daylight_metrics::MetricsError::parameter("no daylight hour"),
+                    ))
+                }
+                Some(_) => Some(En17037::from_sensors(
+                    &g.en17037,
+                    areas.as_deref(),
+                    daylight.len(),
+                )),
                 None => None,
             };
-            let mean_lux = (0..total.sensors())
-                .map(|s| {
-                    let e = total.sensor(s);
-                    occ.iter().map(|&i| e[i] as f64).sum::<f64>() / occ.len() as f64
-                })
-                .collect();
             results.push(GridResult {
                 name,
-                grid: gi,
-                total,
+                grid: g.grid,
+                sensors: n,
+                temporal: g.temporal,
                 metrics,
                 areas,
                 en17037,
                 failing,
-                mean_lux,
+                mean_lux: g.mean_lux,
             });
         }
         let leed = m.leed.then(|| {
@@ -428,7 +530,7 @@ impl Collector {
                         area: r
                             .areas
                             .as_ref()
-                            .map_or(r.total.sensors() as f64, |a| a.iter().sum()),
+                            .map_or(r.sensors as f64, |a| a.iter().sum()),
                         sda: r.metrics.sda,
                         ase: r.metrics.ase,
                         failing_hours: r.failing.len(),
@@ -475,7 +577,7 @@ fn write(
     let mut json_grids = Vec::new();
     for r in results {
         let g = &r.metrics;
-        let n = r.total.sensors();
+        let n = r.sensors;
         let area = r.areas.as_ref().map_or(n as f64, |a| a.iter().sum());
         let da = Stats::of(g.sensors.iter().map(|s| s.da));
         let lx = Stats::of(r.mean_lux.iter().copied());
@@ -553,7 +655,7 @@ fn write(
         let mut fail =
             String::from("grid,month,day,hour,sunlit_share_open_pct,sunlit_share_closed_pct\n");
         for r in results {
-            if let Some((b, _)) = &states.operated[r.grid] {
+            if let Some(b) = &states.operated[r.grid] {
                 for &h in &b.failing {
                     let w = &recs[h];
                     fail += &format!(

@@ -81,6 +81,12 @@ impl Results {
         p
     }
 
+    /// The staging folder itself: where a file written in parts starts,
+    /// as a temporary file, before [`Results::staged`] names it.
+    pub fn staging_dir(&self) -> &Path {
+        &self.staging
+    }
+
     /// Where an output named `name` is once published.
     pub fn published(&self, name: &str) -> PathBuf {
         self.dir.join(name)

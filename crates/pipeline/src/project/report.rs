@@ -128,9 +128,9 @@ pub(super) fn write(
                 .map(|_| ())
             },
         )?;
-        if year {
+        if let (true, Some(t)) = (year, &r.temporal) {
             let n = m.temporal_sensor;
-            let s: Vec<f64> = r.total.sensor(n).iter().map(|&v| v as f64).collect();
+            let s: Vec<f64> = t.iter().map(|&v| v as f64).collect();
             picture(
                 out,
                 format!("{}_sensor{n}_temporal.png", r.name),
@@ -146,7 +146,7 @@ pub(super) fn write(
                     .map(|_| ())
                 },
             )?;
-            if let Some((b, _)) = &states.operated[r.grid] {
+            if let Some(b) = &states.operated[r.grid] {
                 let share: Vec<f64> = b.share_operated.iter().map(|v| 100.0 * v).collect();
                 picture(
                     out,
@@ -237,12 +237,12 @@ pub(super) fn write(
         let area: f64 = r
             .areas
             .as_ref()
-            .map_or(r.total.sensors() as f64, |a| a.iter().sum());
+            .map_or(r.sensors as f64, |a| a.iter().sum());
         let _ = writeln!(
             h,
             "<tr><td>{}</td><td>{}</td><td>{area:.2}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&r.name),
-            r.total.sensors(),
+            r.sensors,
             g.occupied_hours,
             pct(g.da),
             pct(g.cda),

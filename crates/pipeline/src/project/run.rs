@@ -189,6 +189,13 @@ pub(super) struct Block {
     pub(super) direct_sky: Option<Matrix>,
 }
 
+impl Block {
+    /// The number of senders (sensors) in the block.
+    pub(super) fn sensors(&self) -> usize {
+        self.len
+    }
+}
+
 /// An error naming `stage` and the row (`first` + the row of `m`: the
 /// sender) and column of the first value of `m` that is not finite, so
 /// that no NaN or infinity becomes a number in the results.
@@ -348,19 +355,23 @@ impl Plan {
                     let ts = ts.as_ref().expect("read above");
                     let engines: (&dyn Backend, &dyn TraceBackend) = (backend, tracer);
                     if states.is_none() {
-                        // The LM-83 blinds need each grid's sun
-                        // coefficients whole (their 2% is of a grid's area).
-                        let mut cds_of =
-                            |gi: usize| -> Result<WindowSunCoefficients, ProjectError> {
-                                let n = self.grids[gi].senders.len();
-                                Ok(self
-                                    .load_block(gi, 0..n, tracer, &mut *obs)?
-                                    .cds
-                                    .unwrap_or_else(|| {
-                                        WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3))
-                                    }))
-                            };
-                        states = Some(super::metrics::States::of(self, ts, &mut cds_of)?);
+                        // The LM-83 blinds read each grid's sun
+                        // coefficients a block at a time (their 2% is of
+                        // a grid's area: two passes over its blocks).
+                        let mut cds_of = |gi: usize,
+                                          range: std::ops::Range<usize>|
+                         -> Result<WindowSunCoefficients, ProjectError> {
+                            let n = range.len();
+                            Ok(self.load_block(gi, range, tracer, &mut *obs)?.cds.unwrap_or_else(
+                                || WindowSunCoefficients::direct(Matrix::zeros(n, 0, 3)),
+                            ))
+                        };
+                        states = Some(super::metrics::States::of(
+                            self,
+                            ts,
+                            self.resources.block_sensors,
+                            &mut cds_of,
+                        )?);
                     }
                     let st = states.as_ref().expect("made above");
                     outputs.extend(self.product(
@@ -1216,7 +1227,7 @@ impl Plan {
                     (backend, tracer),
                     out,
                     obs,
-                    (state, metrics),
+                    (state, states, metrics),
                 );
             }
             GridKind::ViewRays { .. } => {
@@ -1262,7 +1273,11 @@ impl Plan {
         (backend, tracer): (&dyn Backend, &dyn TraceBackend),
         out: &mut super::publish::Results,
         obs: &mut dyn Observer,
-        (state, metrics): (StateOf, &mut super::metrics::Collector),
+        (state, states, metrics): (
+            StateOf,
+            &super::metrics::States,
+            &mut super::metrics::Collector,
+        ),
     ) -> Result<Vec<String>, ProjectError> {
         let g = &self.grids[grid];
         let n = g.senders.len();
@@ -1291,14 +1306,11 @@ impl Plan {
         } else {
             None
         };
-        // `[metrics]` and the honeybee layout take a grid whole (its
-        // area shares, its .npy arrays): one block then.
-        let whole = self.metrics.is_some() || self.honeybee;
-        let size = if whole {
-            n.max(1)
-        } else {
-            self.resources.block_sensors.clamp(1, n.max(1))
-        };
+        let size = self.resources.block_sensors.clamp(1, n.max(1));
+        let mut arrays = self
+            .honeybee
+            .then(|| super::honeybee::GridArrays::new(self, grid));
+        let lm83 = states.operated[grid].is_some();
         let blocks = n.div_ceil(size);
         if blocks > 1 {
             obs.start(
@@ -1312,10 +1324,8 @@ impl Plan {
             }
             let range = first..(first + size).min(n);
             let block = self.load_block(grid, range.clone(), tracer, obs)?;
-            if self.honeybee {
-                written.extend(super::honeybee::light_paths(
-                    self, grid, &block, res, ts, backend, out,
-                )?);
+            if let Some(a) = arrays.as_mut() {
+                a.block(self, first, &block, res, ts, backend, out)?;
             }
             let (e, esun) = self.hourly(&block, res, ts, &steps, backend, state)?;
             let stage = format!("products of {}", g.name);
@@ -1323,10 +1333,18 @@ impl Plan {
             if let Some(d) = &esun {
                 finite(&format!("{stage} (direct sun)"), d, first)?;
             }
-            drop(block);
-            if whole {
-                metrics.add(self, grid, &e, esun.as_ref())?;
+            if self.metrics.is_some() {
+                // ASE counts the direct sun with every group open under
+                // LM-83's blinds, else the direct sun as scheduled.
+                let ase = match (&block.cds, lm83) {
+                    (Some(cds), true) => {
+                        Some(super::metrics::all_open(self, cds, ts, range.len())?)
+                    }
+                    _ => esun.as_ref().map(super::metrics::lux).transpose()?,
+                };
+                metrics.add(self, grid, first, &e, ase.as_ref())?;
             }
+            drop(block);
             // The RGB values are dropped as soon as their lux are made.
             let photometric = |m: Matrix| m.to_photometric();
             let e = photometric(e)?;
@@ -1346,6 +1364,9 @@ impl Plan {
             if blocks > 1 {
                 obs.progress(i as u64 + 1);
             }
+        }
+        if let Some(a) = arrays {
+            written.extend(a.finish(out)?);
         }
         if let Some(w) = direct {
             w.finish()?;

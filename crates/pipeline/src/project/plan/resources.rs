@@ -246,11 +246,26 @@ pub(super) fn estimate(
             }
         }
     };
-    let per_hour = match method {
+    let mut per_hour = match method {
         Method::TwoPhase => BLOCK_PER_HOUR_TWO,
         Method::ThreePhase => BLOCK_PER_HOUR_THREE,
         _ => BLOCK_PER_HOUR_FIVE,
     };
+    // The honeybee layout's arrays of a block keep the sun through no
+    // group (RGB) beside each group's product; `[metrics]` the lux of the
+    // total and of the direct sun ASE counts.
+    if plan.honeybee {
+        per_hour += RGB;
+    }
+    if let Some(m) = &plan.metrics {
+        per_hour += 8;
+        // LM-83's passes over the blocks (before the products): each
+        // group's direct sun open and closed and the sun through no
+        // group (lux), and the RGB sum they come from.
+        if m.blinds {
+            per_hour = per_hour.max(2 * (windows + 1) * 4 + 2 * RGB);
+        }
+    }
 
     // Sensors per block: the setting, or the most that fit, in whole
     // tracing units when more than one fits.
@@ -346,9 +361,28 @@ pub(super) fn estimate(
                 } else {
                     0
                 };
+                // The honeybee layout: each group alone in each of its
+                // states (and the sun through no group), total and direct,
+                // sensors x sun-up hours of float32.
+                let arrays = if plan.honeybee {
+                    let up = plan
+                        .weather
+                        .records
+                        .iter()
+                        .filter(|r| r.direct > 0.0 || r.diffuse > 0.0)
+                        .count() as u64;
+                    let paths: u64 = 1 + plan
+                        .windows
+                        .iter()
+                        .map(|w| w.states.len() as u64)
+                        .sum::<u64>();
+                    paths * 2 * (n * up * 4 + 128)
+                } else {
+                    0
+                };
                 (
                     shared + b * per_sensor,
-                    mtx * terms + csv,
+                    mtx * terms + csv + arrays,
                     format!(
                         "products of {} ({blocks} block{} of {b} sensors)",
                         g.name,
