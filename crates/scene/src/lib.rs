@@ -14,6 +14,7 @@
 mod error;
 mod genbox;
 mod genprism;
+pub mod grid;
 pub mod obj;
 mod reader;
 mod scene;

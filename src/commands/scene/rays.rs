@@ -120,7 +120,7 @@ pub(super) fn run(r: Rays, out: &mut dyn Write) -> anyhow::Result<()> {
             let spec = GridSpec {
                 spacing: a.spacing,
                 height: a.height,
-                offset: a.offset,
+                margin: a.offset,
             };
             let grid = grid_on_polygon(&s.polygon(&a.polygon)?, &spec)?;
             write!(out, "{}", format_pts(&grid))?;
