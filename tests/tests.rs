@@ -36,6 +36,8 @@ mod outputs;
 mod examples;
 // Meaningless or oversized settings refused before tracing (issue 20).
 mod reliability;
+// Sensor grids generated from the model's floors, scene.units (issue 17).
+mod sensor_grids;
 // Large grids: block-by-block products, outputs sized for them, the plan's estimates (issue 23).
 mod grids;
 // `[metrics]` in a run: LM-83 blinds, LEED, EN 17037, the honeybee layout and the report.

@@ -69,7 +69,16 @@ fn unit(a: [f64; 3]) -> [f64; 3] {
 
 /// The grid's frame of a polygon: origin, the two in-plane axes and the
 /// normal the points face.
-fn frame(vertices: &[[f64; 3]]) -> Option<([f64; 3], [f64; 3], [f64; 3], [f64; 3])> {
+struct Frame {
+    o: [f64; 3],
+    u: [f64; 3],
+    v: [f64; 3],
+    n: [f64; 3],
+}
+
+/// The frame of the grid over `vertices`; `None` for a polygon of zero
+/// area.
+fn frame(vertices: &[[f64; 3]]) -> Option<Frame> {
     // Newell's normal: the polygon's area vector, robust to concave and
     // slightly non-planar outlines.
     let mut n = [0.0; 3];
@@ -80,7 +89,7 @@ fn frame(vertices: &[[f64; 3]]) -> Option<([f64; 3], [f64; 3], [f64; 3], [f64; 3
         n[1] += (a[2] - b[2]) * (a[0] + b[0]);
         n[2] += (a[0] - b[0]) * (a[1] + b[1]);
     }
-    if !(dot(n, n) > 0.0) || !n.iter().all(|c| c.is_finite()) {
+    if dot(n, n) <= 0.0 || !n.iter().all(|c| c.is_finite()) {
         return None;
     }
     let mut n = unit(n);
@@ -102,13 +111,13 @@ fn frame(vertices: &[[f64; 3]]) -> Option<([f64; 3], [f64; 3], [f64; 3], [f64; 3
                 best = e;
             }
         }
-        if !(len > 0.0) {
+        if len <= 0.0 {
             return None;
         }
         unit(best)
     };
     let v = cross(n, u);
-    Some((o, u, v, n))
+    Some(Frame { o, u, v, n })
 }
 
 /// Lays a sensor grid over a polygon (vertices in order, planar), by the
@@ -141,7 +150,7 @@ pub fn grid_on_polygon(vertices: &[[f64; 3]], spec: &GridSpec) -> Result<Vec<Sen
             spec.height
         )));
     }
-    let (o, u, v, n) =
+    let Frame { o, u, v, n } =
         frame(vertices).ok_or_else(|| bad("the grid polygon has zero area".into()))?;
     let pts: Vec<[f64; 2]> = vertices
         .iter()
@@ -365,7 +374,7 @@ mod tests {
             .iter()
             .copied()
             .filter(|p| p.iter().all(|&c| c != 0.25 && c != 3.75))
-            .filter(|p| !(p[0] == 1.75 && p[1] > 2.0) && !(p[1] == 1.75 && p[0] > 2.0))
+            .filter(|p| !((p[0] == 1.75 && p[1] > 2.0) || (p[1] == 1.75 && p[0] > 2.0)))
             .collect();
         assert_eq!(kept.len(), 21);
         assert_eq!(xy(&g), kept);

@@ -70,22 +70,96 @@ fn default_ground() -> [f32; 3] {
 pub struct SceneFiles {
     /// Radiance scene and material files, in order.
     pub files: Vec<String>,
+    /// The length unit of the scene, sensor and view files (default
+    /// metres): generated grids' spacing, height and margin are in it,
+    /// and every printed area is converted from it to m2.
+    #[serde(default)]
+    pub units: LengthUnit,
 }
 
-/// One `[[sensors]]` grid.
+/// `scene.units`: the length unit of the scene's files.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthUnit {
+    /// Metres.
+    #[default]
+    M,
+    /// Feet (0.3048 m).
+    Ft,
+    /// Millimetres.
+    Mm,
+    /// Inches (0.0254 m).
+    In,
+}
+
+impl LengthUnit {
+    /// Metres in one unit.
+    pub fn metres(self) -> f64 {
+        match self {
+            LengthUnit::M => 1.0,
+            LengthUnit::Ft => 0.3048,
+            LengthUnit::Mm => 0.001,
+            LengthUnit::In => 0.0254,
+        }
+    }
+
+    /// Square metres in one unit squared: the factor from the scene's
+    /// areas to m2.
+    pub fn square_metres(self) -> f64 {
+        self.metres() * self.metres()
+    }
+
+    /// The name as written in the config file.
+    pub fn name(self) -> &'static str {
+        match self {
+            LengthUnit::M => "m",
+            LengthUnit::Ft => "ft",
+            LengthUnit::Mm => "mm",
+            LengthUnit::In => "in",
+        }
+    }
+}
+
+/// One `[[sensors]]` grid: a `.pts` file, or a grid generated over the
+/// scene's floor polygons (`from`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SensorGrid {
-    /// Name, used for output files.
-    pub name: String,
+    /// Name, used for output files (default for a generated grid: its
+    /// `from`).
+    pub name: Option<String>,
     /// A .pts file: x y z dx dy dz per line.
-    pub file: String,
-    /// Floor area of each sensor's cell (m2), the same for all: the weight
-    /// of a sensor in the metrics that are shares of area.
+    pub file: Option<String>,
+    /// The polygons to lay a grid over, instead of `file`: every polygon
+    /// whose identifier, modifier or material is this name.
+    pub from: Option<String>,
+    /// A generated grid's point spacing, in the scene's units.
+    pub spacing: Option<f64>,
+    /// A generated grid's height above the floor, along its normal turned
+    /// up, in the scene's units.
+    pub height: Option<f64>,
+    /// A generated grid's distance kept from the floor polygon's edges, in
+    /// the scene's units (0).
+    #[serde(default)]
+    pub margin: f64,
+    /// Floor area of each sensor's cell (m2, whatever `scene.units`), the
+    /// same for all: the weight of a sensor in the metrics that are shares
+    /// of area. A generated grid's cells are `spacing²`, converted to m2.
     pub area: Option<f64>,
     /// A file of one cell area per sensor (m2, one per line, in the .pts
     /// order), instead of `area`.
     pub areas: Option<String>,
+}
+
+impl SensorGrid {
+    /// The grid's name: `name`, else `from` (the validation stage refuses
+    /// a grid with neither).
+    pub fn name(&self) -> &str {
+        self.name
+            .as_deref()
+            .or(self.from.as_deref())
+            .unwrap_or_default()
+    }
 }
 
 /// A window group: the polygons of one scene material, the BSDF data used

@@ -72,11 +72,13 @@ pub(super) fn schedule_file(
 }
 
 /// Resolves `[metrics]` and the sensor grids' cell areas (`sensors`: the
-/// sensor count of each configured grid).
+/// sensor count of each configured grid; `generated`: the grids laid over
+/// the scene's floors, with their areas in m2).
 pub(super) fn resolve(
     p: &Project,
     weather: &Weather,
     sensors: &[usize],
+    generated: &[Option<super::plan::GeneratedGrid>],
 ) -> Result<Option<MetricsPlan>, ProjectError> {
     let Some(m) = &p.config.metrics else {
         return Ok(None);
@@ -170,7 +172,10 @@ pub(super) fn resolve(
                 }
                 Some(v)
             }
-            (None, None) => None,
+            (None, None) => generated
+                .get(i)
+                .and_then(|g| g.as_ref())
+                .map(|g| g.areas.clone()),
         });
     }
     if m.temporal_sensor >= sensors.iter().copied().min().unwrap_or(0) {
@@ -476,7 +481,10 @@ fn write(
     for r in results {
         let g = &r.metrics;
         let n = r.total.sensors();
-        let area = r.areas.as_ref().map_or(n as f64, |a| a.iter().sum());
+        // Without cell areas every sensor weighs the same and no area is
+        // known: the column is left empty (null in JSON), not a count.
+        let area: Option<f64> = r.areas.as_ref().map(|a| a.iter().sum());
+        let area_text = area.map_or(String::new(), |a| format!("{a:.3}"));
         let da = Stats::of(g.sensors.iter().map(|s| s.da));
         let lx = Stats::of(r.mean_lux.iter().copied());
         let level = r
@@ -484,7 +492,7 @@ fn write(
             .as_ref()
             .map_or(String::new(), |e| e.level.unwrap_or("none").to_string());
         summary += &format!(
-            "{},{n},{area:.3},{},{},{},{},{},{},{},{},{},{},{:.3},{:.1},{:.1},{:.1},{:.3},{},{level}\n",
+            "{},{n},{area_text},{},{},{},{},{},{},{},{},{},{},{:.3},{:.1},{:.1},{:.1},{:.3},{},{level}\n",
             r.name,
             g.occupied_hours,
             pct(g.da),
@@ -504,18 +512,25 @@ fn write(
             r.failing.len(),
         );
         // One line per sensor.
-        let mut csv = String::from("sensor,x,y,z,area_m2,da_pct,cda_pct,udi_below_pct,udi_within_pct,udi_above_pct,sda_pass,ase_hours,mean_lux\n");
+        // The area column only where cell areas are known (without, every
+        // sensor weighs the same and has no area to print).
+        let mut csv = format!(
+            "sensor,x,y,z,{}da_pct,cda_pct,udi_below_pct,udi_within_pct,udi_above_pct,sda_pass,ase_hours,mean_lux\n",
+            if r.areas.is_some() { "area_m2," } else { "" }
+        );
         for (i, s) in g.sensors.iter().enumerate() {
             let o = match plan.grids[r.grid].senders[i] {
                 daylight_trace::Sender::Sensor { origin, .. } => origin,
                 _ => [0.0; 3],
             };
             csv += &format!(
-                "{i},{},{},{},{},{},{},{},{},{},{},{},{:.1}\n",
+                "{i},{},{},{},{}{},{},{},{},{},{},{},{:.1}\n",
                 o[0],
                 o[1],
                 o[2],
-                r.areas.as_ref().map_or(1.0, |a| a[i]),
+                r.areas
+                    .as_ref()
+                    .map_or(String::new(), |a| format!("{},", a[i])),
                 pct(s.da),
                 pct(s.cda),
                 pct(s.udi_below),

@@ -234,13 +234,14 @@ pub(super) fn write(
     h.push_str("</ul>\n<h2>Grids</h2>\n<table>\n<tr><th>grid</th><th>sensors</th><th>area m2</th><th>occupied h</th><th>DA</th><th>cDA</th><th>UDI&lt;</th><th>UDI</th><th>UDI&gt;</th><th>sDA</th><th>ASE</th><th>failing h</th><th>EN 17037</th></tr>\n");
     for r in results {
         let g = &r.metrics;
-        let area: f64 = r
+        // No cell areas: every sensor weighs the same, no area is known.
+        let area = r
             .areas
             .as_ref()
-            .map_or(r.total.sensors() as f64, |a| a.iter().sum());
+            .map_or("-".to_string(), |a| format!("{:.2}", a.iter().sum::<f64>()));
         let _ = writeln!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{area:.2}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{area}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             escape(&r.name),
             r.total.sensors(),
             g.occupied_hours,

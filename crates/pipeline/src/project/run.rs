@@ -1271,6 +1271,17 @@ impl Plan {
         let mut written = Vec::new();
         let mtx = format!("{}.ill.mtx", g.name);
         let direct_name = format!("{}.direct.ill.mtx", g.name);
+        // A grid generated over the scene's floors: its points and cell
+        // areas, as the sensor file and areas file it stands for.
+        if let Some(gen) = self.generated.get(grid).and_then(Option::as_ref) {
+            for (name, text) in [
+                (format!("{}.pts", g.name), gen.pts.clone()),
+                (format!("{}.areas", g.name), gen.areas_text()),
+            ] {
+                write_atomic(&out.staged(&name), text.as_bytes())?;
+                written.push(out.published(&name).display().to_string());
+            }
+        }
         let mut ill = io::BlockWriter::create(
             out.staged(&mtx),
             steps.len(),

@@ -603,6 +603,10 @@ impl Plan {
         match &g.kind {
             GridKind::Sensors => {
                 let mut v = vec![at(format!("{}.ill.mtx", g.name))];
+                if self.generated.get(grid).is_some_and(Option::is_some) {
+                    v.push(at(format!("{}.pts", g.name)));
+                    v.push(at(format!("{}.areas", g.name)));
+                }
                 if self.method.method == Method::FivePhase {
                     v.push(at(format!("{}.direct.ill.mtx", g.name)));
                 }

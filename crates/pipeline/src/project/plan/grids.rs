@@ -3,11 +3,14 @@
 
 use std::path::Path;
 
-use daylight_scene::sensors::read_pts;
+use daylight_scene::grid::{self, GridSpec};
+use daylight_scene::sensors::{format_pts, read_pts, Sensor};
 use daylight_scene::view::View;
+use daylight_scene::Scene;
 use daylight_sky::weather::Weather;
 use daylight_trace::{Sender, TraceParams};
 
+use super::super::config::SensorGrid;
 use super::super::{Project, ProjectError};
 use super::{read_bytes, Grid, GridKind};
 
@@ -17,11 +20,100 @@ pub(super) struct ReadGrid {
     pub grid: Grid,
     /// The sensor file's bytes, or the view file's and the resolution.
     pub key_bytes: Vec<u8>,
+    /// A grid generated from the scene's floor (`[[sensors]] from`).
+    pub generated: Option<GeneratedGrid>,
+}
+
+/// A sensor grid generated over floor polygons: what the run writes to
+/// the results folder as `<grid>.pts` and `<grid>.areas`, and its cell
+/// areas for the metrics.
+#[derive(Clone, Debug)]
+pub struct GeneratedGrid {
+    /// The points as `.pts` text (scene units).
+    pub pts: String,
+    /// Each point's cell area in m2 (`spacing²` converted from the
+    /// scene's units).
+    pub areas: Vec<f64>,
+}
+
+impl GeneratedGrid {
+    /// The areas as the text of a `[[sensors]] areas` file: one m2 value
+    /// a line, after a `#` comment naming the unit.
+    pub fn areas_text(&self) -> String {
+        let mut s = String::from("# cell area of each sensor, m2, in the .pts order\n");
+        for a in &self.areas {
+            s.push_str(&format!("{a}\n"));
+        }
+        s
+    }
+}
+
+/// The grid of `[[sensors]]` number `i`, laid over every polygon that
+/// `from` names, in scene order.
+fn generate(
+    p: &Project,
+    scene: &Scene,
+    i: usize,
+    g: &SensorGrid,
+    from: &str,
+) -> Result<(Vec<Sensor>, GeneratedGrid), ProjectError> {
+    let bad = |message: String| ProjectError::Config {
+        path: p.path.clone(),
+        message,
+    };
+    let polygons = grid::matching_polygons(scene, from);
+    if polygons.is_empty() {
+        let near = grid::nearest_polygon_names(scene, from, 3);
+        return Err(bad(format!(
+            "sensors[{i}].from = {from:?}: no polygon of the scene has that name or material{}",
+            if near.is_empty() {
+                " (the scene has no polygon)".to_string()
+            } else {
+                format!("; the nearest names are {}", near.join(", "))
+            }
+        )));
+    }
+    // Checked finite and in range by the validation stage.
+    let spec = GridSpec {
+        spacing: g.spacing.unwrap_or_default(),
+        height: g.height.unwrap_or_default(),
+        margin: g.margin,
+    };
+    let mut sensors = Vec::new();
+    for poly in &polygons {
+        let v: Vec<[f64; 3]> = poly.vertices().collect();
+        let pts = grid::grid_on_polygon(&v, &spec).map_err(|e| {
+            bad(format!(
+                "sensors[{i}].from = {from:?}: polygon {} ({}): {e}",
+                poly.name, poly.location
+            ))
+        })?;
+        sensors.extend(pts);
+    }
+    let unit = p.config.scene.units;
+    if sensors.is_empty() {
+        return Err(bad(format!(
+            "sensors[{i}].margin = {}: no point of the {} {} grid over {from:?} ({} polygon{}) is \
+             that far inside; lower the margin or the spacing",
+            g.margin,
+            spec.spacing,
+            unit.name(),
+            polygons.len(),
+            if polygons.len() == 1 { "" } else { "s" }
+        )));
+    }
+    let area = spec.cell_area() * unit.square_metres();
+    let generated = GeneratedGrid {
+        pts: format_pts(&sensors),
+        areas: vec![area; sensors.len()],
+    };
+    Ok((sensors, generated))
 }
 
 /// The sensor grids, then the views; at least one of them.
 pub(super) fn read_grids(
     p: &Project,
+    scene: &Scene,
     weather: &Weather,
     params: TraceParams,
 ) -> Result<Vec<ReadGrid>, ProjectError> {
@@ -30,14 +122,26 @@ pub(super) fn read_grids(
     let occupied_flags = occupied_hours(p, weather)?;
     let occupied = |j: usize| occupied_flags.get(j).copied().unwrap_or(false);
     for (i, g) in c.sensors.iter().enumerate() {
-        let path = p.existing(&format!("sensors[{i}].file"), &g.file)?;
-        let sensors = read_pts(&path)?;
-        if sensors.is_empty() {
-            return Err(ProjectError::Config {
-                path: path.clone(),
-                message: format!("sensors[{i}].file = {:?}: no sensor in the file", g.file),
-            });
-        }
+        let (sensors, key_bytes, generated) = match (&g.file, &g.from) {
+            (Some(file), _) => {
+                let path = p.existing(&format!("sensors[{i}].file"), file)?;
+                let sensors = read_pts(&path)?;
+                if sensors.is_empty() {
+                    return Err(ProjectError::Config {
+                        path: path.clone(),
+                        message: format!("sensors[{i}].file = {file:?}: no sensor in the file"),
+                    });
+                }
+                (sensors, read_bytes(&path)?, None)
+            }
+            (None, Some(from)) => {
+                let (sensors, generated) = generate(p, scene, i, g, from)?;
+                let key = format!("from {:?}\n{}", from, generated.pts).into_bytes();
+                (sensors, key, Some(generated))
+            }
+            // The validation stage refuses a grid with neither.
+            (None, None) => unreachable!("sensors[{i}] has neither file nor from"),
+        };
         let senders = sensors
             .iter()
             .map(|s| Sender::Sensor {
@@ -47,12 +151,13 @@ pub(super) fn read_grids(
             .collect();
         grids.push(ReadGrid {
             grid: Grid {
-                name: g.name.clone(),
+                name: g.name().to_string(),
                 kind: GridKind::Sensors,
                 senders,
                 params,
             },
-            key_bytes: read_bytes(&path)?,
+            key_bytes,
+            generated,
         });
     }
     for (i, v) in c.views.iter().enumerate() {
@@ -105,6 +210,7 @@ pub(super) fn read_grids(
                 format!("{:?} {x}x{y}", read_bytes(&path)?)
             }
             .into_bytes(),
+            generated: None,
         });
     }
     for (i, r) in c.view_rays.iter().enumerate() {
@@ -160,6 +266,7 @@ pub(super) fn read_grids(
                 params,
             },
             key_bytes: read_bytes(&path)?,
+            generated: None,
         });
     }
     if grids.is_empty() {

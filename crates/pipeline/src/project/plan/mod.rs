@@ -24,6 +24,7 @@
 //! and disk of each stage, and the refusal of what cannot fit).
 
 mod grids;
+pub(in crate::project) use grids::GeneratedGrid;
 mod hours;
 mod resources;
 mod settings;
@@ -272,6 +273,11 @@ pub struct Plan {
     pub(in crate::project) honeybee: bool,
     /// The `[[point_in_time]]` studies.
     pub(in crate::project) point_in_time: super::point_in_time::PitPlan,
+    /// The sensor grids generated from the scene (`[[sensors]] from`), by
+    /// sensor grid (config order; `None`: read from a file).
+    pub(in crate::project) generated: Vec<Option<grids::GeneratedGrid>>,
+    /// The scene's length unit (`scene.units`).
+    pub(in crate::project) length_unit: super::config::LengthUnit,
 }
 
 /// Stage zero alone: the configuration's values checked.
@@ -344,7 +350,7 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         warnings.extend(windows::non_bsdf_warnings(p, &scene));
     }
 
-    let grids = grids::read_grids(p, &weather, settings.params)?;
+    let grids = grids::read_grids(p, &scene, &weather, settings.params)?;
     for g in &grids {
         let n = g.grid.senders.len();
         if g.grid.kind == GridKind::Sensors
@@ -365,7 +371,23 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         .take(c.sensors.len())
         .map(|g| g.grid.senders.len())
         .collect();
-    let metrics = super::metrics::resolve(p, &weather, &counts)?;
+    let generated: Vec<Option<grids::GeneratedGrid>> = grids
+        .iter()
+        .take(c.sensors.len())
+        .map(|g| g.generated.clone())
+        .collect();
+    for (g, gen) in c.sensors.iter().zip(&generated) {
+        if let Some(gen) = gen {
+            notes.push(format!(
+                "grid {}: {} points generated over {:?} ({:.2} m2 of cells), written as {1}.pts and {1}.areas",
+                g.name(),
+                gen.areas.len(),
+                g.from.as_deref().unwrap_or_default(),
+                gen.areas.iter().sum::<f64>()
+            ));
+        }
+    }
+    let metrics = super::metrics::resolve(p, &weather, &counts, &generated)?;
     if metrics.as_ref().is_some_and(|m| m.blinds)
         && !scene
             .primitives
@@ -458,6 +480,8 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
         metrics,
         honeybee: c.output.layout == super::config::OutputLayout::Honeybee,
         point_in_time,
+        generated,
+        length_unit: c.scene.units,
     };
     let limit = match sim.max_memory_gb {
         Some(gb) => (gb * 1e9) as u64,
@@ -673,6 +697,13 @@ impl Plan {
             self.method.method.name(),
             self.method.reason
         );
+        if self.length_unit != super::config::LengthUnit::M {
+            let _ = writeln!(
+                s,
+                "scene units: {} (areas printed in m2)",
+                self.length_unit.name()
+            );
+        }
         let lit = self
             .weather
             .records
@@ -691,7 +722,7 @@ impl Plan {
                 s,
                 "window {}: {:.2} m2, T from {}",
                 w.window.name(),
-                w.window.area(),
+                w.window.area() * self.length_unit.square_metres(),
                 w.states
                     .iter()
                     .map(|st| format!("{} = {}", st.name, st.bsdf.display()))

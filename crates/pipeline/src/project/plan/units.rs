@@ -226,6 +226,7 @@ impl Builder<'_> {
             ReadGrid {
                 grid: g,
                 key_bytes: bytes,
+                ..
             },
         ) in grids.iter().enumerate()
         {

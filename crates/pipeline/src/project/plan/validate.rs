@@ -2,7 +2,7 @@
 //! read, traced or written: ranges, finiteness, sizes that would not fit.
 //! An error names the key and the value as the file has them.
 
-use super::super::config::Config;
+use super::super::config::{Config, SensorGrid};
 use super::super::{Project, ProjectError};
 
 /// The largest Reinhart subdivision accepted (MF:n, 144 n^2 + 1 sky
@@ -14,6 +14,102 @@ pub(super) const MAX_IMAGE_SIDE: usize = 16384;
 pub(super) const MAX_IMAGE_PIXELS: usize = 4096 * 4096;
 /// The most diffuse bounces accepted (-ab).
 const MAX_BOUNCES: u32 = 1000;
+
+/// A `[[sensors]]` grid's source: a file, or `from` with its spacing,
+/// height and margin (lengths in `unit`, the scene's).
+fn check_sensor_source(
+    i: usize,
+    g: &SensorGrid,
+    unit: &str,
+    bad: &dyn Fn(String, String) -> ProjectError,
+) -> Result<(), ProjectError> {
+    let Some(from) = &g.from else {
+        if g.file.is_none() {
+            return Err(bad(
+                format!("sensors[{i}]"),
+                "give a sensor file (file = \"x.pts\") or a floor to lay a grid over (from = \"<polygon or material>\", spacing, height)".into(),
+            ));
+        }
+        if g.name.is_none() {
+            return Err(bad(
+                format!("sensors[{i}]"),
+                "a grid from a file needs a name (name = \"...\")".into(),
+            ));
+        }
+        for (key, set) in [
+            ("spacing", g.spacing.is_some()),
+            ("height", g.height.is_some()),
+            ("margin", g.margin != 0.0),
+        ] {
+            if set {
+                return Err(bad(
+                    format!("sensors[{i}].{key}"),
+                    "only a generated grid (from = ...) has one; a sensor file's points are used as written".into(),
+                ));
+            }
+        }
+        return Ok(());
+    };
+    if g.file.is_some() {
+        return Err(bad(
+            format!("sensors[{i}].file"),
+            format!("give either file or from = {from:?}, not both"),
+        ));
+    }
+    if from.is_empty() {
+        return Err(bad(
+            format!("sensors[{i}].from = \"\""),
+            "expected the name of a polygon or of its material".into(),
+        ));
+    }
+    if g.area.is_some() || g.areas.is_some() {
+        return Err(bad(
+            format!("sensors[{i}].{}", if g.area.is_some() { "area" } else { "areas" }),
+            "a generated grid's cell areas are its spacing squared (written beside its points): give neither area nor areas".into(),
+        ));
+    }
+    match g.spacing {
+        None => {
+            return Err(bad(
+                format!("sensors[{i}].spacing"),
+                format!("a grid from {from:?} needs a spacing (in {unit}, scene.units)"),
+            ))
+        }
+        Some(s) if !(s.is_finite() && s > 0.0) => {
+            return Err(bad(
+                format!("sensors[{i}].spacing = {s}"),
+                format!("expected a finite length above 0 (in {unit}, scene.units)"),
+            ))
+        }
+        Some(_) => {}
+    }
+    match g.height {
+        None => {
+            return Err(bad(
+                format!("sensors[{i}].height"),
+                format!(
+                    "a grid from {from:?} needs a height above the floor (in {unit}, scene.units)"
+                ),
+            ))
+        }
+        Some(h) if !(h.is_finite() && h >= 0.0) => {
+            return Err(bad(
+                format!("sensors[{i}].height = {h}"),
+                format!(
+                "expected a finite height of 0 or more above the floor (in {unit}, scene.units)"
+            ),
+            ))
+        }
+        Some(_) => {}
+    }
+    if !(g.margin.is_finite() && g.margin >= 0.0) {
+        return Err(bad(
+            format!("sensors[{i}].margin = {}", g.margin),
+            format!("expected a finite distance of 0 or more from the floor's edges (in {unit}, scene.units)"),
+        ));
+    }
+    Ok(())
+}
 
 /// Checks every value of `p`'s configuration that has a range.
 pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
@@ -119,6 +215,7 @@ pub(super) fn check(p: &Project) -> Result<(), ProjectError> {
         }
     }
     for (i, g) in c.sensors.iter().enumerate() {
+        check_sensor_source(i, g, c.scene.units.name(), &bad)?;
         if let Some(a) = g.area {
             if !a.is_finite() || a <= 0.0 {
                 return Err(bad(
