@@ -7,7 +7,6 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 use daylight::project::{Observer, Shard, StageReport};
-use daylight::Project;
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// Arguments of `daylight run`.
@@ -74,7 +73,7 @@ pub struct StatusArgs {
 
 /// `daylight plan`: prints what would be computed and why.
 pub fn plan(args: PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
-    let plan = Project::from_config(&args.config)?.plan()?;
+    let plan = super::project(&args.config)?.plan()?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&plan.plan_json())?)?;
     } else if let Some(n) = args.shards {
@@ -87,7 +86,7 @@ pub fn plan(args: PlanArgs, out: &mut dyn Write) -> anyhow::Result<()> {
 
 /// `daylight status`: which units are cached, per kind.
 pub fn status(args: StatusArgs, out: &mut dyn Write) -> anyhow::Result<()> {
-    let plan = Project::from_config(&args.config)?.plan()?;
+    let plan = super::project(&args.config)?.plan()?;
     if args.json {
         writeln!(out, "{}", serde_json::to_string_pretty(&plan.status())?)?;
     } else {
@@ -157,7 +156,7 @@ pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
         )?),
         Some(spec) => Some(Shard::parse(spec)?),
     };
-    let plan = Project::from_config(&args.config)?.plan()?;
+    let plan = super::project(&args.config)?.plan()?;
     if !args.quiet && !args.json && shard.is_none() && args.unit.is_none() {
         eprint!("{}", plan.describe());
     }

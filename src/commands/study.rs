@@ -5,7 +5,6 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use daylight::study::{Ladder, Options};
-use daylight::Project;
 
 /// Arguments of `daylight study`.
 #[derive(clap::Args)]
@@ -60,7 +59,7 @@ fn parse_list<T: std::str::FromStr<Err = String>>(
 /// `daylight study ...`.
 pub fn run(args: Args, out: &mut dyn Write) -> anyhow::Result<()> {
     let What::Accuracy(a) = args.what;
-    let project = Project::from_config(&a.config)?;
+    let project = super::project(&a.config)?;
     let mut ladder = Ladder::default_for(&project);
     ladder.products = parse_list("--products", &a.products)?;
     ladder.tracers = parse_list("--tracers", &a.tracers)?;

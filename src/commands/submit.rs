@@ -7,7 +7,6 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use daylight::cluster::{Resources, Slurm, SlurmJobs};
-use daylight::Project;
 
 /// Arguments of `daylight submit`.
 #[derive(clap::Args)]
@@ -68,7 +67,7 @@ fn slurm(a: SlurmArgs, out: &mut dyn Write) -> anyhow::Result<()> {
     // anything is submitted.
     let config =
         std::fs::canonicalize(&a.config).with_context(|| format!("{}", a.config.display()))?;
-    let plan = Project::from_config(&config)?.plan()?;
+    let plan = super::project(&config)?.plan()?;
     let exe = std::env::current_exe()
         .and_then(std::fs::canonicalize)
         .context("the path of this daylight binary")?;

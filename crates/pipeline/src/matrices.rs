@@ -70,6 +70,8 @@ pub struct SceneInput {
     pub files: Vec<PathBuf>,
     /// Unsupported primitive types are warnings, not errors.
     pub allow_unsupported: bool,
+    /// Where files named inside the scene files are looked for.
+    pub search: daylight_scene::SearchPath,
 }
 
 /// Whose rows a matrix has.
@@ -177,6 +179,7 @@ pub struct Traced {
 pub fn load(input: &SceneInput) -> Result<(Scene, TraceScene, Vec<String>), CoefficientError> {
     let opts = ParseOptions {
         allow_unsupported: input.allow_unsupported,
+        search: input.search.clone(),
         ..ParseOptions::default()
     };
     let (scene, tracer) = load_scene(&input.files, &opts)?;

@@ -129,6 +129,17 @@ pub enum ErrorKind {
         /// The largest distance of a vertex from the mean plane.
         offset: f64,
     },
+    /// A file named inside a scene file (a BSDF's XML, an included file)
+    /// that is in none of the places searched.
+    #[error("{what} {name:?} not found; tried {}", tried.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "))]
+    FileNotFound {
+        /// What names it ("BSDF \"blinds\"", "xform").
+        what: String,
+        /// The name as written.
+        name: String,
+        /// Every path tried, in order.
+        tried: Vec<PathBuf>,
+    },
     /// A file includes itself, directly or through others.
     #[error("include loop: {0} is already being read")]
     IncludeLoop(PathBuf),

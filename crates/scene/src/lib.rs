@@ -17,6 +17,7 @@ mod genprism;
 pub mod obj;
 mod reader;
 mod scene;
+mod search;
 pub mod sensors;
 pub mod transform;
 pub mod types;
@@ -27,5 +28,6 @@ pub use scene::{
     check_files, parse_files, parse_str, Checked, ParseOptions, Primitive, Scene,
     DEFAULT_MAX_FILE_READS, DEFAULT_MAX_INCLUDE_DEPTH, DEFAULT_MAX_PRIMITIVES,
 };
+pub use search::SearchPath;
 pub use transform::Transform;
 pub use types::{type_info, Category, TypeInfo};

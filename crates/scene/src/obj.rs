@@ -63,6 +63,7 @@ pub fn load_obj(
                 reals,
                 location: location.clone(),
                 modifier_ref: None,
+                data_file: None,
             });
         }
     }

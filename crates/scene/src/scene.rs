@@ -17,6 +17,7 @@
 
 use crate::error::{ErrorKind, Location, Result, SceneError, Warning};
 use crate::reader::{split_command, Item, Reader};
+use crate::search::SearchPath;
 use crate::transform::{apply, expand_arrays, parse_run, XformRun};
 use crate::types::{check_counts, check_reflectances, type_info, Category};
 use std::collections::HashMap;
@@ -44,6 +45,10 @@ pub struct Primitive {
     /// Index in [`Scene::primitives`] of the modifier, `None` for `void`
     /// (filled by the resolve stage).
     pub modifier_ref: Option<usize>,
+    /// The data file a `BSDF` or `aBSDF` material names (its XML), found
+    /// by [`ParseOptions::search`]; `None` for other types, or with
+    /// [`ParseOptions::no_file_access`].
+    pub data_file: Option<PathBuf>,
 }
 
 impl Primitive {
@@ -99,6 +104,15 @@ pub struct ParseOptions {
     /// (31 files each `!xform`ing the next twice open 2^31 files, however
     /// few primitives they hold). Default [`DEFAULT_MAX_FILE_READS`].
     pub max_file_reads: usize,
+    /// Where files named inside scene files (a BSDF's XML, `!xform`,
+    /// `!cat` and `genprism` files) are looked for; the default looks in
+    /// the naming file's folder alone.
+    pub search: SearchPath,
+    /// Look up the data files of `BSDF` and `aBSDF` materials while
+    /// loading, a file found nowhere being an error at the material's line
+    /// (default). Off, as oconv (which never opens them), a material's
+    /// [`Primitive::data_file`] stays `None`.
+    pub data_files: bool,
 }
 
 impl Default for ParseOptions {
@@ -109,6 +123,8 @@ impl Default for ParseOptions {
             max_primitives: DEFAULT_MAX_PRIMITIVES,
             max_include_depth: DEFAULT_MAX_INCLUDE_DEPTH,
             max_file_reads: DEFAULT_MAX_FILE_READS,
+            search: SearchPath::default(),
+            data_files: true,
         }
     }
 }
@@ -422,7 +438,8 @@ impl<'o> Loader<'o> {
                     }
                 }
                 Item::Primitive => match read_primitive(&mut r) {
-                    Ok(p) => {
+                    Ok(mut p) => {
+                        self.locate_data_file(&mut p, &dir);
                         let at = p.location.clone();
                         if self.within_budget(out.len(), 1, &at) {
                             out.push(p);
@@ -437,6 +454,47 @@ impl<'o> Loader<'o> {
             }
         }
         out
+    }
+
+    /// The file `name` named by `what` from a file in folder `dir`, found
+    /// by the search path (with file access off: `dir`/`name`, which the
+    /// reader then refuses).
+    fn locate(&self, what: &str, name: &str, dir: &Path, loc: &Location) -> Result<PathBuf> {
+        if self.opts.no_file_access {
+            return Ok(dir.join(name));
+        }
+        self.opts.search.find(name, dir).map_err(|tried| {
+            SceneError::at(
+                loc.clone(),
+                ErrorKind::FileNotFound {
+                    what: what.to_string(),
+                    name: name.to_string(),
+                    tried,
+                },
+            )
+        })
+    }
+
+    /// Finds the XML of a `BSDF` (string 1, after the thickness) or
+    /// `aBSDF` (string 0) material; a file found nowhere is an error at
+    /// the material's line.
+    fn locate_data_file(&mut self, p: &mut Primitive, dir: &Path) {
+        let index = match p.kind.as_str() {
+            "BSDF" => 1,
+            "aBSDF" => 0,
+            _ => return,
+        };
+        if self.opts.no_file_access || !self.opts.data_files {
+            return;
+        }
+        let Some(name) = p.strings.get(index) else {
+            return; // the resolve stage reports the counts
+        };
+        let what = format!("{} {:?}", p.kind, p.name);
+        match self.locate(&what, name, dir, &p.location) {
+            Ok(f) => p.data_file = Some(f),
+            Err(e) => self.errors.push(e),
+        }
     }
 
     /// Records an error, or a warning when unsupported things are allowed.
@@ -486,12 +544,18 @@ impl<'o> Loader<'o> {
                 "genprism" if prims.is_none() => {
                     let proto = prototype(loc);
                     let no_files = self.opts.no_file_access;
+                    let search = &self.opts.search;
                     let mut read = |f: &str| -> std::result::Result<String, String> {
                         if no_files {
                             return Err("file access is off".into());
                         }
-                        std::fs::read_to_string(dir.join(f))
-                            .map_err(|e| format!("cannot read {}: {e}", dir.join(f).display()))
+                        let path = search.find(f, dir).map_err(|tried| {
+                            let t: Vec<String> =
+                                tried.iter().map(|p| p.display().to_string()).collect();
+                            format!("{f:?} not found; tried {}", t.join(", "))
+                        })?;
+                        std::fs::read_to_string(&path)
+                            .map_err(|e| format!("cannot read {}: {e}", path.display()))
                     };
                     crate::genprism::genprism(args, &proto, &mut read)
                         .map_err(|m| bad("genprism", m))?
@@ -502,7 +566,8 @@ impl<'o> Loader<'o> {
                     }
                     let mut v = Vec::new();
                     for f in args {
-                        let more = self.read_file(&dir.join(f), Some(loc));
+                        let path = self.locate("cat", f, dir, loc)?;
+                        let more = self.read_file(&path, Some(loc));
                         if !self.within_budget(v.len(), more.len(), loc) {
                             return Ok(Vec::new());
                         }
@@ -556,7 +621,8 @@ impl<'o> Loader<'o> {
                 let mut v = Vec::new();
                 for f in &run.files {
                     if !cache.contains_key(f) {
-                        let p = self.read_file(&dir.join(f), Some(loc));
+                        let path = self.locate("xform", f, dir, loc)?;
+                        let p = self.read_file(&path, Some(loc));
                         cache.insert(f.clone(), p);
                     }
                     v.push(cache[f].clone());
@@ -591,6 +657,7 @@ fn prototype(loc: &Location) -> Primitive {
         reals: Vec::new(),
         location: loc.clone(),
         modifier_ref: None,
+        data_file: None,
     }
 }
 

@@ -39,8 +39,11 @@ fn assert_same(ours: &[Primitive], golden: &[Primitive], tol: f64) {
 #[test]
 fn xform_genbox_genprism_match_radiance() {
     // brightfunc is a pattern daylight does not simulate: allowed here.
+    // The BSDF's XML is not part of the fixture (xform and oconv never
+    // open it), so it is not looked up.
     let allow = ParseOptions {
         allow_unsupported: true,
+        data_files: false,
         ..Default::default()
     };
     let ours = parse_files(&[fixture(Fixtures::Scene, "xform/main.rad")], &allow).unwrap();

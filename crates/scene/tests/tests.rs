@@ -8,3 +8,5 @@ mod views;
 mod obj;
 // The fuzz corpus, truncations and mutations: a scene or an error, never a panic.
 mod fuzz_corpus;
+// Files named in scene files, found as Radiance finds them (RAYPATH, current, own folder).
+mod search_path;

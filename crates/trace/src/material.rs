@@ -198,12 +198,15 @@ impl Material {
                         ))
                     })?;
                 }
-                let file = p
-                    .location
-                    .file
-                    .parent()
-                    .map(|d| d.join(&p.strings[1]))
-                    .unwrap_or_else(|| PathBuf::from(&p.strings[1]));
+                // found by the loader's search path; a scene built without
+                // file access names it from the material's own folder
+                let file = p.data_file.clone().unwrap_or_else(|| {
+                    p.location
+                        .file
+                        .parent()
+                        .map(|d| d.join(&p.strings[1]))
+                        .unwrap_or_else(|| PathBuf::from(&p.strings[1]))
+                });
                 let bsdf = Bsdf::load(&file).map_err(|e| err(e.to_string()))?;
                 Material::Bsdf {
                     bsdf: Arc::new(bsdf),

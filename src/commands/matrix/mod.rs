@@ -76,6 +76,7 @@ fn job(scene: &SceneArgs, kind: MatrixKind, params: TraceParams, backend: Choice
         scene: SceneInput {
             files: scene.scene.clone(),
             allow_unsupported: scene.allow_unsupported,
+            search: super::search_path(),
         },
         kind,
         params,

@@ -48,6 +48,7 @@ fn load(f: &Files) -> anyhow::Result<Scene> {
 fn options(f: &Files) -> ParseOptions {
     ParseOptions {
         allow_unsupported: f.allow_unsupported,
+        search: super::search_path(),
         ..Default::default()
     }
 }

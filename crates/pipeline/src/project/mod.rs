@@ -170,6 +170,9 @@ pub struct Project {
     path: PathBuf,
     dir: PathBuf,
     config: config::Config,
+    /// The RAYPATH directories files named inside scene files are looked
+    /// for in first (see [`Project::set_raypath`]).
+    raypath: Vec<PathBuf>,
 }
 
 impl Project {
@@ -194,7 +197,12 @@ impl Project {
             message: e.to_string().trim_end().to_string(),
         })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Ok(Project { path, dir, config })
+        Ok(Project {
+            path,
+            dir,
+            config,
+            raypath: Vec::new(),
+        })
     }
 
     /// Checks every configuration value that has a range (finite, within
@@ -220,6 +228,28 @@ impl Project {
     /// before [`Project::plan`].
     pub fn views_mut(&mut self) -> &mut [config::ViewSpec] {
         &mut self.config.views
+    }
+
+    /// Sets the directories (Radiance's `RAYPATH`, read by the caller) in
+    /// which a file named inside a scene file (a BSDF's XML, an `!xform`
+    /// include) is looked for first; then come the project root (the
+    /// configuration file's folder: the current directory of a Radiance
+    /// project) and the naming file's own folder
+    /// ([`daylight_scene::SearchPath`]). A relative directory is relative
+    /// to the project root. None by default.
+    pub fn set_raypath(&mut self, dirs: Vec<PathBuf>) {
+        self.raypath = dirs;
+    }
+
+    /// The project with [`Project::set_raypath`] applied.
+    pub fn with_raypath(mut self, dirs: Vec<PathBuf>) -> Self {
+        self.set_raypath(dirs);
+        self
+    }
+
+    /// Where files named inside the project's scene files are looked for.
+    fn search_path(&self) -> daylight_scene::SearchPath {
+        daylight_scene::SearchPath::new(self.raypath.clone(), Some(self.dir.clone()))
     }
 
     /// Sets the results folder (its `cache/` included); a relative path is

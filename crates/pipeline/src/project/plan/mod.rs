@@ -324,7 +324,11 @@ pub(super) fn resolve(p: &Project) -> Result<Plan, ProjectError> {
     for (i, f) in c.scene.files.iter().enumerate() {
         scene_paths.push(p.existing(&format!("scene.files[{i}]"), f)?);
     }
-    let (scene, tracer) = load_scene(&scene_paths, &ParseOptions::default())?;
+    let opts = ParseOptions {
+        search: p.search_path(),
+        ..ParseOptions::default()
+    };
+    let (scene, tracer) = load_scene(&scene_paths, &opts)?;
     // The scene's warnings (a degenerate polygon, a reflectance above 1)
     // are the user's to see before a run, with their file and line.
     warnings.extend(scene.warnings.iter().map(|w| w.to_string()));

@@ -211,6 +211,9 @@ pub(super) fn bsdf_material<'a>(
 
 pub(super) fn bsdf_file_of(scene: &Scene, name: &str) -> Option<PathBuf> {
     let m = bsdf_material(scene, name)?;
+    if let Some(f) = &m.data_file {
+        return Some(f.clone());
+    }
     let f = m.strings.get(1)?;
     Some(
         m.location
