@@ -56,6 +56,8 @@ enum Command {
     Study(commands::study::Args),
     /// A local web page of a results folder: plans, temporal maps, images.
     View(commands::view::Args),
+    /// Projects from other tools: `daylight import honeybee FOLDER`.
+    Import(commands::import::Args),
 }
 
 fn main() {
@@ -98,6 +100,7 @@ fn dispatch(command: Command, out: &mut dyn Write) -> anyhow::Result<()> {
         Command::Report(a) => commands::report::run(a, out),
         Command::Study(a) => commands::study::run(a, out),
         Command::View(a) => commands::view::run(a, out),
+        Command::Import(a) => commands::import::run(a, out),
     }
 }
 

@@ -4,6 +4,7 @@ pub mod backend;
 pub mod bench;
 pub mod bsdf;
 pub mod glare;
+pub mod import;
 pub mod matrix;
 pub mod metrics;
 pub mod report;

@@ -24,6 +24,7 @@
 
 pub mod config;
 mod honeybee;
+pub mod import_honeybee;
 mod metrics;
 mod plan;
 mod point_in_time;
