@@ -87,11 +87,16 @@ def main():
     print("honeybee-radiance-postprocess agrees")
 
 
-def compare(folder: Path):
+def compare(folder: Path, grid_name="desks", closed=None):
+    """Compares our results in `folder` (one grid, `grid_name`) with
+    honeybee-radiance-postprocess's; `closed` maps each window group to the
+    name of its closed state (default: the office's west and east, "closed")."""
+    closed = closed or {"west": "closed", "east": "closed"}
+    groups = tuple(closed)
     m = folder / "metrics"
     summary = json.loads((m / "summary.json").read_text())
     grid = summary["grids"][0]
-    sensors = ours_csv(m / "desks.csv")
+    sensors = ours_csv(m / f"{grid_name}.csv")
     states = DynamicSchedule.from_json(str(folder / "dynamic_schedule.json"))
 
     # DA, cDA, UDI and sDA with our schedule.
@@ -118,7 +123,7 @@ def compare(folder: Path):
     occ = res.occ_mask
     direct = sum(
         filter_array2d(res._get_array(info, lp, state=0, res_type="direct"), occ)
-        for lp in ("west", "east")
+        for lp in groups
     )
     hb_ase, hb_hours = ase_array2d(direct, occ_hours=250, direct_threshold=1000)
     lm83_hours = (direct >= 1000).sum(axis=1)
@@ -146,7 +151,7 @@ def compare(folder: Path):
     ours_fail_h = sorted(
         int((days[int(r[1]) - 1] + int(r[2]) - 1) * 24 + float(r[3])) for r in ours_fail
     )
-    hb_fail_h = sorted(fail.get("desks", []))
+    hb_fail_h = sorted(fail.get(grid_name, []))
     check(
         hb_fail_h == ours_fail_h,
         f"LEED failing hours: honeybee {len(hb_fail_h)}, ours {len(ours_fail_h)}",
@@ -159,28 +164,26 @@ def compare(folder: Path):
     print(f"     LEED sDA with each's own schedule: honeybee {summ['sda']}%, ours {100 * ours_leed['sda']:.2f}%")
     # The schedules, hour by hour, and why they differ.
     ours_sched = {
-        g: np.array([1 if l == "closed" else 0 for l in (m / f"{g}.states.csv").read_text().split()])
-        for g in ("west", "east")
+        g: np.array([1 if l == closed[g] else 0 for l in (m / f"{g}.states.csv").read_text().split()])
+        for g in groups
     }
-    hb_sched = {g: np.array(hb_states[g]["values"]) for g in ("west", "east")}
-    hours = np.where(
-        (ours_sched["west"] != hb_sched["west"]) | (ours_sched["east"] != hb_sched["east"])
-    )[0]
+    hb_sched = {g: np.array(hb_states[g]["values"]) for g in groups}
+    hours = np.where(np.any([ours_sched[g] != hb_sched[g] for g in groups], axis=0))[0]
     suh = [int(h) for h in res.sun_up_hours]
     col = {h: j for j, h in enumerate(suh)}
     arrays = {
-        (g, s): res._get_array(info, g, state=s, res_type="direct") for g in ("west", "east") for s in (0, 1)
+        (g, s): res._get_array(info, g, state=s, res_type="direct") for g in groups for s in (0, 1)
     }
 
-    def share(h, w, e):
+    def share(h, sched):
         j = col[h]
-        total = arrays[("west", w)][:, j] + arrays[("east", e)][:, j]
+        total = sum(arrays[(g, sched[g][h])][:, j] for g in groups)
         return (total >= 1000).sum() / total.size
 
     order, failing = 0, 0
     for h in hours:
-        o = share(h, ours_sched["west"][h], ours_sched["east"][h])
-        b = share(h, hb_sched["west"][h], hb_sched["east"][h])
+        o = share(h, ours_sched)
+        b = share(h, hb_sched)
         if h in hb_fail_h:
             failing += 1
         elif o <= 0.02 and b <= 0.02:

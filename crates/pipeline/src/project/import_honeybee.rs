@@ -111,6 +111,10 @@ pub struct HoneybeeImport {
     /// What the folder holds that is not imported (IES luminaires,
     /// interior aperture groups, dynamic scene geometry), one line each.
     pub notes: Vec<String>,
+    /// Scene files made for the configuration, as (path relative to the
+    /// folder, text): each aperture group's polygons turned to face into
+    /// the room (`daylight/<group>.rad`).
+    pub files: Vec<(String, String)>,
 }
 
 /// Reads the honeybee model folder `folder` and makes the configuration of
@@ -136,6 +140,7 @@ pub fn import_honeybee(folder: &Path, weather: &str) -> Result<HoneybeeImport, I
     files.extend(rads);
 
     let mut windows = Vec::new();
+    let mut made = Vec::new();
     let states_path = model.join("aperture_group/states.json");
     if states_path.is_file() {
         let v = read_json(&states_path)?;
@@ -146,6 +151,7 @@ pub fn import_honeybee(folder: &Path, weather: &str) -> Result<HoneybeeImport, I
         for (group, states) in groups {
             let w = window_group(folder, &states_path, group, states)?;
             files.push(w.scene_file.clone());
+            made.push((w.scene_file.clone(), w.scene_text.clone()));
             windows.push(w);
         }
     }
@@ -212,7 +218,11 @@ pub fn import_honeybee(folder: &Path, weather: &str) -> Result<HoneybeeImport, I
              # the aperture groups' first state open, the second closed\n",
         );
     }
-    Ok(HoneybeeImport { config: t, notes })
+    Ok(HoneybeeImport {
+        config: t,
+        notes,
+        files: made,
+    })
 }
 
 /// Imports `folder` and writes the configuration to `out`, which must lie
@@ -239,6 +249,19 @@ pub fn write_honeybee_config(
         });
     }
     let import = import_honeybee(folder, weather)?;
+    for (rel, text) in &import.files {
+        let path = folder.join(rel);
+        if let Some(d) = path.parent() {
+            std::fs::create_dir_all(d).map_err(io(d))?;
+        }
+        crate::files::write_atomic(&path, |w| {
+            w.write_all(text.as_bytes())
+                .map_err(|source| ImportError::Io {
+                    path: path.clone(),
+                    source,
+                })
+        })?;
+    }
     crate::files::write_atomic(out, |w| {
         w.write_all(import.config.as_bytes())
             .map_err(|source| ImportError::Io {
@@ -254,6 +277,7 @@ struct Window {
     name: String,
     material: String,
     scene_file: String,
+    scene_text: String,
     states: Vec<(String, String)>,
 }
 
@@ -320,11 +344,12 @@ fn window_group(
                     file: rad.clone(),
                     key: format!("{key}.default"),
                 })?;
-            geometry = Some((m.name.clone(), relative(folder, &rad)));
+            let text = facing_in(&scene.primitives, &relative(folder, &rad), &key);
+            geometry = Some((m.name.clone(), text));
         }
         out.push((id, relative(folder, &xml)));
     }
-    let Some((material, scene_file)) = geometry else {
+    let Some((material, scene_text)) = geometry else {
         return Err(ImportError::Json {
             path: states_path.to_path_buf(),
             message: format!("{group}: no states"),
@@ -333,9 +358,42 @@ fn window_group(
     Ok(Window {
         name: group.to_string(),
         material,
-        scene_file,
+        scene_file: format!("daylight/{group}.rad"),
+        scene_text,
         states: out,
     })
+}
+
+/// The primitives of a state's geometry file as Radiance text, polygons
+/// reversed: honeybee's apertures face out of the room (its `mtx.rad`
+/// receivers are reversed for rfluxmtx), a daylight window group's BSDF
+/// polygons face into it, as Radiance's BSDF material expects.
+fn facing_in(prims: &[daylight_scene::Primitive], from: &str, key: &str) -> String {
+    let mut t = format!(
+        "# made by `daylight import honeybee` from {from} ({key}): its polygons\n\
+         # reversed to face into the room, as a BSDF window's must\n"
+    );
+    for p in prims {
+        let mut reals = p.reals.clone();
+        if p.kind == "polygon" {
+            let v: Vec<[f64; 3]> = p.vertices().collect();
+            reals = v.iter().rev().flatten().copied().collect();
+        }
+        let join = |v: Vec<String>| v.join(" ");
+        t.push_str(&format!(
+            "\n{} {} {}\n{} {}\n{} {}\n{} {}\n",
+            p.modifier,
+            p.kind,
+            p.name,
+            p.strings.len(),
+            join(p.strings.clone()),
+            p.ints.len(),
+            join(p.ints.iter().map(|i| i.to_string()).collect()),
+            reals.len(),
+            join(reals.iter().map(|r| format!("{r:?}")).collect()),
+        ));
+    }
+    t
 }
 
 /// `path` (under `folder`) relative to `folder`, with `/` separators.
@@ -552,8 +610,8 @@ mod tests {
             [
                 "model/scene/envelope.mat",
                 "model/scene/envelope.rad",
-                "model/aperture_group/group_0..default..0.rad",
-                "model/aperture_group/group_1..default..0.rad",
+                "daylight/group_0.rad",
+                "daylight/group_1.rad",
             ]
         );
         assert_eq!(c.sensors.len(), 1);
@@ -576,6 +634,25 @@ mod tests {
         );
         assert_eq!(c.views.len(), 1);
         assert_eq!(c.views[0].file, "model/view/inside.vf");
+        // the group's polygons, reversed to face into the room (+y)
+        let g = daylight_scene::parse_files(
+            &[d.join("daylight/group_0.rad")],
+            &daylight_scene::ParseOptions {
+                search: daylight_scene::SearchPath::new(vec![], Some(d.clone())),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(
+            g.primitives[0].data_file,
+            Some(d.join("./model/bsdf/blinds30.xml"))
+        );
+        let v: Vec<[f64; 3]> = g.primitives[1].vertices().collect();
+        let (a, b, c3) = (v[0], v[1], v[2]);
+        let (u, w) = ([b[0] - a[0], b[2] - a[2]], [c3[0] - a[0], c3[2] - a[2]]);
+        // normal's y component of (b - a) x (c - a), all points at y = 0
+        assert!(u[1] * w[0] - u[0] * w[1] > 0.0, "{v:?}");
+        assert_eq!(v[0], [0.5, 0.0, 2.4]);
         assert!(c.output.direct_sun);
         let m = c.metrics.as_ref().expect("[metrics]");
         assert_eq!(m.blinds, crate::project::config::BlindsMode::Lm83);
