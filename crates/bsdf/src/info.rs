@@ -107,8 +107,7 @@ impl Summary {
         let r = |v: [f64; 3]| b.direct_hemi(v, flags::R | flags::SPECULAR | flags::DIFFUSE);
         let t = |v: [f64; 3]| b.direct_hemi(v, flags::T | flags::SPECULAR | flags::DIFFUSE);
         let basis = KlemsBasis::full();
-        let mut non_physical = Vec::new();
-        let mut side = |name: &'static str, sign: f64| {
+        let side = |name: &'static str, sign: f64| {
             let n = [0.0, 0.0, sign];
             let (mut rmin, mut rmax, mut tmin, mut tmax) = (f64::MAX, 0.0f64, f64::MAX, 0.0f64);
             for i in 0..basis.len() {
@@ -119,9 +118,6 @@ impl Summary {
                 rmax = rmax.max(ri);
                 tmin = tmin.min(ti);
                 tmax = tmax.max(ti);
-                if ri + ti > 1.0 + PHYSICAL_TOLERANCE {
-                    non_physical.push(format!("{name} patch {i}: R + T = {:.4}", ri + ti));
-                }
             }
             SideTotals {
                 side: name,
@@ -138,10 +134,32 @@ impl Summary {
             structure: format!("{:?}", b.structure),
             components,
             sides,
-            non_physical,
+            non_physical: non_physical(b),
             reciprocity: reciprocity(b),
         }
     }
+}
+
+/// The incident Klems patches (145 from the front, then 145 from the
+/// back) where the hemispherical R + T exceeds 1 by more than 1e-3, each
+/// as "front patch 12: R + T = 1.0123": a file that reflects and
+/// transmits more light than arrives (as measured data with a bad
+/// normalisation can). Empty for a physical file.
+pub fn non_physical(b: &Bsdf) -> Vec<String> {
+    let basis = KlemsBasis::full();
+    let mut out = Vec::new();
+    for (name, sign) in [("front", 1.0), ("back", -1.0)] {
+        for i in 0..basis.len() {
+            let c = basis.center(i).expect("patch");
+            let v = [-c[0], -c[1], c[2] * sign];
+            let sum = b.direct_hemi(v, flags::R | flags::SPECULAR | flags::DIFFUSE)
+                + b.direct_hemi(v, flags::T | flags::SPECULAR | flags::DIFFUSE);
+            if sum > 1.0 + PHYSICAL_TOLERANCE {
+                out.push(format!("{name} patch {i}: R + T = {sum:.4}"));
+            }
+        }
+    }
+    out
 }
 
 impl fmt::Display for Summary {
@@ -179,7 +197,11 @@ impl fmt::Display for Summary {
             writeln!(f, "reciprocity error, {r}")?;
         }
         for o in &self.non_physical {
-            writeln!(f, "warning: non-physical, {o}")?;
+            writeln!(
+                f,
+                "warning: non-physical, {}: {o} (more light leaves than arrives)",
+                self.file.display()
+            )?;
         }
         let t = &self.reciprocity[2];
         if t.is_far() {

@@ -12,7 +12,7 @@ use super::super::{Project, ProjectError};
 use super::{PlanWindow, ShadingState};
 
 /// The window groups: the configured ones, or one per BSDF material. A
-/// state's BSDF far from reciprocal adds a warning.
+/// state's BSDF far from reciprocal or non-physical adds a warning.
 pub(super) fn plan_windows(
     p: &Project,
     scene: &Scene,
@@ -131,17 +131,32 @@ fn operated(p: &Project) -> bool {
 
 /// Parses the WINDOW XML a window state names, so that a broken file is
 /// refused by the plan, before anything is traced or written.
-fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<Option<String>, ProjectError> {
+fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<Vec<String>, ProjectError> {
     let b = daylight_bsdf::Bsdf::load(file).map_err(|e| ProjectError::Config {
         path: p.path.clone(),
         message: format!("{key}: {e}"),
     })?;
+    let mut warnings = Vec::new();
+    // Measured or hand-made data can reflect and transmit more than
+    // arrives: the run uses it as given (the results are then brighter
+    // than any real pane), and says where.
+    let over = daylight_bsdf::info::non_physical(&b);
+    if !over.is_empty() {
+        warnings.push(format!(
+            "{key} = {}: non-physical, R + T exceeds 1 for {} incident Klems patches ({}); \
+             used as given",
+            file.display(),
+            over.len(),
+            over.iter().take(3).cloned().collect::<Vec<_>>().join(", ")
+                + if over.len() > 3 { ", ..." } else { "" }
+        ));
+    }
     // genBSDF's ray-traced files can have forward and backward
     // transmissions from separate runs that disagree; the run evaluates
     // the forward one, and says so, because backward tracers differ.
     let t = daylight_bsdf::reciprocity::reciprocity(&b)[2];
-    Ok(t.is_far().then(|| {
-        format!(
+    if t.is_far() {
+        warnings.push(format!(
             "{key} = {}: transmission far from reciprocal (mean {:.1}%, max {:.1}%, \
              `daylight bsdf info` lists it); it is evaluated forward, from the exterior \
              into the room, as the three-phase T matrix is; Radiance's backward rtrace \
@@ -149,8 +164,9 @@ fn check_bsdf(p: &Project, key: &str, file: &Path) -> Result<Option<String>, Pro
             file.display(),
             100.0 * t.mean,
             100.0 * t.max
-        )
-    }))
+        ));
+    }
+    Ok(warnings)
 }
 
 /// One state name per non-empty line (a CSV's first field), one line per
