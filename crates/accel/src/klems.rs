@@ -164,6 +164,8 @@ pub fn frame(verts: &[V3], side: NormalSide, up: V3) -> Result<[V3; 3], SampleEr
         z = z.map(|c| -c);
     }
     let y = unit(sub(up, z.map(|c| c * dot(up, z)))).ok_or(SampleError::UpParallel)?;
+    // Directions only (z is a unit normal, `up` a direction whose length
+    // the user picks): no length in scene units.
     if dot(cross(up, z), cross(up, z)) < 1e-12 {
         return Err(SampleError::UpParallel);
     }

@@ -5,6 +5,11 @@
 
 use crate::Primitive;
 
+/// genprism.c's FTINY, kept absolute on purpose: the output must be
+/// genprism's, and genprism rejects sides, extrusions and corner radii
+/// shorter than 1e-6 units (and overlapping sides, where `1 + cos` is
+/// within it: a ratio) whatever the unit. No model in any practical unit
+/// (metres to millimetres) has a real side that short.
 const FTINY: f64 = 1e-6;
 
 struct Prism<'a> {
