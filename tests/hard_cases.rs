@@ -10,7 +10,19 @@
 //! - a sensor lying exactly on a floor sees the open sky's pi (unit sky
 //!   radiance) at every scale and offset, through the CPU and GPU tracers;
 //! - a sun 0.1 degrees above the horizon gives the cosine law on a floor
-//!   and on a wall facing it.
+//!   and on a wall facing it;
+//! - the office turned about the vertical with `site.rotation` turning the
+//!   sky alike is within the spread of two seeds, and the suns bin to the
+//!   patches the turned sky puts them in;
+//! - the horizon band of every MF: solid angles against brute force, the
+//!   band seen by a sensor against its analytic integral (CPU and GPU);
+//! - a pane coplanar within 1e-6 with its wall opening, and zero-thickness
+//!   glazing (one pane, and the same pane twice) against Fresnel's R + T
+//!   over the hemisphere (CPU and GPU);
+//! - a year of products with a 1e9 cd/m2 sun within 1e-5 of f64 (CPU and
+//!   GPU backends);
+//! - a Klems BSDF whose R + T exceeds 1: warned (plan and `bsdf info`),
+//!   results finite.
 //!
 //! The relative RMSE is over the sensor-hours (or pixel-hours) where
 //! either run has light: sqrt(mean((a - b)^2)) / mean(b).
@@ -52,20 +64,41 @@ fn f(x: f64) -> String {
 /// The office moved by `m` in `dir` (scene through `!xform`, sensors and
 /// view rewritten), traced by `tracer`; its outputs.
 fn office_moved(dir: &Path, m: Move, tracer: BackendName) -> Outputs {
+    office_run(dir, m, tracer, 0.0, None)
+}
+
+/// `p` turned by `deg` degrees counter-clockwise (seen from above) about
+/// the vertical, as `xform -rz deg` turns it.
+fn rz(p: [f64; 3], deg: f64) -> [f64; 3] {
+    let (s, c) = deg.to_radians().sin_cos();
+    [c * p[0] - s * p[1], s * p[0] + c * p[1], p[2]]
+}
+
+/// The office moved by `m`, then turned by `rot` degrees about the
+/// vertical (scene, sensors and view, `site.rotation = rot`), with `seed`
+/// (the default when `None`), traced by `tracer`; its outputs.
+fn office_run(dir: &Path, m: Move, tracer: BackendName, rot: f64, seed: Option<u64>) -> Outputs {
     daylight_testkit::copy_office(dir, Weather::Year);
-    let xf = format!(
+    let mut xf = format!(
         "-s {} -t {} {} {}",
         f(m.scale),
         f(m.shift[0]),
         f(m.shift[1]),
         f(m.shift[2])
     );
+    if rot != 0.0 {
+        xf += &format!(" -rz {}", f(rot));
+    }
     std::fs::write(
         dir.join("moved.rad"),
         format!("!xform {xf} office.rad\n!xform {xf} window_blinds_bsdf.rad\n"),
     )
     .unwrap();
-    let at = |p: [f64; 3]| [0, 1, 2].map(|k| f(p[k] * m.scale + m.shift[k])).join(" ");
+    let at = |p: [f64; 3]| {
+        let q = rz([0, 1, 2].map(|k| p[k] * m.scale + m.shift[k]), rot);
+        q.map(f).join(" ")
+    };
+    let dir_of = |d: [f64; 3]| rz(d, rot).map(f).join(" ");
     // Every 20th desk: 7 sensors across the room.
     let pts = std::fs::read_to_string(dir.join("sensors.pts")).unwrap();
     let mut moved = String::new();
@@ -74,24 +107,32 @@ fn office_moved(dir: &Path, m: Move, tracer: BackendName) -> Outputs {
             .split_whitespace()
             .map(|w| w.parse().unwrap())
             .collect();
-        moved += &format!("{} {} {} {}\n", at([v[0], v[1], v[2]]), v[3], v[4], v[5]);
+        moved += &format!(
+            "{} {}\n",
+            at([v[0], v[1], v[2]]),
+            dir_of([v[3], v[4], v[5]])
+        );
     }
     std::fs::write(dir.join("moved.pts"), moved).unwrap();
     let vf = std::fs::read_to_string(dir.join("occupant.vf")).unwrap();
     assert!(vf.contains("-vp 3 4 1.2 "), "{vf}");
     std::fs::write(
         dir.join("moved.vf"),
-        vf.replace("-vp 3 4 1.2 ", &format!("-vp {} ", at(EYE))),
+        vf.replace("-vp 3 4 1.2 ", &format!("-vp {} ", at(EYE)))
+            .replace("-vd 0 -1 0 ", &format!("-vd {} ", dir_of([0.0, -1.0, 0.0]))),
     )
     .unwrap();
     let tracer = match tracer {
         BackendName::Gpu => "gpu",
         _ => "cpu",
     };
+    assert!(vf.contains("-vd 0 -1 0 "), "{vf}");
+    let seed = seed.map(|s| format!("seed = {s}\n")).unwrap_or_default();
     let config = format!(
         r#"[site]
 weather = "oakland.epw"
 ground_reflectance = [0.2, 0.2, 0.2]
+rotation = {rot:?}
 
 [scene]
 files = ["moved.rad"]
@@ -118,7 +159,7 @@ method = "five-phase"
 preset = "draft"
 backend = "cpu"
 tracer = "{tracer}"
-
+{seed}
 [output]
 dir = "results"
 direct_sun = true
@@ -549,4 +590,538 @@ fn hard_a_nan_in_a_cached_matrix_is_recomputed_never_a_number_in_the_results() {
     assert!(read("desks.ill.mtx") == ill);
     assert!(read("eye.glare.csv") == glare);
     assert!(read("eye_0321_1230.hdr") == img);
+}
+
+/// The sky-bin sums of one sender over the patches of `range` (channel 0).
+fn bins_sum(m: &daylight::matrix::Matrix, row: usize, range: std::ops::Range<usize>) -> f64 {
+    range.map(|p| f64::from(m.row(row)[3 * p])).sum()
+}
+
+/// Traces on the CPU, or on the GPU tracer when given one.
+fn trace_with(
+    gpu: Option<&daylight::trace::GpuTracer>,
+    scene: &daylight::trace::TraceScene,
+    senders: &[Sender],
+    rec: &Receivers,
+    params: &TraceParams,
+) -> daylight::matrix::Matrix {
+    match gpu {
+        Some(g) => TraceBackend::trace(g, scene, senders, rec, params).unwrap(),
+        None => CpuTracer.trace(scene, senders, rec, params),
+    }
+}
+
+/// The Reinhart subdivisions tried: MF 1, 2, 4 and 6 (5186 rows).
+const EVERY_MF: [usize; 4] = [1, 2, 4, 6];
+
+/// The horizon band of every MF: the patches' solid angles sum to 2 pi,
+/// the lowest band's to a brute-force integral of cos(altitude) over it,
+/// and the patch a direction falls in (as gendaymtx and reinhartb.cal bin
+/// it) is the one whose bounds hold it, for suns 0.1 degrees up at every
+/// azimuth; a sun there spread over its patches keeps its irradiance.
+#[test]
+fn hard_horizon_patches_of_every_mf() {
+    use daylight::sky::skyfunc::{sun_spread, SkySun};
+    use daylight::sky::ReinhartSky;
+    use std::f64::consts::PI;
+    for mf in EVERY_MF {
+        let sky = ReinhartSky::new(mf).unwrap();
+        let all: f64 = (1..sky.len()).map(|p| f64::from(sky.solid_angle(p))).sum();
+        assert!((all - 2.0 * PI).abs() < 1e-5, "MF {mf}: {all}");
+        // Midpoint rule over the band's altitudes, times the full circle.
+        let h = sky.band_height();
+        let steps = 100_000;
+        let brute: f64 = (0..steps)
+            .map(|i| ((i as f64 + 0.5) * h / steps as f64).cos() * h / steps as f64)
+            .sum::<f64>()
+            * 2.0
+            * PI;
+        let band: f64 = sky.band(0).map(|p| f64::from(sky.solid_angle(p))).sum();
+        assert!(
+            (band - brute).abs() < 1e-6 * brute,
+            "MF {mf}: {band} vs {brute}"
+        );
+        let alt = 0.1f64.to_radians();
+        for k in 0..360 {
+            let az = (k as f64 + 0.37).to_radians();
+            // Radiance's azimuth: from +y (north) toward +x (east).
+            let d = [alt.cos() * az.sin(), alt.cos() * az.cos(), alt.sin()];
+            let p = sky.patch_of(d);
+            let holds = sky.band(0).filter(|&q| {
+                let b = sky.bounds(q);
+                let lo = b.azi_lo.rem_euclid(2.0 * PI);
+                let w = b.azi_hi - b.azi_lo;
+                (az - lo).rem_euclid(2.0 * PI) < w && alt >= b.alt_lo && alt < b.alt_hi
+            });
+            let holds: Vec<usize> = holds.collect();
+            assert_eq!(holds, vec![p], "MF {mf}, azimuth {az}");
+            for half_angle in [0.0, 2f64.to_radians()] {
+                let sun = SkySun {
+                    direction: d,
+                    radiance: 1e9 / 179.0,
+                    diameter_deg: 0.533,
+                };
+                let v = sun_spread(&sun, &sky, half_angle);
+                assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+                let e: f64 = v
+                    .iter()
+                    .enumerate()
+                    .map(|(q, x)| x * f64::from(sky.solid_angle(q)))
+                    .sum();
+                let want = sun.normal_irradiance();
+                assert!((e - want).abs() < 1e-6 * want, "MF {mf}: {e} vs {want}");
+            }
+        }
+    }
+}
+
+/// A sensor 0.5 above a floor facing a horizontal direction, the sky in
+/// every MF: what it gets from the horizon band alone (a sky with only
+/// that band lit, unit radiance) is the integral of cos(angle to the
+/// normal) over the band, h + sin(2h) / 2 for a band h high, within five
+/// standard deviations of the path count; nothing is NaN.
+fn horizon_band_sensor(gpu: Option<&daylight::trace::GpuTracer>) {
+    use daylight::sky::ReinhartSky;
+    let n = 1u32 << 16;
+    let params = TraceParams {
+        bounces: 1,
+        samples: n,
+        ..TraceParams::default()
+    };
+    for mf in EVERY_MF {
+        let sky = ReinhartSky::new(mf).unwrap();
+        let h = sky.band_height();
+        let want = h + (2.0 * h).sin() / 2.0;
+        let (scene, _) = floor_scene(1.0, [0.0; 3]);
+        let sensor = Sender::Sensor {
+            origin: [0.0, 0.0, 0.5],
+            normal: [0.0, -1.0, 0.0],
+        };
+        let m = trace_with(
+            gpu,
+            &scene,
+            &[sensor],
+            &Receivers::sky(sky.clone()),
+            &params,
+        );
+        assert!(m.data().iter().all(|v| v.is_finite()), "MF {mf}");
+        let got = bins_sum(&m, 0, sky.band(0));
+        let q = want / std::f64::consts::PI;
+        let sigma = std::f64::consts::PI * (q * (1.0 - q) / f64::from(n)).sqrt();
+        eprintln!("MF {mf}: horizon band {got:.5} (want {want:.5}, sigma {sigma:.5})");
+        assert!((got - want).abs() < 5.0 * sigma, "MF {mf}: {got} vs {want}");
+    }
+}
+
+#[test]
+fn hard_horizon_band_seen_by_a_sensor_in_every_mf() {
+    horizon_band_sensor(None);
+}
+
+#[test]
+fn hard_horizon_band_seen_by_a_sensor_on_the_gpu() {
+    let Some(ctx) = gpu_or_skip() else {
+        return;
+    };
+    let gpu = daylight::trace::GpuTracer::new(&ctx).unwrap();
+    horizon_band_sensor(Some(&gpu));
+}
+
+/// Paths per sensor of the glazing cases.
+const PANE_PATHS: u32 = 1 << 16;
+
+/// A black wall (4 x 4, in the plane y = 0) with a 1 x 1 opening joined to
+/// its outline by a seam, as Radiance writes a polygon with a hole; glass
+/// panes `half` wide (half-widths) at `y` (each a polygon); everything
+/// scaled by `s`. A sensor 0.5 in front of the opening faces it.
+fn wall_with_panes(
+    s: f64,
+    panes: &[(f64, f64)],
+    wall: bool,
+) -> (daylight::trace::TraceScene, Sender) {
+    let p = |x: f64, y: f64, z: f64| format!("{} {} {}", f(x * s), f(y * s), f(z * s));
+    let mut text =
+        String::from("void plastic black 0 0 5 0 0 0 0 0\nvoid glass clear 0 0 3 .86 .86 .86\n");
+    if wall {
+        let v = [
+            (-2.0, -2.0),
+            (2.0, -2.0),
+            (2.0, 2.0),
+            (-2.0, 2.0),
+            (-2.0, -2.0),
+            (-0.5, -0.5),
+            (-0.5, 0.5),
+            (0.5, 0.5),
+            (0.5, -0.5),
+            (-0.5, -0.5),
+        ];
+        let coords: Vec<String> = v.iter().map(|&(x, z)| p(x, 0.0, z)).collect();
+        text += &format!("black polygon wall 0 0 30 {}\n", coords.join(" "));
+    }
+    for (i, &(half, y)) in panes.iter().enumerate() {
+        text += &format!(
+            "clear polygon pane{i} 0 0 12 {} {} {} {}\n",
+            p(-half, y, -half),
+            p(half, y, -half),
+            p(half, y, half),
+            p(-half, y, half)
+        );
+    }
+    let (_, scene) = scene_from_text(&text);
+    let sensor = Sender::Sensor {
+        origin: [0.0, -0.5 * s, 0.0],
+        normal: [0.0, 1.0, 0.0],
+    };
+    (scene, sensor)
+}
+
+/// The sensor's sum over the sky bins (irradiance per unit sky radiance).
+fn pane_sum(
+    gpu: Option<&daylight::trace::GpuTracer>,
+    scene: &daylight::trace::TraceScene,
+    sensor: &Sender,
+) -> f64 {
+    let params = TraceParams {
+        bounces: 1,
+        samples: PANE_PATHS,
+        ..TraceParams::default()
+    };
+    let m = trace_with(
+        gpu,
+        scene,
+        std::slice::from_ref(sensor),
+        &open_sky(),
+        &params,
+    );
+    assert!(m.data().iter().all(|v| v.is_finite()));
+    sky_sums(&m)[0]
+}
+
+/// Five standard deviations of a sky sum of `PANE_PATHS` paths whose
+/// weights lie in [0, 1]: pi / 2 / sqrt(n) each.
+fn pane_tolerance() -> f64 {
+    5.0 * std::f64::consts::PI * 0.5 / f64::from(PANE_PATHS).sqrt()
+}
+
+/// Two surfaces coplanar within 1e-6 of the room's size: a pane in its
+/// wall opening, fitted exactly (on either side of the wall's plane, and
+/// in it) and overlapping the wall from outside, in metres and in
+/// millimetres, gives what the same wall gives with the pane 1e-2 of the
+/// room outside (the rays through the opening, 55 degrees at most, still
+/// cross the pane there); zero-thickness glazing (one pane, and the same
+/// pane twice at the same plane) transmits as one pane: Radiance's glass
+/// (Fresnel R + T, interreflections summed) integrated over the
+/// hemisphere, 2 pi int mu (R + T)(mu) dmu, for a pane 100 wide 1 away.
+fn panes(gpu: Option<&daylight::trace::GpuTracer>) {
+    let tol = pane_tolerance();
+    for s in [1.0, 1e3] {
+        let (scene, sensor) = wall_with_panes(s, &[(0.6, 1e-2)], true);
+        let want = pane_sum(gpu, &scene, &sensor);
+        let (scene, sensor) = wall_with_panes(s, &[(0.5, 0.0)], true);
+        let in_plane = pane_sum(gpu, &scene, &sensor);
+        for (half, y) in [(0.5, 1e-6), (0.5, -1e-6), (0.5, 0.0), (0.6, 1e-6)] {
+            let (scene, sensor) = wall_with_panes(s, &[(half, y)], true);
+            let got = pane_sum(gpu, &scene, &sensor);
+            eprintln!("scale {s}, pane {half} at {y}: {got:.5} (reference {want:.5})");
+            // The same paths as the pane in the wall's plane (the same
+            // seed; only a hit within rounding of an edge may differ)...
+            assert!(
+                (got - in_plane).abs() <= 1e-4 * in_plane,
+                "scale {s}, pane {half} at {y}: {got} vs {in_plane} in the plane"
+            );
+            // ... and what the clearly separated pane gives.
+            assert!(
+                (got - want).abs() < tol,
+                "scale {s}, pane {half} at {y}: {got} vs {want}"
+            );
+        }
+        // Zero thickness: the analytic sum for an (almost) infinite pane.
+        let steps = 20_000;
+        let analytic: f64 = (0..steps)
+            .map(|i| {
+                let mu = (i as f64 + 0.5) / steps as f64;
+                let (r, t) = daylight::trace::Material::glass_rt([0.86; 3], 1.52, mu);
+                mu * (r[0] + t[0]) / steps as f64
+            })
+            .sum::<f64>()
+            * 2.0
+            * std::f64::consts::PI;
+        let mut once = None;
+        for twice in [false, true] {
+            let list: &[(f64, f64)] = if twice {
+                &[(50.0, 0.5), (50.0, 0.5)]
+            } else {
+                &[(50.0, 0.5)]
+            };
+            let (scene, sensor) = wall_with_panes(s, list, false);
+            let got = pane_sum(gpu, &scene, &sensor);
+            eprintln!("scale {s}, one pane (twice: {twice}): {got:.5} (analytic {analytic:.5})");
+            // The second pane at the same plane is passed, not crossed again.
+            let first = *once.get_or_insert(got);
+            assert!(
+                (got - first).abs() <= 1e-5 * first,
+                "scale {s}: twice {got} vs once {first}"
+            );
+            assert!(
+                (got - analytic).abs() < tol,
+                "scale {s}, twice {twice}: {got} vs {analytic}"
+            );
+        }
+    }
+}
+
+#[test]
+fn hard_pane_in_its_opening_and_zero_thickness_glazing() {
+    panes(None);
+}
+
+#[test]
+fn hard_pane_in_its_opening_and_zero_thickness_glazing_on_the_gpu() {
+    let Some(ctx) = gpu_or_skip() else {
+        return;
+    };
+    let gpu = daylight::trace::GpuTracer::new(&ctx).unwrap();
+    panes(Some(&gpu));
+}
+
+/// The annual products with a 1e9 cd/m2 sun (5.6e6 W/sr/m2 in Radiance's
+/// visible radiance) in one patch per daylit hour of a year, a sky of
+/// 1e-1..1e3 W/sr/m2 and coefficients spanning 1e-6..1: every hour of
+/// every sensor on the CPU backend and on the GPU backend within 1e-5
+/// relative of the f64 product computed here, and each sensor's annual
+/// total too.
+#[test]
+fn hard_products_with_a_1e9_sun_over_a_year() {
+    use daylight::matrix::{Backend, CpuBackend, Matrix};
+    let (sensors, patches, hours) = (6, 146, 8760);
+    let mut s = 0x2545F4914F6CDD1Du64;
+    let mut next = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let a = Matrix::from_fn(sensors, patches, |_, _| {
+        let mut v = || 10f64.powf(-6.0 + 6.0 * next()) as f32;
+        [v(), v(), v()]
+    });
+    let mut sky = Matrix::zeros(patches, hours, 3);
+    for t in 0..hours {
+        let h = t % 24;
+        if !(6..19).contains(&h) {
+            continue; // night
+        }
+        for p in 0..patches {
+            let v = 10f64.powf(-1.0 + 4.0 * next()) as f32;
+            sky.element_mut(p, t)
+                .copy_from_slice(&[v, v * 0.9, v * 1.1]);
+        }
+        let sun = 1 + (t * 7 + h) % (patches - 1);
+        sky.element_mut(sun, t).fill((1e9 / 179.0) as f32);
+    }
+    let mut want = vec![0f64; sensors * hours * 3];
+    for r in 0..sensors {
+        for p in 0..patches {
+            let ar = a.element(r, p);
+            let row = sky.row(p);
+            for t in 0..hours {
+                for c in 0..3 {
+                    want[(r * hours + t) * 3 + c] += f64::from(ar[c]) * f64::from(row[t * 3 + c]);
+                }
+            }
+        }
+    }
+    let check = |name: &str, got: &Matrix| {
+        let mut worst = 0f64;
+        for (i, (g, w)) in got.data().iter().zip(&want).enumerate() {
+            assert!(g.is_finite(), "{name}: value {i}");
+            if *w > 0.0 {
+                worst = worst.max((f64::from(*g) - w).abs() / w);
+            } else {
+                assert_eq!(*g, 0.0, "{name}: value {i}");
+            }
+        }
+        for r in 0..sensors {
+            let total = |v: &mut dyn Iterator<Item = f64>| v.sum::<f64>();
+            let g = total(&mut got.row(r).iter().map(|&x| f64::from(x)));
+            let w = total(&mut want[r * hours * 3..(r + 1) * hours * 3].iter().copied());
+            assert!(
+                (g - w).abs() <= 1e-5 * w,
+                "{name}: sensor {r}'s year: {g} vs {w}"
+            );
+        }
+        eprintln!("{name}: worst relative error {worst:.2e}");
+        assert!(worst <= 1e-5, "{name}: {worst}");
+    };
+    check("cpu", &CpuBackend::new().multiply(&a, &sky).unwrap());
+    if let Some(ctx) = gpu_or_skip() {
+        let gpu = daylight::gpu::GpuBackend::new(ctx).unwrap();
+        check("gpu", &gpu.multiply(&a, &sky).unwrap());
+    }
+}
+
+/// A Klems BSDF whose hemisphere sums exceed 1 (the bsdf crate's
+/// `simple_klems_spot_trans` fixture) as the office's window: the plan
+/// warns, naming the file, the number of incident patches and the first
+/// of them as `bsdf info` lists it, and the annual results are finite and
+/// not negative (the data are used as given).
+#[test]
+fn hard_non_physical_klems_is_warned_and_stays_finite() {
+    let spot = daylight_testkit::fixture(
+        daylight_testkit::Fixtures::Bsdf,
+        "simple_klems_spot_trans.xml",
+    );
+    let over = daylight::bsdf::info::non_physical(&daylight::bsdf::Bsdf::load(&spot).unwrap());
+    assert!(!over.is_empty());
+    assert!(over[0].contains("patch"), "{over:?}");
+    let summary = daylight::bsdf::info::Summary::load(&spot)
+        .unwrap()
+        .to_string();
+    assert!(
+        summary.contains(&format!(
+            "warning: non-physical, {}: {}",
+            spot.display(),
+            over[0]
+        )),
+        "{summary}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = crate::run::office(dir.path(), crate::run::FAST);
+    std::fs::copy(&spot, dir.path().join("blinds30.xml")).unwrap();
+    let plan = Project::from_config(&cfg).unwrap().plan().unwrap();
+    let w = plan
+        .warnings()
+        .iter()
+        .find(|w| w.contains("non-physical"))
+        .unwrap_or_else(|| panic!("{:?}", plan.warnings()));
+    assert!(w.contains("blinds30.xml") && w.contains(&over[0]), "{w}");
+    assert!(
+        w.contains(&format!("for {} incident Klems patches", over.len())),
+        "{w}"
+    );
+    assert!(plan.describe().contains("non-physical"));
+    plan.run(&mut Quiet).unwrap();
+    let (ill, _) = io::read(dir.path().join("results/desks.ill.mtx")).unwrap();
+    assert!(ill.data().iter().all(|v| v.is_finite() && *v >= 0.0));
+}
+
+/// Mean of the entries where either run has light.
+fn lit_mean_difference(a: &[f64], b: &[f64]) -> f64 {
+    let lit: Vec<(f64, f64)> = a
+        .iter()
+        .zip(b)
+        .filter(|(x, y)| **x > 0.0 || **y > 0.0)
+        .map(|(x, y)| (*x, *y))
+        .collect();
+    let mean = |v: &mut dyn Iterator<Item = f64>| v.sum::<f64>() / lit.len() as f64;
+    let (ma, mb) = (
+        mean(&mut lit.iter().map(|p| p.0)),
+        mean(&mut lit.iter().map(|p| p.1)),
+    );
+    (ma - mb).abs() / mb
+}
+
+/// The office turned 30 degrees about the vertical (scene, desks and view
+/// by `!xform -rz 30` and rewritten), `site.rotation = 30` turning the sky
+/// with it (gendaymtx's `-r`: the sky turns by minus the compass azimuth,
+/// counter-clockwise seen from above, as `-rz` turns the scene): the
+/// annual illuminance, the direct sun and the view's luminance differ from
+/// the original by no more than 1.5 times what a second seed on the
+/// original gives (rotation changes every path's
+/// directions, so only the seed spread is a fair bound), per sensor-hour
+/// (relative RMSE) and, but for the view, in the mean (against 1.5 times the larger of the
+/// seeds' mean difference and their RMSE over the square root of the
+/// sensor count, the mean of 7 correlated sensors' errors). The direct
+/// sun is binned to MF:6 patches as gendaymtx bins it: every sun of the
+/// year falls, turned with the sky, into a patch whose centre is the
+/// unturned patch's centre turned, within two patch widths.
+#[test]
+#[ignore = "slow: three office runs; .ci/run runs it"]
+fn hard_office_rotated_with_site_rotation_is_within_the_seed_spread() {
+    let rot = 30.0;
+    let want = original(BackendName::Cpu);
+    let d1 = tempfile::tempdir().unwrap();
+    let seed2 = office_run(d1.path(), ORIGINAL, BackendName::Cpu, 0.0, Some(7));
+    let d2 = tempfile::tempdir().unwrap();
+    let turned = office_run(d2.path(), ORIGINAL, BackendName::Cpu, rot, None);
+    for (name, got, other) in [
+        ("total", &turned.total, &seed2.total),
+        ("direct sun", &turned.direct, &seed2.direct),
+        ("view", &turned.view, &seed2.view),
+    ] {
+        let want = match name {
+            "total" => &want.total,
+            "direct sun" => &want.direct,
+            _ => &want.view,
+        };
+        let (rot_rmse, seed_rmse) = (relative_rmse(got, want), relative_rmse(other, want));
+        let (rot_mean, seed_mean) = (
+            lit_mean_difference(got, want),
+            lit_mean_difference(other, want),
+        );
+        eprintln!(
+            "rotated {rot}: {name}: relative RMSE {:.3}% (seeds {:.3}%), mean {:.3}% (seeds {:.3}%)",
+            100.0 * rot_rmse,
+            100.0 * seed_rmse,
+            100.0 * rot_mean,
+            100.0 * seed_mean
+        );
+        assert!(
+            rot_rmse <= 1.5 * seed_rmse,
+            "{name}: {rot_rmse} vs {seed_rmse}"
+        );
+        // The view's 3 images have too few lit pixel-hours for a mean
+        // bound (3.2% against the seeds' 0.8%, with RMSEs of 21% and 25%).
+        if name != "view" {
+            let bound = 1.5 * seed_mean.max(seed_rmse / 7f64.sqrt());
+            assert!(rot_mean <= bound, "{name}: mean {rot_mean} vs {bound}");
+        }
+    }
+    sun_binned_as_the_sky_turns(rot);
+}
+
+/// Every sun of the Oakland year in the five-phase sun matrix (MF:6) with
+/// `site.rotation = rot`: its patch's centre, turned back by `rot`, lies
+/// within two patch heights of the unturned sun's patch centre.
+fn sun_binned_as_the_sky_turns(rot: f64) {
+    use daylight::sky::skymtx::{sun_compact, SkyOptions};
+    use daylight::sky::ReinhartSky;
+    let weather = daylight::sky::weather::read(daylight_testkit::weather_year()).unwrap();
+    let opts = SkyOptions {
+        subdivision: 6,
+        ..SkyOptions::default()
+    }
+    .five_phase(0.533)
+    .unwrap();
+    let turned = SkyOptions {
+        rotation_deg: rot,
+        ..opts.clone()
+    };
+    let (a, b) = (
+        sun_compact(&weather, &opts).unwrap(),
+        sun_compact(&weather, &turned).unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    assert!(a.len() > 1000, "{} suns", a.len());
+    let sky = ReinhartSky::new(6).unwrap();
+    let bound = 2.0 * sky.band_height();
+    let mut moved = 0;
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.record, y.record);
+        let back = rz(sky.direction(y.patch), -rot);
+        let c = sky.direction(x.patch);
+        let cos = back[0] * c[0] + back[1] * c[1] + back[2] * c[2];
+        let angle = cos.clamp(-1.0, 1.0).acos();
+        assert!(
+            angle <= bound,
+            "record {}: {} degrees",
+            x.record,
+            angle.to_degrees()
+        );
+        moved += usize::from(x.patch != y.patch);
+    }
+    eprintln!(
+        "{moved} of {} suns change patch as the sky turns by {rot}",
+        a.len()
+    );
 }
