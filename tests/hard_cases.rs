@@ -23,6 +23,11 @@
 //!   GPU backends);
 //! - a Klems BSDF whose R + T exceeds 1: warned (plan and `bsdf info`),
 //!   results finite.
+//! - clear glass as a t4 tensor tree (a sharp peak straight through) as a
+//!   pane against the same pane as `glass` and against its analytic
+//!   irradiance, CPU and GPU; the non-physical Klems BSDF as that pane at
+//!   most the opening times its largest hemispherical transmittance, and
+//!   within the Monte Carlo error of what its data give.
 //!
 //! The relative RMSE is over the sensor-hours (or pixel-hours) where
 //! either run has light: sqrt(mean((a - b)^2)) / mean(b).
@@ -1124,4 +1129,299 @@ fn sun_binned_as_the_sky_turns(rot: f64) {
         "{moved} of {} suns change patch as the sky turns by {rot}",
         a.len()
     );
+}
+
+/// Levels of the clear-glass tensor tree: its diagonal cells are 2^-6 wide
+/// in Shirley-Chiu square coordinates.
+const CLEAR_TREE_DEPTH: u32 = 6;
+
+/// Radiance's `glass .86 .86 .86` (index 1.52): its transmittance at
+/// incidence cosine `mu`, reflection left out.
+fn clear_t(mu: f64) -> f64 {
+    daylight::trace::Material::glass_rt([0.86; 3], 1.52, mu).1[0]
+}
+
+/// The incidence cosine at the centre of the square cell at `corner`,
+/// `size` wide (Shirley-Chiu: area preserving, the disk is the projected
+/// hemisphere).
+fn cell_mu(corner: [f64; 2], size: f64) -> f64 {
+    let d = daylight::bsdf::tree::square_to_disk(corner[0] + size / 2.0, corner[1] + size / 2.0);
+    (1.0 - d[0] * d[0] - d[1] * d[1]).max(0.0).sqrt()
+}
+
+/// A 4-D tensor tree (incident x, y, outgoing x, y in square coordinates)
+/// refined only along its diagonal, where the outgoing cell is the
+/// incident one (straight through), down to `CLEAR_TREE_DEPTH`: each
+/// diagonal leaf holds `clear_t` of its centre over its projected solid
+/// angle pi size^2, every other cell 0. Clear glass as a t4 tree: for an
+/// incident cell, all its light goes into one cell 2^-6 wide.
+fn clear_tree(level: u32, corner: [f64; 4], size: f64, out: &mut String) {
+    let diagonal = corner[0] == corner[2] && corner[1] == corner[3];
+    if !diagonal {
+        out.push_str("{ 0 }");
+    } else if level == CLEAR_TREE_DEPTH {
+        let v =
+            clear_t(cell_mu([corner[0], corner[1]], size)) / (std::f64::consts::PI * size * size);
+        out.push_str(&format!("{{ {v:e} }}"));
+    } else {
+        out.push('{');
+        let h = size / 2.0;
+        for n in 0..16 {
+            let mut c = corner;
+            for (i, ci) in c.iter_mut().enumerate() {
+                if n & (1 << i) != 0 {
+                    *ci += h;
+                }
+            }
+            clear_tree(level + 1, c, h, out);
+        }
+        out.push('}');
+    }
+}
+
+/// The WINDOW XML of the clear-glass tree, the same tree for light from
+/// either side (clear glass is symmetric).
+fn clear_tree_xml() -> String {
+    let mut tree = String::new();
+    clear_tree(0, [0.0; 4], 1.0, &mut tree);
+    let block = |direction: &str| {
+        format!(
+            "<WavelengthData>\n<LayerNumber>System</LayerNumber>\n\
+             <Wavelength unit=\"Integral\">Visible</Wavelength>\n<WavelengthDataBlock>\n\
+             <WavelengthDataDirection>{direction}</WavelengthDataDirection>\n\
+             <AngleBasis>LBNL/Shirley-Chiu</AngleBasis>\n\
+             <ScatteringDataType>BTDF</ScatteringDataType>\n\
+             <ScatteringData>\n{tree}\n</ScatteringData>\n\
+             </WavelengthDataBlock>\n</WavelengthData>\n"
+        )
+    };
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+         <WindowElement xmlns=\"http://windows.lbl.gov\">\n\
+         <WindowElementType>System</WindowElementType>\n<Optical><Layer>\n\
+         <Material><Name>clear t4</Name></Material>\n\
+         <DataDefinition><IncidentDataStructure>TensorTree4</IncidentDataStructure></DataDefinition>\n\
+         {}{}</Layer></Optical>\n</WindowElement>\n",
+        block("Transmission Front"),
+        block("Transmission Back")
+    )
+}
+
+/// Sensors of the window cases, spread under the pane (which is 2000
+/// wide, 1 above them: an infinite pane for all but 1e-6 of their view).
+const UNDER_PANE: [[f64; 2]; 8] = [
+    [0.0, 0.0],
+    [3.1, -1.7],
+    [-4.2, 2.5],
+    [7.7, 6.3],
+    [-6.6, -5.1],
+    [1.3, 9.2],
+    [-9.4, 0.6],
+    [5.5, -8.8],
+];
+
+/// Paths per sensor of the window cases.
+const WINDOW_PATHS: u32 = 1 << 13;
+
+/// A horizontal pane of `material` (a Radiance material line defining
+/// `pane`) 2000 wide at z = 1, its front (+Z of a BSDF) facing down to the
+/// sensors at z = 0, which face up; a black floor at z = -1 takes what the
+/// pane reflects. Without `material`, only the floor: an opening. Each
+/// sensor's irradiance per unit sky radiance (all bins) over
+/// `UNDER_PANE`, every traced value checked finite and not negative.
+fn under_pane(gpu: Option<&daylight::trace::GpuTracer>, material: Option<&str>) -> Vec<f64> {
+    let mut text = String::from(
+        "void plastic black 0 0 5 0 0 0 0 0\n\
+         black polygon floor 0 0 12 -1000 -1000 -1 1000 -1000 -1 1000 1000 -1 -1000 1000 -1\n",
+    );
+    if let Some(m) = material {
+        // counter-clockwise seen from below: the normal points down
+        text += m;
+        text +=
+            "\npane polygon window 0 0 12 -1000 -1000 1 -1000 1000 1 1000 1000 1 1000 -1000 1\n";
+    }
+    let (_, scene) = scene_from_text(&text);
+    let senders: Vec<Sender> = UNDER_PANE
+        .iter()
+        .map(|&[x, y]| Sender::Sensor {
+            origin: [x, y, 0.0],
+            normal: [0.0, 0.0, 1.0],
+        })
+        .collect();
+    let params = TraceParams {
+        bounces: 1,
+        samples: WINDOW_PATHS,
+        ..TraceParams::default()
+    };
+    let m = trace_with(gpu, &scene, &senders, &open_sky(), &params);
+    assert!(
+        m.data().iter().all(|v| v.is_finite() && *v >= 0.0),
+        "{material:?}: a NaN, an Inf or a negative value"
+    );
+    sky_sums(&m)
+}
+
+/// Mean of the sensors' values and its standard error (their spread over
+/// the square root of their count: the sensors see the same infinite
+/// pane with independent paths).
+fn mean_and_error(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+/// Clear glass as a t4 tensor tree with a sharp peak (all of an incident
+/// cell's light in one cell 2^-6 wide, up to 3.5e3 /sr) and as Radiance's
+/// `glass` of the same transmittance, as a window above 8 sensors under a
+/// uniform sky: nothing is NaN or Inf; the tree's irradiance is its
+/// analytic value, the sum over incident cells of pi size^2 T(centre), the
+/// glass's is 2 pi int mu T(mu) dmu (reflection goes to the black floor),
+/// each within 5 standard errors (the 8 sensors' spread); and the two
+/// agree within 5 standard errors of their difference plus the difference
+/// of the analytic values (the tree's cells).
+fn clear_glass_tree(gpu: Option<&daylight::trace::GpuTracer>) {
+    use std::f64::consts::PI;
+    let dir = tempfile::tempdir().unwrap();
+    let xml = dir.path().join("clear_t4.xml");
+    std::fs::write(&xml, clear_tree_xml()).unwrap();
+    let bsdf = daylight::bsdf::Bsdf::load(&xml).unwrap();
+    // The tree is clear glass: its peak is found, one cell wide, and no
+    // data are non-physical.
+    let size = 0.5f64.powi(CLEAR_TREE_DEPTH as i32);
+    // from the back, off every cell edge
+    let inc = daylight::bsdf::direction_from_degrees(173.0, 21.0);
+    let peak = bsdf
+        .peak(inc, daylight::bsdf::Scattering::Transmission)
+        .expect("a peak straight through");
+    assert!((peak.cell - size).abs() < 1e-12, "{peak:?}");
+    assert!(daylight::bsdf::info::non_physical(&bsdf).is_empty());
+    let n = 1usize << CLEAR_TREE_DEPTH;
+    let tree_analytic: f64 = (0..n * n)
+        .map(|k| {
+            let corner = [(k % n) as f64 * size, (k / n) as f64 * size];
+            PI * size * size * clear_t(cell_mu(corner, size))
+        })
+        .sum();
+    let steps = 20_000;
+    let glass_analytic = 2.0
+        * PI
+        * (0..steps)
+            .map(|i| {
+                let mu = (i as f64 + 0.5) / steps as f64;
+                mu * clear_t(mu) / steps as f64
+            })
+            .sum::<f64>();
+    let tree = under_pane(
+        gpu,
+        Some(&format!("void BSDF pane 6 0 {} 0 1 0 . 0 0", xml.display())),
+    );
+    let glass = under_pane(gpu, Some("void glass pane 0 0 3 .86 .86 .86"));
+    let ((t, t_err), (g, g_err)) = (mean_and_error(&tree), mean_and_error(&glass));
+    let diff_err = (t_err * t_err + g_err * g_err).sqrt();
+    eprintln!(
+        "clear glass (gpu: {}): t4 tree {t:.5} +- {t_err:.5} (analytic {tree_analytic:.5}), \
+         glass {g:.5} +- {g_err:.5} (analytic {glass_analytic:.5})",
+        gpu.is_some()
+    );
+    assert!(
+        (t - tree_analytic).abs() < 5.0 * t_err.max(1e-4),
+        "tree {t} vs {tree_analytic}"
+    );
+    assert!(
+        (g - glass_analytic).abs() < 5.0 * g_err.max(1e-4),
+        "glass {g} vs {glass_analytic}"
+    );
+    assert!(
+        (t - g).abs() < 5.0 * diff_err + (tree_analytic - glass_analytic).abs(),
+        "tree {t} vs glass {g}"
+    );
+}
+
+#[test]
+fn hard_clear_glass_as_a_t4_tree_transmits_as_glass() {
+    clear_glass_tree(None);
+}
+
+#[test]
+fn hard_clear_glass_as_a_t4_tree_on_the_gpu() {
+    let Some(ctx) = gpu_or_skip() else {
+        return;
+    };
+    let gpu = daylight::trace::GpuTracer::new(&ctx).unwrap();
+    clear_glass_tree(Some(&gpu));
+}
+
+/// The non-physical Klems BSDF (`simple_klems_spot_trans`, light from the
+/// back transmitted to the front) as the pane above the 8 sensors: its
+/// largest hemispherical transmittance over incident patches H (the sum
+/// over outgoing patches of T times their projected solid angle, plus
+/// the Lambertian part) exceeds 1, and the sensors' irradiance is finite,
+/// at most what the opening gives (pi, traced) times H plus 5 standard
+/// errors, and within 5 standard errors of what the data say: the sum
+/// over incident patches of their projected solid angle times their H.
+fn non_physical_klems_energy(gpu: Option<&daylight::trace::GpuTracer>) {
+    use daylight::bsdf::{Distribution, Scattering, Side};
+    let spot = daylight_testkit::fixture(
+        daylight_testkit::Fixtures::Bsdf,
+        "simple_klems_spot_trans.xml",
+    );
+    let bsdf = daylight::bsdf::Bsdf::load(&spot).unwrap();
+    let c = bsdf
+        .component(Scattering::Transmission, Side::Exterior)
+        .expect("transmission of light from the back");
+    let Distribution::Klems(k) = &c.dist else {
+        panic!("a Klems matrix");
+    };
+    let lambertian = std::f64::consts::PI * c.lambertian;
+    let hemi: Vec<f64> = (0..k.incident.len())
+        .map(|i| k.hemispherical(i) + lambertian)
+        .collect();
+    let largest = hemi.iter().copied().fold(0.0, f64::max);
+    let data_say: f64 = hemi
+        .iter()
+        .enumerate()
+        .map(|(i, h)| k.incident.projected_solid_angle(i) * h)
+        .sum();
+    assert!(largest > 1.0, "non-physical: {largest}");
+    let (opening, _) = mean_and_error(&under_pane(gpu, None));
+    assert!((opening - std::f64::consts::PI).abs() < 1e-4, "{opening}");
+    let got = under_pane(
+        gpu,
+        Some(&format!(
+            "void BSDF pane 6 0 {} 0 1 0 . 0 0",
+            spot.display()
+        )),
+    );
+    let (e, err) = mean_and_error(&got);
+    eprintln!(
+        "non-physical Klems (gpu: {}): {e:.5} +- {err:.5} (data {data_say:.5}, \
+         bound {:.5} = opening {opening:.5} x largest H {largest:.5})",
+        gpu.is_some(),
+        opening * largest
+    );
+    assert!(e.is_finite());
+    assert!(
+        e <= opening * largest + 5.0 * err,
+        "{e} vs bound {}",
+        opening * largest
+    );
+    assert!(
+        (e - data_say).abs() < 5.0 * err.max(1e-4),
+        "{e} vs {data_say}"
+    );
+}
+
+#[test]
+fn hard_non_physical_klems_stays_within_what_its_data_say() {
+    non_physical_klems_energy(None);
+}
+
+#[test]
+fn hard_non_physical_klems_stays_within_what_its_data_say_on_the_gpu() {
+    let Some(ctx) = gpu_or_skip() else {
+        return;
+    };
+    let gpu = daylight::trace::GpuTracer::new(&ctx).unwrap();
+    non_physical_klems_energy(Some(&gpu));
 }
