@@ -616,7 +616,10 @@ mod tests {
         );
         assert_eq!(c.sensors.len(), 1);
         assert_eq!(c.sensors[0].name.as_deref(), Some("office_grid"));
-        assert_eq!(c.sensors[0].file.as_deref(), Some("model/grid/office_grid.pts"));
+        assert_eq!(
+            c.sensors[0].file.as_deref(),
+            Some("model/grid/office_grid.pts")
+        );
         assert_eq!(c.windows.len(), 2);
         assert_eq!(c.windows[1].name, "group_1");
         assert_eq!(c.windows[1].material, "blinds_1");
