@@ -119,97 +119,27 @@ impl Blinds {
     }
 }
 
-/// The sunlit area share at step `h` of the sum over groups of their
-/// open or closed direct sun.
-fn sunlit_share(
-    groups: &[GroupDirect],
-    closed: &[bool],
-    areas: Option<&[f64]>,
-    h: usize,
-    rule: &BlindsRule,
-) -> f64 {
-    let n = groups[0].open.sensors();
-    area_share(areas, n, |s| lit(groups, closed, s, h, rule))
-}
-
 /// LM-83's operated blinds for one grid (see the module doc): the closed
-/// steps of each group, the failing steps, and the sunlit shares.
+/// steps of each group, the failing steps, and the sunlit shares. The
+/// grid is one block of [`Lm83Blocks`].
 pub fn lm83_blinds(
     groups: &[GroupDirect],
     areas: Option<&[f64]>,
     schedule: &Schedule,
     rule: &BlindsRule,
 ) -> Result<Blinds> {
-    let Some(first) = groups.first() else {
-        return Err(MetricsError::parameter(
-            "LM-83 blinds need at least one window group",
-        ));
-    };
-    let (n, steps) = (first.open.sensors(), first.open.steps());
-    for g in groups {
-        for a in [g.open, g.closed] {
-            if a.sensors() != n || a.steps() != steps {
-                return Err(MetricsError::dimensions(format!(
-                    "a window group's direct sun is {} sensors x {} steps, another's {n} x {steps}",
-                    a.sensors(),
-                    a.steps()
-                )));
-            }
-        }
-    }
+    let mut b = Lm83Blocks::new(groups.len(), schedule, *rule)?;
+    let steps = groups[0].open.steps();
     if schedule.len() != steps {
         return Err(MetricsError::dimensions(format!(
             "the schedule has {} steps but the direct sun has {steps}",
             schedule.len()
         )));
     }
-    if areas.is_some_and(|a| a.len() != n) {
-        return Err(MetricsError::dimensions(format!(
-            "{} cell areas for {n} sensors",
-            areas.map_or(0, <[f64]>::len)
-        )));
-    }
-    let k = groups.len();
-    let mut closed = vec![vec![false; steps]; k];
-    let mut failing = Vec::new();
-    let mut share_open = vec![0.0; steps];
-    let mut share_operated = vec![0.0; steps];
-    for h in 0..steps {
-        let mut state = vec![false; k];
-        let open = sunlit_share(groups, &state, areas, h, rule);
-        share_open[h] = open;
-        share_operated[h] = open;
-        if !schedule.is_occupied(h) || open <= rule.area_share {
-            continue;
-        }
-        // Each group's own sunlit share, open: the largest closes first
-        // (ties: the earlier group).
-        let own: Vec<f64> = groups
-            .iter()
-            .map(|g| area_share(areas, n, |s| g.open.sensor(s)[h] as f64 >= rule.lux))
-            .collect();
-        let mut order: Vec<usize> = (0..k).collect();
-        order.sort_by(|&a, &b| own[b].total_cmp(&own[a]));
-        let mut share = open;
-        for &g in &order {
-            state[g] = true;
-            closed[g][h] = true;
-            share = sunlit_share(groups, &state, areas, h, rule);
-            if share <= rule.area_share {
-                break;
-            }
-        }
-        share_operated[h] = share;
-        if share > rule.area_share {
-            failing.push(h);
-        }
-    }
-    Ok(Blinds {
-        closed,
-        failing,
-        share_open,
-        share_operated,
-    })
+    b.first(groups, areas)?;
+    let n = b.order();
+    b.second(groups, areas)?;
+    b.finish(n)
 }
 
 /// LM-83's operated blinds gathered a block of sensors at a time, for
@@ -417,7 +347,7 @@ impl Lm83Blocks {
 }
 
 /// Whether sensor `s` of a block is sunlit at step `h` with the groups
-/// `closed` (the sum in [`sunlit_share`]'s order).
+/// `closed` (the groups' direct sun summed in their order).
 fn lit(groups: &[GroupDirect], closed: &[bool], s: usize, h: usize, rule: &BlindsRule) -> bool {
     let e: f64 = groups
         .iter()
