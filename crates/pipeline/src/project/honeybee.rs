@@ -198,26 +198,34 @@ impl GridArrays {
         }
     }
 
-    /// Writes the rows of a block of sensors from `first` on into each
-    /// array (an RGB sensors x records matrix `m`, as lux of the sun-up
-    /// columns).
+    /// Writes the rows of a block of sensors from `first` on into the
+    /// arrays of one light path `dir` (`<dir>/total/<grid>.npy` and, with
+    /// a direct sun, `<dir>/direct/<grid>.npy`): RGB sensors x records
+    /// matrices, as lux of the sun-up columns.
+    #[allow(clippy::too_many_arguments)]
     fn put(
         list: &mut Vec<NpyWriter>,
-        (up, rows): (&[usize], usize),
+        (up, rows, grid): (&[usize], usize, &str),
         out: &super::publish::Results,
-        name: String,
+        dir: &str,
         first: usize,
-        m: &Matrix,
+        total: &Matrix,
+        direct: Option<&Matrix>,
     ) -> Result<(), ProjectError> {
-        let (_, data) = columns_lux(m, up)?;
-        let i = match list.iter().position(|w| w.name == name) {
-            Some(i) => i,
-            None => {
-                list.push(NpyWriter::create(out, name, rows, up.len())?);
-                list.len() - 1
-            }
-        };
-        list[i].write_rows(first, &data)
+        for (kind, m) in [("total", Some(total)), ("direct", direct)] {
+            let Some(m) = m else { continue };
+            let name = format!("{dir}/{kind}/{grid}.npy");
+            let (_, data) = columns_lux(m, up)?;
+            let i = match list.iter().position(|w| w.name == name) {
+                Some(i) => i,
+                None => {
+                    list.push(NpyWriter::create(out, name, rows, up.len())?);
+                    list.len() - 1
+                }
+            };
+            list[i].write_rows(first, &data)?;
+        }
+        Ok(())
     }
 
     /// The block of sensors `first..` of the grid.
@@ -233,90 +241,45 @@ impl GridArrays {
         out: &super::publish::Results,
     ) -> Result<(), ProjectError> {
         let g = &plan.grids[self.grid];
-        let rows = g.senders.len();
         let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
-        let shape = (self.up.as_slice(), rows);
+        let shape = (self.up.as_slice(), g.senders.len(), g.name.as_str());
+        let static_dir = format!("{STATIC}/default");
         if plan.windows.is_empty() {
             let (e, direct) = plan.hourly(block, res, ts, &steps, backend, &|_, _| Some(0))?;
             let f = &mut self.files;
-            Self::put(
-                f,
-                shape,
-                out,
-                format!("{STATIC}/default/total/{}.npy", g.name),
-                first,
-                &e,
-            )?;
-            if let Some(d) = direct {
-                Self::put(
-                    f,
-                    shape,
-                    out,
-                    format!("{STATIC}/default/direct/{}.npy", g.name),
-                    first,
-                    &d,
-                )?;
-            }
-            return Ok(());
+            return Self::put(f, shape, out, &static_dir, first, &e, direct.as_ref());
         }
         // The sun through no window group (five-phase): its own light
-        // path, taken out of each group's products.
+        // path (total and direct alike), taken out of each group's
+        // products.
         let none = if let Some(cds) = &block.cds {
             let mut e = Matrix::zeros(block.sensors(), steps.len(), 3);
             plan.add_sun_term(&mut e, cds, ts, &steps, &|_, _| None);
-            let n = &mut self.none;
-            Self::put(
-                n,
-                shape,
-                out,
-                format!("{STATIC}/default/total/{}.npy", g.name),
-                first,
-                &e,
-            )?;
-            Self::put(
-                n,
-                shape,
-                out,
-                format!("{STATIC}/default/direct/{}.npy", g.name),
-                first,
-                &e,
-            )?;
+            Self::put(&mut self.none, shape, out, &static_dir, first, &e, Some(&e))?;
             Some(e)
         } else {
             None
         };
         for (wi, w) in plan.windows.iter().enumerate() {
             for (si, dir) in state_dirs(plan, wi).iter().enumerate() {
-                let (mut e, direct) =
+                let (mut e, mut direct) =
                     plan.hourly(block, res, ts, &steps, backend, &move |x, _| {
                         (x == wi).then_some(si)
                     })?;
                 if let Some(n) = &none {
                     e = minus(&e, n);
+                    direct = direct.map(|d| minus(&d, n));
                 }
-                let name = w.window.name();
-                let f = &mut self.files;
+                let path = format!("{}/{dir}", w.window.name());
                 Self::put(
-                    f,
+                    &mut self.files,
                     shape,
                     out,
-                    format!("{name}/{dir}/total/{}.npy", g.name),
+                    &path,
                     first,
                     &e,
+                    direct.as_ref(),
                 )?;
-                if let Some(mut d) = direct {
-                    if let Some(n) = &none {
-                        d = minus(&d, n);
-                    }
-                    Self::put(
-                        f,
-                        shape,
-                        out,
-                        format!("{name}/{dir}/direct/{}.npy", g.name),
-                        first,
-                        &d,
-                    )?;
-                }
             }
         }
         Ok(())
