@@ -229,7 +229,8 @@ impl Lm83Blocks {
     }
 
     /// The first pass, one block: its groups' direct sun (sensors x
-    /// steps each) and its sensors' cell areas.
+    /// steps each; only the open light is read) and its sensors' cell
+    /// areas.
     pub fn first(&mut self, groups: &[GroupDirect], areas: Option<&[f64]>) -> Result<()> {
         let n = self.check(groups, areas)?;
         let open = vec![false; self.groups];

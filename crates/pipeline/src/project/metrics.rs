@@ -226,15 +226,17 @@ pub(super) struct States {
 }
 
 /// The direct sun of a block through each window group alone, open
-/// (state 0) and closed (state 1; open again for a group of one state),
-/// lux, and last the sun through no group (other glazing: a group of its
-/// own that never closes).
+/// (state 0) and, with `closed`, closed (state 1; `None`: as open, for a
+/// group of one state or where only the open light is wanted), lux, and
+/// last the sun through no group (other glazing: a group of its own that
+/// never closes).
 fn group_suns(
     plan: &Plan,
     cds: &WindowSunCoefficients,
     ts: &Transmissions,
     sensors: usize,
-) -> Result<Vec<(Annual, Annual)>, ProjectError> {
+    closed: bool,
+) -> Result<Vec<(Annual, Option<Annual>)>, ProjectError> {
     let steps: Vec<usize> = (0..plan.weather.records.len()).collect();
     let sun = |state: StateOf| -> Result<Annual, ProjectError> {
         let mut e = Matrix::zeros(sensors, steps.len(), 3);
@@ -242,17 +244,17 @@ fn group_suns(
         lux(&e)
     };
     let none = sun(&|_, _| None)?;
-    let mut own: Vec<(Annual, Annual)> = Vec::new();
+    let mut own: Vec<(Annual, Option<Annual>)> = Vec::new();
     for (wi, w) in plan.windows.iter().enumerate() {
         let open = without(&sun(&move |x, _| (x == wi).then_some(0))?, &none);
-        let closed = if w.states.len() > 1 {
-            without(&sun(&move |x, _| (x == wi).then_some(1))?, &none)
+        let shut = if closed && w.states.len() > 1 {
+            Some(without(&sun(&move |x, _| (x == wi).then_some(1))?, &none))
         } else {
-            open.clone()
+            None
         };
-        own.push((open, closed));
+        own.push((open, shut));
     }
-    own.push((none.clone(), none));
+    own.push((none, None));
     Ok(own)
 }
 
@@ -263,7 +265,7 @@ pub(super) fn all_open(
     ts: &Transmissions,
     sensors: usize,
 ) -> Result<Annual, ProjectError> {
-    let own = group_suns(plan, cds, ts, sensors)?;
+    let own = group_suns(plan, cds, ts, sensors, false)?;
     let mut open = own[0].0.clone();
     for (o, _) in &own[1..] {
         open = sum(&open, o);
@@ -311,10 +313,14 @@ impl States {
                 for first in (0..n).step_by(block.max(1)) {
                     let range = first..(first + block.max(1)).min(n);
                     let cds = cds_of(gi, range.clone())?;
-                    let own = group_suns(plan, &cds, ts, range.len())?;
+                    // The first pass reads only the open light.
+                    let own = group_suns(plan, &cds, ts, range.len(), pass == 1)?;
                     let groups: Vec<GroupDirect> = own
                         .iter()
-                        .map(|(o, c)| GroupDirect { open: o, closed: c })
+                        .map(|(o, c)| GroupDirect {
+                            open: o,
+                            closed: c.as_ref().unwrap_or(o),
+                        })
                         .collect();
                     let a = areas.map(|a| &a[range]);
                     if pass == 0 {
